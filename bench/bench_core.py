@@ -1,0 +1,73 @@
+"""Speed of the reasoning core against the targets of issue #2 (times and ratios).
+
+- QS for all 45 blocks of C1-C3, once relations are built: target < 10 ms in total.
+- `disasm plan scenes/c2.yaml` (the whole table) from a cold start: target < 1 s.
+"""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from disasm.planning import pile_dec
+from disasm.reasoning import QS
+from disasm.relations import Pile, relations_of
+from disasm.scene import load_scene
+
+ROOT = Path(__file__).resolve().parent.parent
+QS_TARGET_S = 0.010
+COLD_TARGET_S = 1.0
+
+
+def best_of(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def line(what: str, seconds: float, target: float | None = None) -> None:
+    if target is None:
+        print(f"{what:<52} {seconds * 1000:9.2f} ms")
+    else:
+        verdict = "ok" if seconds < target else "MISSED"
+        print(f"{what:<52} {seconds * 1000:9.2f} ms   target {target * 1000:.0f} ms   "
+              f"ratio {seconds / target:5.2f}   {verdict}")  # fmt: skip
+
+
+def main() -> None:
+    scenes = [load_scene(ROOT / "scenes" / f"{n}.yaml") for n in ("c1", "c2", "c3")]
+    line(
+        "relations of C1-C3 (rasterise + lies_on)",
+        best_of(lambda: [relations_of(s) for s in scenes], 5),
+    )
+    piles = [Pile.of(relations_of(s)) for s in scenes]
+    qs = QS()
+
+    def all_blocks() -> None:
+        for pile in piles:
+            for b in pile.present:
+                qs.falls(pile, b)
+
+    line("QS for all 45 blocks of C1-C3", best_of(all_blocks, 50), QS_TARGET_S)
+    line("PD for C2/b2 (13 QS calls)", best_of(lambda: pile_dec("b2", piles[1], qs), 50))
+    cmd = [sys.executable, "-m", "disasm", "plan", str(ROOT / "scenes" / "c2.yaml")]
+    runs = []
+    for _ in range(5):
+        t = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        runs.append(time.perf_counter() - t)
+    line(
+        "disasm plan scenes/c2.yaml, cold start (median of 5)",
+        statistics.median(runs),
+        COLD_TARGET_S,
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,63 @@
+"""The 2D picture of the pile that the reasoning reads: one integer label per pixel.
+
+Row 0 is the top row (image convention), so a bitmap segmented from a camera image drops in
+unchanged. Label 0 is empty space, `GROUND_LABEL` the floor, and k + 1 the block `names[k]`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scene import Scene
+
+EMPTY_LABEL = 0
+GROUND_LABEL = -1
+MARGIN_EXTRA_PX = 2  # empty border beyond the tolerance, so no relation touches the edge
+
+
+@dataclass(frozen=True, eq=False)
+class LabelBitmap:
+    """Labels plus the pixel grid's placement in the world (metres)."""
+
+    labels: np.ndarray  # (rows, cols) int32
+    names: tuple[str, ...]  # block of label k + 1
+    px_per_m: float
+    x0: float  # world x of the left edge of column 0
+    z0: float  # world z of the bottom edge of the last row
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.labels.shape  # type: ignore[return-value]
+
+    def col_to_x(self, col: float) -> float:
+        """World x of a column *edge* (col may be fractional: col + 0.5 is a pixel centre)."""
+        return self.x0 + col / self.px_per_m
+
+    def row_to_z(self, row: float) -> float:
+        """World z of a row *edge*, counting rows from the top."""
+        return self.z0 + (self.labels.shape[0] - row) / self.px_per_m
+
+
+def _edge(value_m: float, origin_m: float, px_per_m: float) -> int:
+    # Round to the nearest pixel edge, halves up, so blocks that touch share an edge exactly.
+    return math.floor((value_m - origin_m) * px_per_m + 0.5)
+
+
+def rasterize(scene: Scene) -> LabelBitmap:
+    """The exact bitmap of a scene: each block fills the pixels whose centres it covers."""
+    ppm = scene.px_per_m
+    margin = scene.tolerance_px + MARGIN_EXTRA_PX
+    x0 = min(b.x for b in scene.blocks) - margin / ppm
+    z0 = -margin / ppm
+    cols = _edge(max(b.right for b in scene.blocks), x0, ppm) + margin
+    rows = _edge(max(b.top for b in scene.blocks), z0, ppm) + margin
+    labels = np.zeros((rows, cols), dtype=np.int32)
+    labels[rows - margin :, :] = GROUND_LABEL  # everything below z = 0
+    for k, b in enumerate(scene.blocks):
+        c0, c1 = _edge(b.x, x0, ppm), _edge(b.right, x0, ppm)
+        k0, k1 = _edge(b.z, z0, ppm), _edge(b.top, z0, ppm)
+        labels[rows - k1 : rows - k0, c0:c1] = k + 1
+    return LabelBitmap(labels=labels, names=scene.names, px_per_m=ppm, x0=x0, z0=z0)

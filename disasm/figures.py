@@ -1,0 +1,116 @@
+"""PNG pictures drawn from the bitmap the reasoning used (OpenCV; imported only when drawing).
+
+`draw_pile`: every block in its colour with its name, the ground, lies_on arrows from each
+block's mass centre down to the middle of its border with what it lies on, the target outlined
+in red and the blocks QS says would fall hatched in orange.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from .bitmap import GROUND_LABEL, rasterize
+from .errors import InputError, Problem
+from .relations import relations_from_bitmap
+from .scene import Scene
+
+MAX_WIDTH_PX = 1400  # pictures wider than this are scaled down
+MARGIN_PX = 40
+BACKGROUND = (250, 250, 250)
+GROUND_COLOR = (150, 150, 150)
+TARGET_COLOR = (30, 30, 220)  # BGR red
+FALL_COLOR = (0, 140, 255)  # BGR orange
+ARROW_COLOR = (60, 60, 60)
+ARROW_TIP_PX = 10  # arrow heads of one size, however long the arrow
+
+
+def _bgr(hex_color: str) -> tuple[int, int, int]:
+    r, g, b = (int(hex_color[i : i + 2], 16) for i in (1, 3, 5))
+    return (b, g, r)
+
+
+def draw_pile(
+    scene: Scene, path: Path, target: str | None = None, falls: Iterable[str] = ()
+) -> None:
+    """Write a picture of the scene's bitmap, its relations, the target and its fall set."""
+    bitmap = rasterize(scene)
+    rel = relations_from_bitmap(bitmap, {b.name: b.mass for b in scene.blocks}, scene.tolerance_px)
+    falls = set(falls)
+    scale = min(1.0, MAX_WIDTH_PX / bitmap.labels.shape[1])
+    labels = cv2.resize(bitmap.labels, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
+    img = np.full((*labels.shape, 3), BACKGROUND, dtype=np.uint8)
+    img[labels == GROUND_LABEL] = GROUND_COLOR
+    colors = {b.name: _bgr(b.color) for b in scene.blocks}
+    for k, name in enumerate(bitmap.names):
+        mask = labels == k + 1
+        img[mask] = colors[name]
+        if name in falls:
+            _hatch(img, mask)
+    for k, name in enumerate(bitmap.names):  # outlines after fills, so they stay visible
+        mask = (labels == k + 1).astype(np.uint8)
+        contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        color, width = (TARGET_COLOR, 4) if name == target else ((40, 40, 40), 1)
+        cv2.drawContours(img, contours, -1, color, width)
+
+    def to_px(x: float, z: float) -> tuple[int, int]:
+        col = (x - bitmap.x0) * bitmap.px_per_m * scale
+        row = labels.shape[0] - (z - bitmap.z0) * bitmap.px_per_m * scale
+        return round(col), round(row)
+
+    centre_z = {b.name: b.z + b.h / 2 for b in scene.blocks}
+    for upper, lower in rel.pairs():  # arrow: upper -> middle of its border with lower
+        left, right = rel.border[(upper, lower)]
+        z = scene.block(upper).z
+        start = to_px(rel.centre[upper], centre_z[upper])
+        end = to_px((left + right) / 2, z)
+        length = max(1.0, float(np.hypot(end[0] - start[0], end[1] - start[1])))
+        cv2.arrowedLine(
+            img, start, end, ARROW_COLOR, 1, cv2.LINE_AA, tipLength=ARROW_TIP_PX / length
+        )
+    for name in bitmap.names:
+        x, y = to_px(rel.centre[name], centre_z[name])
+        _label(img, name, (x, y), bold=name == target)
+    img = cv2.copyMakeBorder(img, MARGIN_PX + 30, MARGIN_PX, MARGIN_PX, MARGIN_PX,
+                             cv2.BORDER_CONSTANT, value=BACKGROUND)  # fmt: skip
+    _caption(img, scene.name, target, sorted(falls, key=rel.order.__getitem__))
+    ok, data = cv2.imencode(".png", img)
+    if not ok:
+        raise InputError([Problem(str(path), "", "could not encode the picture as PNG")])
+    try:
+        Path(path).write_bytes(data.tobytes())
+    except OSError as exc:
+        raise InputError(
+            [Problem(str(path), "", f"cannot write the picture: {exc.strerror}")]
+        ) from None
+
+
+def _hatch(img: np.ndarray, mask: np.ndarray) -> None:
+    rows, cols = np.indices(mask.shape)
+    stripes = ((rows + cols) // 6) % 3 == 0
+    img[mask & stripes] = FALL_COLOR
+
+
+def _label(img: np.ndarray, text: str, centre: tuple[int, int], bold: bool) -> None:
+    font, size, thick = cv2.FONT_HERSHEY_SIMPLEX, 0.6, 2 if bold else 1
+    (w, h), _ = cv2.getTextSize(text, font, size, thick)
+    org = (centre[0] - w // 2, centre[1] + h // 2)
+    cv2.rectangle(
+        img, (org[0] - 3, org[1] - h - 3), (org[0] + w + 3, org[1] + 4), (255, 255, 255), -1
+    )
+    cv2.putText(img, text, org, font, size, (0, 0, 0), thick, cv2.LINE_AA)
+
+
+def _caption(img: np.ndarray, scene: str, target: str | None, falls: list[str]) -> None:
+    if target is None:
+        text = f"{scene}: blocks and lies_on relations (arrow: upper -> what it lies on)"
+    elif falls:
+        text = f"{scene}: pulling {target} (red) drops {', '.join(falls)} (hatched)"
+    else:
+        text = f"{scene}: {target} (red) can be pulled out at once"
+    cv2.putText(
+        img, text, (MARGIN_PX, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (0, 0, 0), 1, cv2.LINE_AA
+    )

@@ -1,0 +1,88 @@
+"""Planners: the shortest sequence of blocks to take off before a target can be pulled safely.
+
+`pile_dec` is the paper's PD (Alg. 4), line by line. Its enumeration order (line 7 leaves it
+open) is fixed and documented: for each length i, `itertools.permutations` of fall(b, B) \\ {b}
+listed in scene order, i.e. lexicographic in scene order. The answer can depend on that order
+(the paper's C3/b11 case); `all_solutions=True` finishes the shortest length and returns every
+shortest sequence, whatever the order.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+from .reasoning import Analyzer
+from .relations import Pile
+
+Sequence_ = tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a planner found for one target."""
+
+    target: str
+    falls: tuple[str, ...]  # fall(b, B) \ {b} in scene order: what pulling b now would drop
+    sequence: Sequence_ | None  # blocks to take off, the target last; None: no safe sequence
+    failed: tuple[Sequence_, ...]  # sequences found to collapse the pile, in the order found
+    analyzer_calls: int
+    solutions: tuple[Sequence_, ...] = ()  # every shortest sequence, when asked for
+
+    @property
+    def safe(self) -> bool:
+        return not self.falls
+
+
+class _Counted:
+    """Counts the analyzer calls a planner makes (the paper counts QS calls)."""
+
+    def __init__(self, analyzer: Analyzer):
+        self.analyzer = analyzer
+        self.calls = 0
+
+    def falls(self, pile: Pile, block: str) -> frozenset[str]:
+        self.calls += 1
+        return self.analyzer.falls(pile, block)
+
+
+def pile_dec(b: str, pile: Pile, analyzer: Analyzer, all_solutions: bool = False) -> Plan:
+    """Alg. 4 PILEDEC(b): a shortest safe sequence ending in b, or None when there is none."""
+    qs = _Counted(analyzer)
+    fall = tuple(pile.ordered(qs.falls(pile, b)))  # 1: fall <- QUALSTAB(b, B) \ {b}
+    if not fall:  # 2
+        return Plan(b, fall, (b,), (), qs.calls, ((b,),))  # 3: b may be pulled straight away
+    failed: list[Sequence_] = []  # 5
+    failed_set: set[Sequence_] = set()
+    found: list[Sequence_] = []
+    for i in range(1, len(fall) + 1):  # 6
+        for s in itertools.permutations(fall, i):  # 7: lexicographic in scene order
+            if s[:-1] in failed_set:  # 8: s without its last element already failed
+                failed.append(s)  # 9
+                failed_set.add(s)
+            elif qs.falls(pile.without(s[:-1]), s[-1]):  # 11: taking off s[i] drops something
+                failed.append(s)  # 12
+                failed_set.add(s)
+            elif not qs.falls(pile.without(s), b):  # 14: then b comes out cleanly
+                found.append((*s, b))  # 15: return s^b
+                if not all_solutions:
+                    return Plan(b, fall, found[0], tuple(failed), qs.calls, tuple(found))
+        if found:
+            return Plan(b, fall, found[0], tuple(failed), qs.calls, tuple(found))
+    return Plan(b, fall, None, tuple(failed), qs.calls)  # 21: return ∅
+
+
+def paper_worst_case_calls(n: int) -> int:
+    """The paper's bound on QS calls for |fall| = n: 1 + 2 Σ_{i=1}^{n-1} n!/(n-i)!."""
+    return 1 + 2 * sum(math.perm(n, i) for i in range(1, n))
+
+
+def worst_case_calls(n: int) -> int:
+    """What this implementation can make at most: the paper's sum taken up to i = n."""
+    return 1 + 2 * sum(math.perm(n, i) for i in range(1, n + 1))
+
+
+def survey(pile: Pile, analyzer: Analyzer) -> dict[str, tuple[str, ...]]:
+    """For every block of the pile: what falls if it is pulled now (scene order)."""
+    return {b: tuple(pile.ordered(analyzer.falls(pile, b))) for b in pile.ordered(pile.present)}

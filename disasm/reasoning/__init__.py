@@ -1,0 +1,56 @@
+"""Analyzers: given a pile and a block to pull, which other blocks fall?
+
+Every analyzer has the same small interface, so planners, the CLI and the experiments can use
+any of them: `falls(pile, block) -> frozenset` of the blocks that fall, the pulled one excluded.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+from ..errors import InputError, Problem, did_you_mean
+from ..relations import Pile
+from .qs import LITERAL, PAPER, QSReading, qual_stab
+
+
+class Analyzer(Protocol):
+    name: str
+
+    def falls(self, pile: Pile, block: str) -> frozenset[str]: ...
+
+
+@dataclass(frozen=True)
+class QS:
+    """The paper's QS (Alg. 1-3) behind the analyzer interface."""
+
+    reading: QSReading = PAPER
+    name: str = "qs"
+
+    def falls(self, pile: Pile, block: str) -> frozenset[str]:
+        return frozenset(qual_stab(block, pile, self.reading)) - {block}
+
+
+ANALYZERS: dict[str, Analyzer] = {
+    "qs": QS(),
+    "qs-literal": QS(LITERAL, name="qs-literal"),
+}
+
+
+def get_analyzer(name: str, option: str = "--analyzer") -> Analyzer:
+    """The analyzer called `name`, or a clear error listing the known ones."""
+    if name in ANALYZERS:
+        return ANALYZERS[name]
+    known = ", ".join(ANALYZERS)
+    raise InputError(
+        [
+            Problem(
+                option,
+                "",
+                f"unknown analyzer '{name}'{did_you_mean(name, ANALYZERS)}; known: {known}",
+            )
+        ]
+    )
+
+
+__all__ = ["ANALYZERS", "QS", "Analyzer", "QSReading", "get_analyzer", "qual_stab"]

@@ -1,0 +1,202 @@
+"""The paper's relations, read off a label bitmap: lies_on, borders, pivot points, mass centres.
+
+Definitions (paper, Sect. "Assumptions and Representation"):
+- lies_on(b1, b2): b1 != b2 and some pixel p1 of b1 and p2 of b2 share a column with p2 below
+  p1 by fewer than c rows (rows grow downwards): y(p1) < y(p2) < y(p1) + c. c = 2 means
+  touching pixels; c > 2 absorbs contour errors.
+- left_p(b1, b2) / right_p(b1, b2): leftmost / rightmost pixel of the border between b1 and b2,
+  i.e. of the columns in which the lies_on condition holds. For sets of blocks treated as one
+  object the border is the union of the pairwise borders (exactly what the union of their
+  pixels gives). Pivot points are reported at pixel *edges* (left edge of the leftmost border
+  pixel, right edge of the rightmost), so a block resting exactly on another gets exactly the
+  shared span.
+- Mass centre of a block: the centroid of its pixels (mass is uniformly distributed); of a set
+  of blocks: the mass-weighted mean of its members' centres (masses come from the scene).
+
+The ground is a support that never falls: it has no mass, no centre, and an unbounded extent.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Iterable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .bitmap import LabelBitmap, rasterize
+from .scene import GROUND, Scene
+
+Span = tuple[float, float]  # (left, right) in metres
+
+
+@dataclass(frozen=True)
+class Relations:
+    """Everything the analyzers read about a pile; built once from a bitmap."""
+
+    names: tuple[str, ...]  # scene order
+    mass: Mapping[str, float]  # kg
+    centre: Mapping[str, float]  # x of the mass centre, m
+    extent: Mapping[str, Span]  # horizontal projection of the block's pixels, m
+    lies_on: Mapping[str, tuple[str, ...]]  # b -> what b lies on (blocks or GROUND)
+    border: Mapping[tuple[str, str], Span]  # (upper, lower) -> (left_p, right_p), m
+    tolerance_px: int
+    lies_under: Mapping[str, tuple[str, ...]] = field(init=False)  # b -> blocks lying on b
+    order: Mapping[str, int] = field(init=False)
+
+    def __post_init__(self) -> None:
+        order = {n: i for i, n in enumerate(self.names)}
+        order[GROUND] = len(self.names)
+        above: dict[str, list[str]] = {n: [] for n in (*self.names, GROUND)}
+        for upper in self.names:
+            for lower in self.lies_on[upper]:
+                above[lower].append(upper)
+        object.__setattr__(self, "order", order)
+        object.__setattr__(self, "lies_under", {n: tuple(v) for n, v in above.items()})
+
+    def pairs(self) -> list[tuple[str, str]]:
+        """Every lies_on(upper, lower) pair, in scene order."""
+        return [(u, low) for u in self.names for low in self.lies_on[u]]
+
+
+def relations_from_bitmap(
+    bitmap: LabelBitmap, masses: Mapping[str, float], tolerance_px: int
+) -> Relations:
+    """Compute lies_on, borders, extents and centres from a label bitmap (exact or perceived)."""
+    labels = bitmap.labels
+    names = bitmap.names
+    ground_label = -1
+    centre, extent = _block_columns(bitmap)
+    lies_on: dict[str, set[str]] = {n: set() for n in names}
+    spans: dict[tuple[str, str], list[int]] = {}
+    for d in range(1, tolerance_px):
+        upper, lower = labels[:-d], labels[d:]
+        hit = (upper > 0) & (lower != 0) & (upper != lower)
+        if not hit.any():
+            continue
+        _, c = np.nonzero(hit)
+        up, low = upper[hit], lower[hit]
+        code = up.astype(np.int64) * (len(names) + 2) + np.where(low == ground_label, 0, low)
+        for k in np.unique(code):
+            sel = c[code == k]
+            u = names[int(k) // (len(names) + 2) - 1]
+            li = int(k) % (len(names) + 2)
+            lo = GROUND if li == 0 else names[li - 1]
+            lies_on[u].add(lo)
+            span = spans.setdefault((u, lo), [int(sel.min()), int(sel.max())])
+            span[0], span[1] = min(span[0], int(sel.min())), max(span[1], int(sel.max()))
+    border = {
+        key: (bitmap.col_to_x(a), bitmap.col_to_x(b + 1)) for key, (a, b) in sorted(spans.items())
+    }
+    order = {n: i for i, n in enumerate(names)}
+    order[GROUND] = len(names)
+    return Relations(
+        names=names,
+        mass={n: float(masses[n]) for n in names},
+        centre=centre,
+        extent=extent,
+        lies_on={n: tuple(sorted(lies_on[n], key=order.__getitem__)) for n in names},
+        border=border,
+        tolerance_px=tolerance_px,
+    )
+
+
+def _block_columns(bitmap: LabelBitmap) -> tuple[dict[str, float], dict[str, Span]]:
+    """Per block: centroid abscissa and horizontal extent of its pixels."""
+    centre: dict[str, float] = {}
+    extent: dict[str, Span] = {}
+    j = np.arange(bitmap.labels.shape[1])
+    for k, name in enumerate(bitmap.names):
+        count = (bitmap.labels == k + 1).sum(axis=0)
+        present = np.flatnonzero(count)
+        if present.size == 0:
+            raise ValueError(f"block '{name}' has no pixels in the bitmap")
+        centre[name] = bitmap.col_to_x(float((count * j).sum() / count.sum()) + 0.5)
+        extent[name] = (bitmap.col_to_x(present[0]), bitmap.col_to_x(present[-1] + 1))
+    return centre, extent
+
+
+def relations_of(scene: Scene) -> Relations:
+    """Relations of a scene's exact bitmap."""
+    masses = {b.name: b.mass for b in scene.blocks}
+    return relations_from_bitmap(rasterize(scene), masses, scene.tolerance_px)
+
+
+# ----------------------------------------------------------------------------- a pile view
+
+
+@dataclass(frozen=True)
+class Pile:
+    """The blocks still in the pile, with the relations of the full bitmap.
+
+    Removing a block removes its pixels; the relations among the remaining blocks are those of
+    the full bitmap restricted to them (identical to re-reading the reduced bitmap, since a
+    lies_on pair needs no pixels of a third block and every block spans at least c pixels).
+    """
+
+    relations: Relations
+    present: frozenset[str]
+
+    @staticmethod
+    def of(relations: Relations) -> Pile:
+        return Pile(relations, frozenset(relations.names))
+
+    def without(self, blocks: Iterable[str]) -> Pile:
+        return Pile(self.relations, self.present - frozenset(blocks))
+
+    def ordered(self, blocks: Iterable[str]) -> list[str]:
+        """Blocks in scene order (the ground last): the one order every algorithm iterates in."""
+        return sorted(blocks, key=self.relations.order.__getitem__)
+
+
+def under(rel: Relations, b: str, alive: Collection[str]) -> list[str]:
+    """Blocks (and the ground) that b lies on, among `alive`."""
+    return [x for x in rel.lies_on[b] if x == GROUND or x in alive]
+
+
+def on(rel: Relations, b: str, alive: Collection[str]) -> list[str]:
+    """Blocks lying on b, among `alive`."""
+    return [x for x in rel.lies_under[b] if x in alive]
+
+
+def above_star(rel: Relations, b: str, alive: Collection[str]) -> set[str]:
+    """lies_on*(., b): blocks lying on b directly or through other alive blocks."""
+    seen: set[str] = set()
+    stack = [b]
+    while stack:
+        for x in on(rel, stack.pop(), alive):
+            if x not in seen:
+                seen.add(x)
+                stack.append(x)
+    return seen
+
+
+def pivots(rel: Relations, uppers: Collection[str], lowers: Collection[str]) -> Span | None:
+    """(left_p, right_p) of the border between the union of `uppers` resting on `lowers`."""
+    left, right = math.inf, -math.inf
+    for u in uppers:
+        for low in rel.lies_on[u]:
+            if low in lowers:
+                a, b = rel.border[(u, low)]
+                left, right = min(left, a), max(right, b)
+    return (left, right) if left <= right else None
+
+
+def mass_centre(rel: Relations, blocks: Iterable[str]) -> float:
+    """Mass-weighted mean of the members' centre abscissas."""
+    total = moment = 0.0
+    for b in blocks:
+        total += rel.mass[b]
+        moment += rel.mass[b] * rel.centre[b]
+    return moment / total
+
+
+def projection(rel: Relations, blocks: Iterable[str]) -> Span:
+    """Horizontal extent of the union of the blocks' pixels; the ground reaches everywhere."""
+    left, right = math.inf, -math.inf
+    for b in blocks:
+        if b == GROUND:
+            return (-math.inf, math.inf)
+        a, c = rel.extent[b]
+        left, right = min(left, a), max(right, c)
+    return (left, right)

@@ -1,0 +1,49 @@
+"""Helpers shared by the tests: scenes from text or rows, and a strategy for random piles."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import strategies as st
+
+from disasm.relations import Pile, relations_of
+from disasm.scene import Block, Scene, load_scene, parse_scene
+
+SCENES = Path(__file__).resolve().parent.parent / "scenes"
+
+
+def scene_of(rows, name="t", px_per_m=1000.0, tolerance_px=3) -> Scene:
+    """A validated scene from rows (name, x, z, w, h, mass), through the YAML parser."""
+    lines = [f"name: {name}", f"px_per_m: {px_per_m}", f"tolerance_px: {tolerance_px}", "blocks:"]
+    for n, x, z, w, h, m in rows:
+        lines.append(f"  - {{name: {n}, x: {x}, z: {z}, w: {w}, h: {h}, mass: {m}}}")
+    return parse_scene("\n".join(lines) + "\n", f"{name}.yaml")
+
+
+def pile_of(scene: Scene) -> Pile:
+    return Pile.of(relations_of(scene))
+
+
+@pytest.fixture(scope="session")
+def bundled():
+    """The bundled configurations C1-C3, loaded once."""
+    return {name: load_scene(SCENES / f"{name}.yaml") for name in ("c1", "c2", "c3")}
+
+
+@st.composite
+def dropped_piles(draw, min_blocks=2, max_blocks=6):
+    """A random valid pile: blocks dropped one by one onto whatever lies below (on a 5 cm grid)."""
+    n = draw(st.integers(min_blocks, max_blocks))
+    blocks: list[Block] = []
+    for i in range(n):
+        x = draw(st.integers(0, 16)) * 0.05
+        w = draw(st.integers(2, 10)) * 0.05
+        h = draw(st.integers(2, 6)) * 0.05
+        mass = draw(st.integers(1, 8)) * 0.5
+        under = [b for b in blocks if min(b.right, x + w) - max(b.x, x) > 1e-9]
+        z = max((b.top for b in under), default=0.0)
+        blocks.append(
+            Block(f"b{i + 1}", round(x, 4), round(z, 4), round(w, 4), round(h, 4), mass, "#c8a064")
+        )
+    return Scene(name="random", blocks=tuple(blocks))

@@ -1,0 +1,131 @@
+"""`disasm plan` through typer's runner: exit codes, --json shapes, the table, the picture."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from disasm.cli import app
+
+runner = CliRunner()
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(*args: str):
+    return runner.invoke(app, ["plan", *args])
+
+
+def test_plan_c2_b2_json_is_the_papers_answer():
+    result = run("scenes/c2.yaml", "--target", "b2", "--json")
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["schema_version"] == 1 and doc["scene"] == "c2"
+    assert doc["analyzer"] == "qs" and doc["planner"] == "pd" and doc["target"] == "b2"
+    assert doc["safe"] is False
+    assert doc["falls"] == ["b5", "b6", "b7"]
+    assert doc["sequence"] == ["b6", "b7", "b5", "b2"]
+    assert doc["failed"][0] == ["b7"]
+    assert doc["analyzer_calls"] == 13
+    assert set(doc) == {
+        "schema_version", "scene", "analyzer", "planner", "target", "safe", "falls",
+        "sequence", "failed", "analyzer_calls",
+    }  # fmt: skip
+
+
+def test_plan_without_target_json_has_every_block():
+    doc = json.loads(run("c2", "--json").stdout)
+    assert list(doc["blocks"]) == [f"b{i}" for i in range(1, 16)]
+    assert doc["blocks"]["b6"] == {"safe": True, "falls": []}
+    assert doc["blocks"]["b2"] == {"safe": False, "falls": ["b5", "b6", "b7"]}
+    assert all(b not in v["falls"] for b, v in doc["blocks"].items())  # never the pulled block
+
+
+def test_plan_table_is_readable():
+    out = run("c2").stdout.splitlines()
+    assert out[0] == "c2: what falls if a block is pulled out now (qs)"
+    assert out[1].split() == ["block", "safe", "falls"]
+    assert out[3].split() == ["b2", "no", "b5,", "b6,", "b7"]
+    assert out[-1] == "10 of 15 blocks can be pulled out at once."
+
+
+def test_plan_with_target_text():
+    out = run("c2", "-t", "b2").stdout
+    assert "pulled now, it would drop: b5, b6, b7" in out
+    assert "sequence: b6 -> b7 -> b5 -> b2" in out
+
+
+def test_all_solutions_lists_both_c3_answers():
+    doc = json.loads(run("c3", "-t", "b11", "--json", "--all-solutions").stdout)
+    assert doc["solutions"] == [["b14", "b15", "b13", "b11"], ["b15", "b14", "b13", "b11"]]
+
+
+def test_no_safe_sequence_exits_1(tmp_path):
+    scene = tmp_path / "beam.yaml"
+    scene.write_text(
+        "name: beam\nblocks:\n"
+        "  - {name: a, x: 0.45, z: 0, w: 0.1, h: 0.2, mass: 2}\n"
+        "  - {name: p, x: 0.15, z: 0.2, w: 0.9, h: 0.1, mass: 1}\n"
+        "  - {name: l, x: 0.15, z: 0.3, w: 0.2, h: 0.2, mass: 6}\n"
+        "  - {name: r, x: 0.85, z: 0.3, w: 0.2, h: 0.2, mass: 1}\n"
+    )
+    result = run(str(scene), "-t", "a", "--json")
+    assert result.exit_code == 1
+    assert json.loads(result.stdout)["sequence"] is None
+
+
+def test_explain_prints_the_trace_on_stderr():
+    result = run("c2", "-t", "b10", "--explain")
+    assert result.exit_code == 0
+    assert "QS for b10 (paper line numbers):" in result.stderr
+    assert "FALL(b10)" in result.stderr
+    assert "FALL(b10)" not in result.stdout
+
+
+def test_png_draws_target_and_fall_set(tmp_path):
+    out = tmp_path / "c2.png"
+    result = run("c2", "-t", "b2", "--png", str(out))
+    assert result.exit_code == 0, result.output
+    img = cv2.imread(str(out))
+    assert img is not None and img.shape[1] > 1000
+    red = np.all(img == (30, 30, 220), axis=2).sum()  # the target's outline
+    orange = np.all(img == (0, 140, 255), axis=2).sum()  # the hatching of the fall set
+    assert red > 500 and orange > 5000
+
+
+def test_png_into_a_missing_folder_is_a_clear_error(tmp_path):
+    result = run("c2", "--png", str(tmp_path / "nope" / "x.png"))
+    assert result.exit_code == 2
+    assert result.stderr.startswith("--png: folder ")
+    assert result.stderr.count("\n") == 1
+
+
+def test_plan_does_not_import_mujoco_or_opencv():
+    """The reasoning core and `disasm plan` stay free of MuJoCo, OpenCV and the renderer."""
+    code = (
+        "import sys\n"
+        "from disasm.cli import app\n"
+        "try:\n    app(['plan', 'c2', '-t', 'b2', '--json'])\nexcept SystemExit:\n    pass\n"
+        "heavy = sorted(m for m in ('mujoco', 'cv2', 'OpenGL') if m in sys.modules)\n"
+        "print('HEAVY', heavy)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "HEAVY []" in out.stdout
+
+
+@pytest.mark.slow
+def test_bundled_scenes_ship_inside_the_wheel(tmp_path):
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
+        check=True,
+    )
+    wheel = next(tmp_path.glob("disasm-*.whl"))
+    contents = set(zipfile.ZipFile(wheel).namelist())
+    assert {"disasm/scenes/c1.yaml", "disasm/scenes/c2.yaml", "disasm/scenes/c3.yaml"} <= contents

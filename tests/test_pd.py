@@ -1,0 +1,127 @@
+"""PD (Alg. 4): hand-worked sequences, and properties checked on random piles."""
+
+from __future__ import annotations
+
+import itertools
+
+from hypothesis import HealthCheck, given, settings
+
+from disasm.planning import paper_worst_case_calls, pile_dec, worst_case_calls
+from disasm.reasoning import ANALYZERS, QS
+
+from .conftest import dropped_piles, pile_of, scene_of
+from .test_qs import BRIDGE, TOWER
+
+QS_PAPER = QS()
+
+
+def test_tower_pull_bottom_takes_the_tower_apart_from_the_top():
+    # line 1: fall = {b2, b3}. i = 1: (b2) drops b3 -> failed; (b3) is safe but b1 still drops b2.
+    # i = 2: (b2, b3) has a failed prefix; (b3, b2): b2 comes off cleanly, then b1 -> (b3, b2, b1).
+    # QS calls: 1 (line 1) + 1 (b2) + 2 (b3) + 2 ((b3, b2)) = 6.
+    plan = pile_dec("b1", pile_of(TOWER), QS_PAPER)
+    assert plan.falls == ("b2", "b3")
+    assert plan.sequence == ("b3", "b2", "b1")
+    assert plan.failed == (("b2",), ("b2", "b3"))
+    assert plan.analyzer_calls == 6
+
+
+def test_bridge_pull_a_post_box_first_then_plank():
+    # fall(l) = {p, t}. (p) drops t -> failed. (t) is safe, but then l still drops p (x(p) = 0.5
+    # is not between p's pivots on r). (p, t) inherits the failed prefix; (t, p) works.
+    plan = pile_dec("l", pile_of(BRIDGE), QS_PAPER)
+    assert plan.sequence == ("t", "p", "l")
+    assert plan.failed == (("p",), ("p", "t"))
+    assert plan.analyzer_calls == 6
+
+
+def test_a_safe_block_is_pulled_at_once():
+    plan = pile_dec("t", pile_of(BRIDGE), QS_PAPER)
+    assert plan.safe and plan.sequence == ("t",) and plan.failed == () and plan.analyzer_calls == 1
+
+
+def test_no_solution_when_two_loads_balance_a_beam():
+    # Post a carries plank p, whose own centre (0.6) lies beyond a's right edge (0.55); heavy l
+    # on its left end holds it, r on its right end adds to the overhang. fall(a) = {p, l, r}.
+    # (p) drops l, r; (l) leaves p with only r beyond the edge: p falls; (r) is safe but a still
+    # drops everything. (r, l) drops p; (r, p) drops l. Every longer sequence has a failed
+    # prefix, so PD returns no sequence. QS calls: 1 + 1 + 1 + 2 + 1 + 1 = 7.
+    pile = pile_of(
+        scene_of(
+            [
+                ("a", 0.45, 0.0, 0.1, 0.2, 2),
+                ("p", 0.15, 0.2, 0.9, 0.1, 1),
+                ("l", 0.15, 0.3, 0.2, 0.2, 6),
+                ("r", 0.85, 0.3, 0.2, 0.2, 1),
+            ]
+        )
+    )
+    plan = pile_dec("a", pile, QS_PAPER)
+    assert plan.sequence is None
+    assert plan.falls == ("p", "l", "r")
+    assert plan.failed[:5] == (("p",), ("l",), ("p", "l"), ("p", "r"), ("l", "p"))
+    assert plan.analyzer_calls == 7
+
+
+def test_all_solutions_lists_every_shortest_sequence():
+    # Two boxes on one plank across two posts: take both boxes (either order), then the plank.
+    scene = scene_of(
+        [
+            ("l", 0.0, 0.0, 0.2, 0.4, 3),
+            ("r", 0.8, 0.0, 0.2, 0.4, 3),
+            ("p", 0.0, 0.4, 1.0, 0.1, 2),
+            ("t", 0.3, 0.5, 0.2, 0.2, 2),
+            ("u", 0.5, 0.5, 0.2, 0.2, 2),
+        ]
+    )
+    plan = pile_dec("l", pile_of(scene), QS_PAPER, all_solutions=True)
+    assert plan.sequence == ("t", "u", "p", "l")
+    assert plan.solutions == (("t", "u", "p", "l"), ("u", "t", "p", "l"))
+
+
+def test_worst_case_bounds():
+    # The paper: 1 + 2 sum_{i=1}^{|fall|-1} |fall|!/(|fall|-i)!; for |fall| = 3: 1 + 2 (3 + 6).
+    assert paper_worst_case_calls(3) == 19
+    assert worst_case_calls(3) == 19 + 2 * 6
+
+
+def _safe_step_by_step(pile, sequence, analyzer) -> bool:
+    return all(
+        not analyzer.falls(pile.without(sequence[:i]), sequence[i]) for i in range(len(sequence))
+    )
+
+
+def _shortest_over_all_blocks(pile, target, analyzer):
+    others = pile.ordered(pile.present - {target})
+    for length in range(len(others) + 1):
+        for s in itertools.permutations(others, length):
+            if _safe_step_by_step(pile, (*s, target), analyzer):
+                return (*s, target)
+    return None
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(dropped_piles(2, 6))
+def test_pd_sequences_are_safe_step_by_step_and_shortest(scene):
+    pile = pile_of(scene)
+    for analyzer in ANALYZERS.values():
+        for target in scene.names:
+            plan = pile_dec(target, pile, analyzer)
+            best = _shortest_over_all_blocks(pile, target, analyzer)
+            if plan.sequence is None:
+                # Prop. 1: nothing outside fall(b, B) helps, so no sequence at all exists
+                assert best is None
+            else:
+                assert plan.sequence[-1] == target
+                assert _safe_step_by_step(pile, plan.sequence, analyzer)
+                assert best is not None and len(plan.sequence) == len(best)
+                assert set(plan.sequence[:-1]) <= set(plan.falls)
+            assert plan.analyzer_calls <= worst_case_calls(len(plan.falls))
+
+
+@settings(max_examples=30, deadline=None)
+@given(dropped_piles(2, 6))
+def test_pd_is_deterministic(scene):
+    pile = pile_of(scene)
+    for target in scene.names:
+        assert pile_dec(target, pile, QS_PAPER) == pile_dec(target, pile, QS_PAPER)
