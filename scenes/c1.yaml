@@ -1,6 +1,9 @@
 # C1: blocks packed tightly into a rectangle (a warehouse shelf). Rebuilt from the facts of the
-# paper (docs/paper-facts.md). PROVISIONAL: several QS verdicts here rest on mass centres that
-# sit exactly over a seam (knife edges); a robust rebuild is under way.
+# paper (docs/paper-facts.md): QS finds exactly b2, b3, b5, b6, b13 and b15 safe, and drops the
+# whole group above b4 and above b8 (b11 and b14 among them) because its mass centre lies beyond
+# its pivot points. The large carton b13 sits centred over the seam between b9 and b10, and the
+# board b14 with b15 on it is centred over the seam between b11 and b12, as equal cartons stacked
+# by hand would be; QS's strict "between" (docs/algorithms.md, R3) decides those four verdicts.
 name: c1
 depth: 0.3            # m, shared by all blocks (the paper: equal depth)
 px_per_m: 1000        # bitmap resolution used by the reasoning

@@ -195,11 +195,15 @@ def check(b: str, run: _Run) -> None:
     beyond_left = x_b <= left and lo_right <= left  # 6 (R5)
     beyond_right = x_b >= right and lo_left >= right
     side = "left" if beyond_left else "right"
+    lo_text = f"LO {_names(lo_b)} [{lo_left:.3f}, {lo_right:.3f}]" if lo_b else "LO {}"
     if beyond_left or beyond_right:
         run.note(
-            f"CHECK({b}) 6: x({b}) {x_b:.3f} and LO {_names(lo_b)} protrude {side} of "
+            f"CHECK({b}) 6: x({b}) {x_b:.3f} and {lo_text} protrude {side} of "
             f"LU {_names(lu_b)} [{left:.3f}, {right:.3f}]"
         )
         fall(b, run)  # 7
     else:
-        run.note(f"CHECK({b}): stands on LU {_names(lu_b)} [{left:.3f}, {right:.3f}], x {x_b:.3f}")
+        run.note(
+            f"CHECK({b}): stands on LU {_names(lu_b)} [{left:.3f}, {right:.3f}], "
+            f"x {x_b:.3f}, {lo_text}"
+        )

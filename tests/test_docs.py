@@ -1,0 +1,38 @@
+"""The docs show what the code does: their examples are run and compared."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from disasm.cli import app
+from disasm.scene import parse_scene
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def fenced(path: Path, lang: str) -> list[str]:
+    return re.findall(rf"```{lang}\n(.*?)```", path.read_text(), flags=re.S)
+
+
+def test_readme_opens_with_the_two_commands():
+    first = fenced(ROOT / "README.md", "sh")[0].splitlines()
+    assert [line.split("#")[0].strip() for line in first] == ["make demo", "make test"]
+
+
+def test_readme_console_transcripts_are_real_output():
+    for block in fenced(ROOT / "README.md", "console"):
+        command, *shown = block.rstrip("\n").splitlines()
+        args = command.removeprefix("$ disasm ").split()
+        result = CliRunner().invoke(app, args)
+        printed = (result.stderr + result.stdout).splitlines()  # --explain writes stderr first
+        expected = [line for line in shown if line != "..."]
+        assert printed[: len(expected)] == expected, command
+
+
+def test_scene_format_example_loads():
+    (example,) = fenced(ROOT / "docs" / "scene-format.md", "yaml")
+    scene = parse_scene(example, "scene-format.md")
+    assert scene.names == ("l", "r", "p", "t") and scene.block("t").color == "#c8a064"
