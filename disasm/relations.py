@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bitmap import LabelBitmap, rasterize
+from .bitmap import EMPTY_LABEL, GROUND_LABEL, LabelBitmap, rasterize
 from .scene import GROUND, Scene
 
 Span = tuple[float, float]  # (left, right) in metres
@@ -45,8 +45,7 @@ class Relations:
     order: Mapping[str, int] = field(init=False)
 
     def __post_init__(self) -> None:
-        order = {n: i for i, n in enumerate(self.names)}
-        order[GROUND] = len(self.names)
+        order = _scene_order(self.names)
         above: dict[str, list[str]] = {n: [] for n in (*self.names, GROUND)}
         for upper in self.names:
             for lower in self.lies_on[upper]:
@@ -63,42 +62,60 @@ def relations_from_bitmap(
     bitmap: LabelBitmap, masses: Mapping[str, float], tolerance_px: int
 ) -> Relations:
     """Compute lies_on, borders, extents and centres from a label bitmap (exact or perceived)."""
-    labels = bitmap.labels
     names = bitmap.names
-    ground_label = -1
     centre, extent = _block_columns(bitmap)
-    lies_on: dict[str, set[str]] = {n: set() for n in names}
-    spans: dict[tuple[str, str], list[int]] = {}
-    for d in range(1, tolerance_px):
-        upper, lower = labels[:-d], labels[d:]
-        hit = (upper > 0) & (lower != 0) & (upper != lower)
-        if not hit.any():
-            continue
-        _, c = np.nonzero(hit)
-        up, low = upper[hit], lower[hit]
-        code = up.astype(np.int64) * (len(names) + 2) + np.where(low == ground_label, 0, low)
-        for k in np.unique(code):
-            sel = c[code == k]
-            u = names[int(k) // (len(names) + 2) - 1]
-            li = int(k) % (len(names) + 2)
-            lo = GROUND if li == 0 else names[li - 1]
-            lies_on[u].add(lo)
-            span = spans.setdefault((u, lo), [int(sel.min()), int(sel.max())])
-            span[0], span[1] = min(span[0], int(sel.min())), max(span[1], int(sel.max()))
+
+    def name(label: int) -> str:
+        return GROUND if label == GROUND_LABEL else names[label - 1]
+
+    spans = _border_columns(bitmap.labels, tolerance_px)
     border = {
-        key: (bitmap.col_to_x(a), bitmap.col_to_x(b + 1)) for key, (a, b) in sorted(spans.items())
+        (name(u), name(lo)): (bitmap.col_to_x(a), bitmap.col_to_x(b + 1))
+        for (u, lo), (a, b) in spans.items()
     }
-    order = {n: i for i, n in enumerate(names)}
-    order[GROUND] = len(names)
+    order = _scene_order(names)
+    below = {n: [lo for (u, lo) in border if u == n] for n in names}
+    lies_on = {n: sorted(v, key=order.__getitem__) for n, v in below.items()}
     return Relations(
         names=names,
         mass={n: float(masses[n]) for n in names},
         centre=centre,
         extent=extent,
-        lies_on={n: tuple(sorted(lies_on[n], key=order.__getitem__)) for n in names},
-        border=border,
+        lies_on={n: tuple(v) for n, v in lies_on.items()},
+        border=dict(sorted(border.items())),
         tolerance_px=tolerance_px,
     )
+
+
+def _border_columns(
+    labels: np.ndarray, tolerance_px: int
+) -> dict[tuple[int, int], tuple[int, int]]:
+    """(upper, lower) label pairs in lies_on, with the first and last column of their border.
+
+    A pixel of `upper` lies on a pixel of `lower` when it is d rows above it, 0 < d < c.
+    """
+    spans: dict[tuple[int, int], tuple[int, int]] = {}
+    for d in range(1, tolerance_px):
+        upper, lower = labels[:-d], labels[d:]
+        hit = (upper > 0) & (lower != EMPTY_LABEL) & (upper != lower)
+        if not hit.any():
+            continue
+        cols = np.nonzero(hit)[1]
+        pairs = np.stack([upper[hit], lower[hit]], axis=1)
+        keys, inverse = np.unique(pairs, axis=0, return_inverse=True)
+        first = np.full(len(keys), labels.shape[1])
+        last = np.full(len(keys), -1)
+        np.minimum.at(first, inverse.ravel(), cols)
+        np.maximum.at(last, inverse.ravel(), cols)
+        for (u, lo), a, b in zip(keys.tolist(), first.tolist(), last.tolist(), strict=True):
+            old = spans.get((u, lo), (a, b))
+            spans[(u, lo)] = (min(old[0], a), max(old[1], b))
+    return spans
+
+
+def _scene_order(names: tuple[str, ...]) -> dict[str, int]:
+    """Position of each block in the scene; the ground comes last."""
+    return {**{n: i for i, n in enumerate(names)}, GROUND: len(names)}
 
 
 def _block_columns(bitmap: LabelBitmap) -> tuple[dict[str, float], dict[str, Span]]:
