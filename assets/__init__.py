@@ -1,0 +1,1 @@
+"""The arm model (MJCF), shipped inside the package as disasm.assets."""

@@ -1,0 +1,143 @@
+"""Scene -> MJCF: floor, lights, cameras, blocks as free boxes (and the arm, see arm.py).
+
+Element names come from the block names: body, free joint and geom of block `b3` are all
+`block/b3`, so logs, figures and the viewer speak the user's names.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from importlib import resources
+
+from ..scene import Scene
+from .params import DEFAULT, SimParams
+
+BLOCK_PREFIX = "block/"
+SUCTION_PREFIX = "suction/"
+ARM_FILE = "iiwa14.xml"
+WELD_SOLREF = (0.01, 1.0)  # stiff enough to carry 8 kg with millimetre sag
+FRONT_CAMERA = "front"
+OVERVIEW_CAMERA = "overview"
+CAMERA_DISTANCE_M = 6.0  # the orthographic front camera stands this far in front of the pile
+FLOOR_HALF_SIZE_M = 6.0
+
+
+def block_body(name: str) -> str:
+    return BLOCK_PREFIX + name
+
+
+@dataclass(frozen=True)
+class FrontView:
+    """Where the orthographic front camera looks: pixels map to metres by a fixed scale."""
+
+    width_px: int
+    height_px: int
+    px_per_m: float
+    x_left: float  # world x at the left edge of the image
+    z_top: float  # world z at the top edge of the image
+
+    @property
+    def extent_m(self) -> tuple[float, float]:
+        return self.width_px / self.px_per_m, self.height_px / self.px_per_m
+
+    def centre(self) -> tuple[float, float]:
+        w, h = self.extent_m
+        return self.x_left + w / 2, self.z_top - h / 2
+
+
+def front_view(scene: Scene, params: SimParams = DEFAULT) -> FrontView:
+    """The front camera's framing: the pile plus a margin, at a whole pixel scale."""
+    m = params.camera_margin_m
+    x0 = min(b.x for b in scene.blocks) - m
+    x1 = max(b.right for b in scene.blocks) + m
+    z0, z1 = -m, max(b.top for b in scene.blocks) + m
+    w_px, h_px = params.image_width_px, params.image_height_px
+    px_per_m = min(w_px / (x1 - x0), h_px / (z1 - z0))
+    cx, cz = (x0 + x1) / 2, (z0 + z1) / 2
+    return FrontView(w_px, h_px, px_per_m, cx - w_px / px_per_m / 2, cz + h_px / px_per_m / 2)
+
+
+def _f(*values: float) -> str:
+    return " ".join(f"{v:.6g}" for v in values)
+
+
+def _rgba(hex_color: str) -> str:
+    r, g, b = (int(hex_color[i : i + 2], 16) / 255 for i in (1, 3, 5))
+    return _f(r, g, b, 1.0)
+
+
+def build_tree(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> ET.Element:
+    """The scene's MJCF as an element tree: blocks, floor, lights, cameras and (by default) the
+    arm from assets/, with one inactive suction weld per block."""
+    root = ET.Element("mujoco", model=scene.name)
+    # degrees, as in the arm's file (blocks have no angles)
+    ET.SubElement(root, "compiler", angle="degree", autolimits="true")
+    ET.SubElement(
+        root, "option", timestep=_f(params.timestep_s), integrator="implicitfast", cone="elliptic",
+        impratio=_f(params.impratio), tolerance=_f(params.tolerance),
+        iterations=str(params.iterations), noslip_iterations=str(params.noslip_iterations),
+    )  # fmt: skip
+    visual = ET.SubElement(root, "visual")
+    ET.SubElement(visual, "global", offwidth=str(params.image_width_px),
+                  offheight=str(params.image_height_px))  # fmt: skip
+    ET.SubElement(visual, "quality", shadowsize="4096")
+    ET.SubElement(visual, "headlight", ambient="0.35 0.35 0.35", diffuse="0.5 0.5 0.5")
+    default = ET.SubElement(root, "default")
+    ET.SubElement(
+        default, "geom", condim="4", friction=_f(scene.friction, params.torsional_friction, 1e-4),
+        solref=_f(params.solref_s, 1.0), solimp=_f(*params.solimp),
+    )  # fmt: skip
+    asset = ET.SubElement(root, "asset")
+    ET.SubElement(asset, "texture", name="grid", type="2d", builtin="checker", width="512",
+                  height="512", rgb1="0.82 0.82 0.80", rgb2="0.74 0.74 0.72")  # fmt: skip
+    ET.SubElement(asset, "material", name="floor", texture="grid", texrepeat="8 8")
+    world = ET.SubElement(root, "worldbody")
+    ET.SubElement(world, "light", name="sun", pos="0 -3 4", dir="0 0.6 -0.8", directional="true",
+                  diffuse="0.6 0.6 0.6", castshadow="false")  # fmt: skip
+    ET.SubElement(world, "geom", name="floor", type="plane", material="floor",
+                  size=_f(FLOOR_HALF_SIZE_M, FLOOR_HALF_SIZE_M, 0.1))  # fmt: skip
+    _cameras(world, scene, params)
+    for b in scene.blocks:
+        body = ET.SubElement(world, "body", name=block_body(b.name), pos=_f(b.cx, 0.0, b.z + b.h / 2))
+        ET.SubElement(body, "freejoint", name=block_body(b.name))
+        ET.SubElement(body, "geom", name=block_body(b.name), type="box",
+                      size=_f(b.w / 2, scene.depth / 2, b.h / 2), mass=_f(b.mass),
+                      rgba=_rgba(b.color))  # fmt: skip
+    if arm:
+        _add_arm(root, scene)
+    return root
+
+
+def arm_tree() -> ET.Element:
+    """The arm's own MJCF (assets/iiwa14.xml), shipped inside the package."""
+    text = (resources.files("disasm.assets") / ARM_FILE).read_text(encoding="utf-8")
+    return ET.fromstring(text)
+
+
+def _add_arm(root: ET.Element, scene: Scene) -> None:
+    arm = arm_tree()
+    root.find("default").extend(arm.find("default"))  # type: ignore[union-attr]
+    root.find("worldbody").extend(arm.find("worldbody"))  # type: ignore[union-attr]
+    root.append(arm.find("actuator"))  # type: ignore[arg-type]
+    equality = ET.SubElement(root, "equality")
+    for b in scene.blocks:
+        ET.SubElement(equality, "weld", name=SUCTION_PREFIX + b.name, body1="arm/cup",
+                      body2=block_body(b.name), active="false", solref=_f(*WELD_SOLREF))  # fmt: skip
+
+
+def _cameras(world: ET.Element, scene: Scene, params: SimParams) -> None:
+    view = front_view(scene, params)
+    cx, cz = view.centre()
+    ET.SubElement(world, "camera", name=FRONT_CAMERA, projection="orthographic",
+                  fovy=_f(view.extent_m[1]), pos=_f(cx, -CAMERA_DISTANCE_M, cz),
+                  xyaxes="1 0 0 0 0 1")  # fmt: skip
+    span = max(view.extent_m)
+    ET.SubElement(world, "camera", name=OVERVIEW_CAMERA, fovy="45",
+                  pos=_f(cx - 0.6 * span, -1.6 * span, cz + 0.9 * span),
+                  xyaxes=_f(0.94, -0.34, 0, 0.17, 0.47, 0.87))  # fmt: skip
+
+
+def to_xml(root: ET.Element) -> str:
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"

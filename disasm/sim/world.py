@@ -1,0 +1,272 @@
+"""The simulated world: settle a pile, remove blocks, judge which blocks moved.
+
+A block *moved* if it was displaced more than `moved_m` or turned more than `moved_deg`
+between the moment just before a removal and the moment the world is at rest again.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from ..errors import SimulationError
+from ..scene import Scene
+from .mjcf import block_body
+from .params import DEFAULT, SimParams
+
+PARK_Z_M = -50.0  # where removed blocks wait, far below the floor, out of every camera's view
+ARM_PARK_M = (0.8, 1.2)  # the arm waits this far left of and in front of the pile (out of view)
+PULL_PRIORITY = 1  # the pulled block's contact parameters win over its neighbours' (geom priority)
+
+
+@dataclass(frozen=True)
+class Pose:
+    pos: tuple[float, float, float]
+    quat: tuple[float, float, float, float]  # w, x, y, z
+
+
+@dataclass(frozen=True)
+class Motion:
+    """How far each block went during one step, and which of them count as moved."""
+
+    displacement_m: dict[str, float]
+    rotation_deg: dict[str, float]
+    moved: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something worth a line in the log: suction on/off, a release, the pile at rest."""
+
+    time: float
+    level: str  # info, warning, error
+    message: str
+
+
+@dataclass
+class World:
+    """MjModel and MjData of a scene, with the block bookkeeping the experiments need."""
+
+    scene: Scene
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    params: SimParams = DEFAULT
+    removed: list[str] = field(default_factory=list)
+    on_step: Callable[[World], None] | None = None  # called after every physics step (logging)
+    events: list[Event] = field(default_factory=list)
+    arm_contacts: list[tuple[float, str, str]] = field(default_factory=list)  # (t, arm geom, block)
+    _arm: object = None
+
+    @property
+    def arm(self):  # the Arm planner, built on first use (only worlds with an arm have one)
+        if self._arm is None:
+            from .arm import Arm
+
+            self._arm = Arm(self.model)
+        return self._arm
+
+    def note(self, message: str, level: str = "info") -> None:
+        self.events.append(Event(self.time, level, message))
+
+    @staticmethod
+    def from_xml(scene: Scene, xml: str, params: SimParams = DEFAULT) -> World:
+        model = mujoco.MjModel.from_xml_string(xml)
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        return World(scene, model, data, params)
+
+    # ------------------------------------------------------------------------- bookkeeping
+
+    def body_id(self, block: str) -> int:
+        return self.model.body(block_body(block)).id
+
+    def present(self) -> list[str]:
+        return [n for n in self.scene.names if n not in self.removed]
+
+    def poses(self) -> dict[str, Pose]:
+        out = {}
+        for n in self.scene.names:
+            i = self.body_id(n)
+            out[n] = Pose(tuple(self.data.xpos[i]), tuple(self.data.xquat[i]))
+        return out
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    # ------------------------------------------------------------------------- running
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            mujoco.mj_step(self.model, self.data)
+            if self.on_step is not None:
+                self.on_step(self)
+
+    def run(self, seconds: float) -> None:
+        self.step(max(1, round(seconds / self.model.opt.timestep)))
+
+    def present_ids(self) -> np.ndarray:
+        return np.array([self.body_id(n) for n in self.present()], dtype=int)
+
+    def at_rest(self, ids: np.ndarray | None = None) -> bool:
+        """No present block moves or spins faster than the rest thresholds."""
+        ids = self.present_ids() if ids is None else ids
+        vel = self.data.cvel[ids]  # rows (angular, linear) in a world-aligned frame
+        p = self.params
+        return bool(
+            (np.linalg.norm(vel[:, 3:], axis=1) <= p.rest_speed_mps).all()
+            and (np.linalg.norm(vel[:, :3], axis=1) <= p.rest_spin_radps).all()
+        )
+
+    def settle(self, max_s: float, min_s: float = 0.0) -> float:
+        """Run until at rest for `rest_window_s` (at least `min_s`, at most `max_s`)."""
+        dt = self.model.opt.timestep
+        start = self.time
+        window = round(self.params.rest_window_s / dt)
+        calm = 0
+        ids = self.present_ids()
+        while self.time - start < max_s:
+            self.step()
+            calm = calm + 1 if self.at_rest(ids) else 0
+            if calm >= window and self.time - start >= min_s:
+                break
+        return self.time - start
+
+    # ------------------------------------------------------------------------- outcomes
+
+    def motion_since(self, before: dict[str, Pose]) -> Motion:
+        now = self.poses()
+        disp, rot = {}, {}
+        for n in self.present():
+            disp[n] = float(np.linalg.norm(np.subtract(now[n].pos, before[n].pos)))
+            diff = np.zeros(3)
+            mujoco.mju_subQuat(diff, np.array(now[n].quat), np.array(before[n].quat))
+            rot[n] = float(np.degrees(np.linalg.norm(diff)))
+        p = self.params
+        moved = tuple(n for n in self.present() if disp[n] > p.moved_m or rot[n] > p.moved_deg)
+        return Motion(disp, rot, moved)
+
+    def check_at_rest(self) -> float:
+        """Pre-settle the intact pile, then require it to stay put; returns simulated seconds."""
+        p = self.params
+        self.run(p.presettle_s)
+        before = self.poses()
+        self.run(p.stability_check_s)
+        motion = self.motion_since(before)
+        if motion.moved:
+            worst = max(motion.moved, key=lambda n: motion.displacement_m[n])
+            raise SimulationError(
+                f"scene {self.scene.name} is not stable at rest: {worst} moved "
+                f"{motion.displacement_m[worst] * 100:.1f} cm (turned {motion.rotation_deg[worst]:.1f}°) "
+                f"in {p.stability_check_s:.1f} s; fix its geometry (docs/scene-format.md)"
+            )
+        return p.presettle_s + p.stability_check_s
+
+    # ------------------------------------------------------------------------- removal
+
+    def vanish(self, block: str) -> None:
+        """The block leaves the world at once: no contacts, parked far away, weightless."""
+        i = self.body_id(block)
+        self.set_contacts(block, False)
+        self.model.body_gravcomp[i] = 1.0
+        adr = self.model.jnt_qposadr[self.model.body_jntadr[i]]
+        vadr = self.model.jnt_dofadr[self.model.body_jntadr[i]]
+        self.data.qpos[adr : adr + 7] = (self.scene.names.index(block), 0.0, PARK_Z_M, 1, 0, 0, 0)
+        self.data.qvel[vadr : vadr + 6] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self.removed.append(block)
+
+    def park_arm(self) -> None:
+        """Stow the arm on its platform, left of and in front of the pile."""
+        from .arm import STOW_Q
+
+        left = min(b.x for b in self.scene.blocks)
+        self.data.mocap_pos[self.arm.mocap] = (left - ARM_PARK_M[0], -ARM_PARK_M[1], 0.0)
+        self.data.qpos[self.arm.qadr] = STOW_Q
+        self.data.ctrl[self.arm.actuators] = STOW_Q
+        mujoco.mj_forward(self.model, self.data)
+
+    def pull(self, block: str, pull_friction: float = 0.0) -> None:
+        """The arm pulls `block` out along -y, carries it aside, releases it and goes home."""
+        arm = self.arm
+        spec = self.scene.block(block)
+        plan = arm.plan_pull(self.scene, spec)
+        # the platform brings the arm, already in its working pose, in front of the block
+        self.data.mocap_pos[arm.mocap] = plan.base
+        self.data.qpos[arm.qadr] = plan.waypoints[0].q
+        self.data.qvel[arm.dadr] = 0.0
+        self.data.ctrl[arm.actuators] = plan.waypoints[0].q
+        mujoco.mj_forward(self.model, self.data)
+        self.note(f"platform in front of {block} at x = {plan.base[0]:.2f} m, height {plan.base[2]:.2f} m")
+        times = np.array([w.t for w in plan.waypoints])
+        qs = np.array([w.q for w in plan.waypoints])
+        start, dt = self.time, self.model.opt.timestep
+        held = released = False
+        block_geoms = {self.model.body_geomadr[self.body_id(n)]: n for n in self.present()}
+        while self.time - start < plan.duration:
+            t = self.time - start
+            k = int(np.searchsorted(times, t))
+            if k == 0:
+                q_ref = qs[0]
+            elif k >= len(times):
+                q_ref = qs[-1]
+            else:
+                s = (t - times[k - 1]) / (times[k] - times[k - 1])
+                q_ref = qs[k - 1] + s * (qs[k] - qs[k - 1])
+            self.data.ctrl[arm.actuators] = q_ref
+            if not held and not released and t >= plan.suction_on_at:
+                self._grip(spec, pull_friction)
+                held = True
+            elif held and t >= plan.release_at:
+                arm.suction_off(self.data, block)
+                self.note(f"suction off: {block} released in the drop zone")
+                held, released = False, True
+            self.step()
+            if held and arm.weld_force(self.data, block) > _hold_limit():
+                arm.suction_off(self.data, block)
+                self.note(f"suction lost {block}: the hold needed more than the cup's limit", "warning")
+                held, released = False, True
+            self._watch_arm_contacts(block_geoms, block)
+        self.vanish(block)  # collected from the drop zone
+        self.note(f"{block} collected from the drop zone")
+        del dt
+
+    def _grip(self, spec, pull_friction: float) -> None:
+        arm = self.arm
+        if not arm.cup_on_face(self.data, self.scene, spec):
+            raise SimulationError(
+                f"suction failed: the cup is not on {spec.name}'s front face "
+                f"(within {1000 * _suction_tolerance():.0f} mm); the arm did not reach it"
+            )
+        g = self.model.body_geomadr[self.body_id(spec.name)]
+        self.model.geom_friction[g, 0] = pull_friction  # the paper: no friction while pulling
+        self.model.geom_priority[g] = PULL_PRIORITY
+        arm.suction_on(self.data, spec.name)
+        self.note(f"suction on: {spec.name}")
+
+    def _watch_arm_contacts(self, block_geoms: dict[int, str], pulled: str) -> None:
+        arm = self.arm
+        for c in self.data.contact[: self.data.ncon]:
+            for a, b in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
+                if a in arm.arm_geoms and b in block_geoms and not (a == arm.cup_geom and block_geoms[b] == pulled):
+                    self.arm_contacts.append((self.time, self.model.geom(a).name, block_geoms[b]))
+
+    def set_contacts(self, block: str, on: bool) -> None:
+        g = self.model.body_geomadr[self.body_id(block)]
+        self.model.geom_contype[g] = 1 if on else 0
+        self.model.geom_conaffinity[g] = 1 if on else 0
+
+
+def _hold_limit() -> float:
+    from .arm import HOLD_FORCE_N
+
+    return HOLD_FORCE_N
+
+
+def _suction_tolerance() -> float:
+    from .arm import SUCTION_TOLERANCE_M
+
+    return SUCTION_TOLERANCE_M
