@@ -16,6 +16,8 @@ import typer
 
 from .errors import EXIT_INTERRUPTED, EXIT_NO, DisasmError, InputError, Problem
 
+SCHEMA_VERSION = 1
+
 app = typer.Typer(
     help="Which blocks of a pile can a robot pull out without a collapse? "
     "QS and PD as published (Walega et al.), plus simulation.",
@@ -23,8 +25,6 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-
-SCHEMA_VERSION = 1
 
 SceneArg = Annotated[
     str,
@@ -205,6 +205,197 @@ def _print_plan(
             for s in result.solutions:
                 typer.echo(f"  {' -> '.join(s)}")
     typer.echo(f"failed sequences: {len(result.failed)}; {analyzer} calls: {result.analyzer_calls}")
+
+
+@app.command()
+def simulate(
+    scene: Annotated[
+        str, typer.Argument(help="A scene file or a bundled scene (c1, c2, c3).", show_default=True)
+    ] = "c2",
+    block: Annotated[
+        str | None, typer.Option("--block", "-b", help="The block to take off.")
+    ] = None,
+    sequence: Annotated[
+        str | None, typer.Option(help="Blocks to take off in order, comma-separated: b6,b7,b5,b2.")
+    ] = None,
+    mode: Annotated[
+        str,
+        typer.Option(help="arm: the arm pulls the block out; vanish: it leaves the world at once."),
+    ] = "arm",
+    out: Annotated[
+        Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
+    ] = None,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print one JSON object on stdout.")
+    ] = False,
+    seed: Annotated[
+        int, typer.Option(help="Recorded in the manifest; the simulation is deterministic.")
+    ] = 0,
+    keep_going: Annotated[
+        bool, typer.Option("--keep-going", help="Go on after a step that made blocks move.")
+    ] = False,
+    pull_friction: Annotated[
+        float, typer.Option(help="Friction of the pulled block against its neighbours (paper: 0).")
+    ] = 0.0,
+    moved_cm: Annotated[
+        float | None, typer.Option(help="A block moved if displaced more than this (default 1 cm).")
+    ] = None,
+    moved_deg: Annotated[
+        float | None, typer.Option(help="... or turned more than this (default 5 degrees).")
+    ] = None,
+    log: Annotated[
+        bool, typer.Option(help="Write run.mcap (Foxglove); --no-log is faster.")
+    ] = True,
+    images: Annotated[bool, typer.Option(help="Put front-camera frames into the log.")] = True,
+) -> None:
+    """Take blocks off a pile in MuJoCo and report which others moved (exit code 1 if any did)."""
+    from .scene import check_block_names, load_scene
+
+    try:
+        spec = load_scene(scene)
+        blocks = _sequence_arg(block, sequence)
+        check_block_names(spec, "--sequence" if sequence else "--block", blocks)
+        if mode not in ("arm", "vanish"):
+            raise InputError([Problem("--mode", "", f"unknown mode '{mode}'; use arm or vanish")])
+        from .sim.params import DEFAULT
+        from .sim.runner import simulate as run_sim
+        from .sim.runner import with_thresholds
+
+        params = with_thresholds(DEFAULT, moved_cm, moved_deg)
+        result = run_sim(
+            spec, blocks, mode, out_dir=out, params=params, keep_going=keep_going,  # type: ignore[arg-type]
+            pull_friction=pull_friction, log=log, images=images, seed=seed,
+            command="disasm simulate " + " ".join(sys.argv[2:]),
+            progress=lambda text: typer.echo(text, err=True),
+        )  # fmt: skip
+    except DisasmError as exc:
+        raise _fail(exc) from None
+    except KeyboardInterrupt:
+        typer.echo("interrupted; the log was closed", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    if as_json:
+        typer.echo(json.dumps(result.to_json()))
+    else:
+        _print_run(result)
+    if result.collapsed:
+        raise typer.Exit(EXIT_NO)
+
+
+def _sequence_arg(block: str | None, sequence: str | None) -> list[str]:
+    if (block is None) == (sequence is None):
+        raise InputError(
+            [
+                Problem(
+                    "--block/--sequence", "", "give exactly one: --block B or --sequence B1,B2,..."
+                )
+            ]
+        )
+    blocks = [block] if block is not None else [b.strip() for b in sequence.split(",") if b.strip()]  # type: ignore[union-attr]
+    doubles = sorted({b for b in blocks if blocks.count(b) > 1})
+    if doubles:
+        raise InputError(
+            [
+                Problem(
+                    "--sequence",
+                    "",
+                    f"{', '.join(doubles)} appears twice; a block can be taken off once",
+                )
+            ]
+        )
+    if not blocks:
+        raise InputError([Problem("--sequence", "", "no blocks given")])
+    return blocks
+
+
+def _print_run(result: object) -> None:
+    from .sim.runner import RunOutcome
+
+    assert isinstance(result, RunOutcome)
+    typer.echo(f"{result.scene}: {result.mode} removal of {', '.join(result.sequence)}")
+    for s in result.steps:
+        worst = max(s.displacement_m.values(), default=0.0)
+        typer.echo(
+            f"  {s.block}: moved {', '.join(s.moved) or 'nothing'} "
+            f"(largest displacement {worst * 100:.1f} cm)"
+        )
+        if s.arm_contacts:
+            typer.echo(f"    warning: the arm touched {', '.join(s.arm_contacts)}")
+    if result.collapsed and len(result.steps) < len(result.sequence):
+        typer.echo(f"stopped after {result.steps[-1].block}: blocks moved (--keep-going goes on)")
+    typer.echo(
+        f"{result.sim_seconds:.1f} s simulated in {result.wall_seconds:.1f} s; "
+        f"folder {result.out_dir}"
+    )
+    if result.mcap:
+        typer.echo(f"log: {result.mcap} (open in Foxglove, or: disasm log {result.mcap})")
+
+
+@app.command("log")
+def log_command(
+    path: Annotated[Path, typer.Argument(help="An .mcap file written by disasm simulate.")],
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print one JSON object on stdout.")
+    ] = False,
+) -> None:
+    """Channels, message counts, events and the outcome of a run's MCAP log."""
+    from .log_reader import read_log
+
+    try:
+        summary = read_log(path)
+    except DisasmError as exc:
+        raise _fail(exc) from None
+    if as_json:
+        typer.echo(json.dumps({
+            "schema_version": SCHEMA_VERSION, "path": str(summary.path),
+            "channels": [vars(c) for c in summary.channels], "start_s": summary.start_s,
+            "end_s": summary.end_s, "outcome": summary.outcome,
+        }))  # fmt: skip
+        return
+    typer.echo(f"{summary.path}: {summary.end_s - summary.start_s:.1f} s of simulation")
+    for c in summary.channels:
+        typer.echo(f"  {c.topic:<16} {c.schema:<26} {c.messages:>6} messages")
+    for t, message in summary.events:
+        typer.echo(f"  {t:8.2f} s  {message}")
+    if summary.outcome is not None:
+        o = summary.outcome
+        verdict = "collapsed" if o.get("collapsed") else "nothing else moved"
+        typer.echo(f"outcome: {verdict}; moved: {', '.join(o.get('moved', [])) or 'none'}")
+
+
+@app.command()
+def view(scene: SceneArg) -> None:
+    """Open the scene in MuJoCo's viewer (needs a display; otherwise says what to open instead)."""
+    import os
+
+    from .errors import EXIT_ENVIRONMENT
+    from .scene import load_scene
+
+    try:
+        spec = load_scene(scene)
+    except DisasmError as exc:
+        raise _fail(exc) from None
+    try:
+        from .sim.mjcf import build_tree, to_xml
+        from .sim.runner import default_out_dir
+    except DisasmError as exc:
+        raise _fail(exc) from None
+
+    folder = default_out_dir(spec)
+    folder.mkdir(parents=True, exist_ok=True)
+    xml_path = folder / "scene.xml"
+    xml_path.write_text(to_xml(build_tree(spec)))
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        typer.echo(
+            f"no display here, so no viewer. The scene is in {xml_path}: on a machine with a "
+            f"screen run `python -m mujoco.viewer --mjcf={xml_path}`, or open a run's run.mcap "
+            "in Foxglove "
+            f"(disasm simulate {spec.name} --block B writes one).",
+            err=True,
+        )
+        raise typer.Exit(EXIT_ENVIRONMENT)
+    import mujoco.viewer
+
+    mujoco.viewer.launch_from_path(str(xml_path))
 
 
 def main() -> None:

@@ -26,6 +26,7 @@ CUP_SITE = "arm/cup_face"
 CUP_RADIUS_M = 0.03
 WRIST_TO_FACE_M = 0.166  # joint 6 axis to the cup face along the flange axis
 SHOULDER_HEIGHT_M = 0.36  # base to joint 2
+PLATFORM_LIFT_M = 1.5  # the platform raises the base at most this high
 SHOULDER_OFFSET_M = 0.45  # shoulder this far below (or above) the face centre: room to pull
 REACH_OUT_M = (0.47, 0.55, 0.63)  # horizontal shoulder-to-wrist distances tried at contact
 APPROACH_GAP_M = 0.08  # the cup pauses this far in front of the face before the approach
@@ -82,14 +83,20 @@ class Arm:
         self.mocap = model.body_mocapid[model.body("arm/base").id]
         self.cup_body = model.body("arm/cup").id
         self.arm_geoms = {
-            g for g in range(model.ngeom) if model.body(model.geom_bodyid[g]).name.startswith("arm/")
+            g
+            for g in range(model.ngeom)
+            if model.body(model.geom_bodyid[g]).name.startswith("arm/")
         }
         self.cup_geom = model.geom("arm/cup").id
         self._kin = mujoco.MjData(model)
         # the parts that must keep clear of the pile: every arm capsule but the cup (the base
         # and its platform stand well in front of the face)
         self._clear_geoms = np.array(
-            [g for g in sorted(self.arm_geoms) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE]
+            [
+                g
+                for g in sorted(self.arm_geoms)
+                if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE
+            ]
         )
 
     # ----------------------------------------------------------------------------- kinematics
@@ -104,7 +111,9 @@ class Arm:
         mujoco.mj_kinematics(self.model, kin)
         mujoco.mj_comPos(self.model, kin)
 
-    def ik(self, pos: np.ndarray, rot: np.ndarray, seed: np.ndarray, base: np.ndarray) -> np.ndarray | None:
+    def ik(
+        self, pos: np.ndarray, rot: np.ndarray, seed: np.ndarray, base: np.ndarray
+    ) -> np.ndarray | None:
         """Joint angles putting the cup face at (pos, rot), by damped least squares; or None."""
         q = seed.copy()
         jacp, jacr = np.zeros((3, self.model.nv)), np.zeros((3, self.model.nv))
@@ -142,11 +151,15 @@ class Arm:
                 return plan
         raise SimulationError(
             f"{scene.where(block)} block '{block.name}' cannot be reached: no platform position "
-            f"lets the arm put its cup on the front face at x = {face[0]:.2f} m, z = {face[2]:.2f} m "
+            f"(lift 0 to {PLATFORM_LIFT_M:.1f} m) "
+            f"lets the arm put its cup on the front face at x = {face[0]:.2f} m, "
+            f"z = {face[2]:.2f} m "
             f"and pull it {scene.depth + PULL_MARGIN_M:.2f} m straight out"
         )
 
-    def _try_plan(self, scene: Scene, block: Block, face: np.ndarray, base: np.ndarray) -> PullPlan | None:
+    def _try_plan(
+        self, scene: Scene, block: Block, face: np.ndarray, base: np.ndarray
+    ) -> PullPlan | None:
         """Straight lines in front of the face plane, so nothing but the cup nears the pile.
 
         The working pose is the end of the pull ("out", in front of the face at its height); the
@@ -163,14 +176,18 @@ class Arm:
             return None
         paths, q = [], q_out
         for a, b, step in ((out, pre, 0.01), (pre, contact, 0.005), (contact, out, 0.01)):
-            path = self._line(a, b, CUP_R, q, base, steps=max(2, math.ceil(np.linalg.norm(b - a) / step)))
+            path = self._line(
+                a, b, CUP_R, q, base, steps=max(2, math.ceil(np.linalg.norm(b - a) / step))
+            )
             if path is None:
                 return None
             paths.append(path)
             q = path[-1]
         forward, approach, pull = paths
         boxes = _boxes(scene)
-        if any(self._clearance(q, base, boxes) < ARM_CLEARANCE_M for q in (*forward, *approach, *pull)):
+        if any(
+            self._clearance(q, base, boxes) < ARM_CLEARANCE_M for q in (*forward, *approach, *pull)
+        ):
             return None
         q_drop = pull[-1].copy()
         side = 1.0 if block.cx < np.mean([b.cx for b in scene.blocks]) else -1.0
@@ -180,7 +197,9 @@ class Arm:
         t = _timed_line(wps, t, approach, APPROACH_GAP_M / 0.05, "contact")
         suction_on = t + 0.3
         wps.append(Waypoint(suction_on, approach[-1], "contact"))
-        t = _timed_line(wps, suction_on, pull, (scene.depth + PULL_MARGIN_M) / PULL_SPEED_MPS, "pull")
+        t = _timed_line(
+            wps, suction_on, pull, (scene.depth + PULL_MARGIN_M) / PULL_SPEED_MPS, "pull"
+        )
         t = _free_move(wps, t, pull[-1], q_drop, "carry")
         release = t + 0.2
         wps.append(Waypoint(release, q_drop, "release"))
@@ -232,7 +251,10 @@ class Arm:
         i = self.model.body(block_body(block.name)).id
         local = data.xmat[i].reshape(3, 3).T @ (data.site_xpos[self.site] - data.xpos[i])
         on_plane = abs(local[1] + scene.depth / 2) <= SUCTION_TOLERANCE_M
-        inside = abs(local[0]) <= block.w / 2 - CUP_RADIUS_M and abs(local[2]) <= block.h / 2 - CUP_RADIUS_M
+        inside = (
+            abs(local[0]) <= block.w / 2 - CUP_RADIUS_M
+            and abs(local[2]) <= block.h / 2 - CUP_RADIUS_M
+        )
         return bool(on_plane and inside)
 
     def suction_on(self, data: mujoco.MjData, block: str) -> None:
@@ -267,7 +289,11 @@ class Arm:
 # IK seeds for the working pose: elbow up with the shoulder below the face, elbow down above it
 _SEEDS = tuple(
     np.radians(q)
-    for q in ([90, 60, 0, -60, 0, -90, 0], [90, 100, 0, 40, 0, -50, 0], [90, -40, 0, -100, 0, 50, 0])
+    for q in (
+        [90, 60, 0, -60, 0, -90, 0],
+        [90, 100, 0, 40, 0, -50, 0],
+        [90, -40, 0, -100, 0, 50, 0],
+    )
 )
 
 
@@ -291,7 +317,8 @@ def _base_candidates(face: np.ndarray) -> list[np.ndarray]:
     can go that low, above it otherwise, then the other way round."""
     below = face[2] - SHOULDER_OFFSET_M - SHOULDER_HEIGHT_M
     above = face[2] + SHOULDER_OFFSET_M - SHOULDER_HEIGHT_M
-    heights = [h for h in ((below, above) if below >= 0.0 else (above,)) if h >= 0.0]
+    order = (below, above) if below >= 0.0 else (above,)
+    heights = [h for h in order if 0.0 <= h <= PLATFORM_LIFT_M]
     return [
         np.array([face[0], face[1] - out - WRIST_TO_FACE_M - CONTACT_GAP_M, h])
         for h in heights
@@ -318,7 +345,9 @@ def _free_move(wps: list[Waypoint], t0: float, q0: np.ndarray, q1: np.ndarray, p
     return t0 + duration
 
 
-def _timed_line(wps: list[Waypoint], t0: float, qs: list[np.ndarray], duration: float, phase: str) -> float:
+def _timed_line(
+    wps: list[Waypoint], t0: float, qs: list[np.ndarray], duration: float, phase: str
+) -> float:
     """Follow IK points of a straight line, timed with a minimum-jerk profile along it."""
     n = len(qs) - 1
     samples = max(2, math.ceil(duration / 0.02))

@@ -82,7 +82,10 @@ def build_tree(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> E
     ET.SubElement(visual, "global", offwidth=str(params.image_width_px),
                   offheight=str(params.image_height_px))  # fmt: skip
     ET.SubElement(visual, "quality", shadowsize="4096")
-    ET.SubElement(visual, "headlight", ambient="0.35 0.35 0.35", diffuse="0.5 0.5 0.5")
+    # lights sum to about 1, so block colours render as written in the scene (not washed out)
+    ET.SubElement(
+        visual, "headlight", ambient="0.3 0.3 0.3", diffuse="0.3 0.3 0.3", specular="0 0 0"
+    )
     default = ET.SubElement(root, "default")
     ET.SubElement(
         default, "geom", condim="4", friction=_f(scene.friction, params.torsional_friction, 1e-4),
@@ -94,12 +97,14 @@ def build_tree(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> E
     ET.SubElement(asset, "material", name="floor", texture="grid", texrepeat="8 8")
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", name="sun", pos="0 -3 4", dir="0 0.6 -0.8", directional="true",
-                  diffuse="0.6 0.6 0.6", castshadow="false")  # fmt: skip
+                  diffuse="0.4 0.4 0.4", specular="0.05 0.05 0.05", castshadow="false")  # fmt: skip
     ET.SubElement(world, "geom", name="floor", type="plane", material="floor",
                   size=_f(FLOOR_HALF_SIZE_M, FLOOR_HALF_SIZE_M, 0.1))  # fmt: skip
     _cameras(world, scene, params)
     for b in scene.blocks:
-        body = ET.SubElement(world, "body", name=block_body(b.name), pos=_f(b.cx, 0.0, b.z + b.h / 2))
+        body = ET.SubElement(
+            world, "body", name=block_body(b.name), pos=_f(b.cx, 0.0, b.z + b.h / 2)
+        )
         ET.SubElement(body, "freejoint", name=block_body(b.name))
         ET.SubElement(body, "geom", name=block_body(b.name), type="box",
                       size=_f(b.w / 2, scene.depth / 2, b.h / 2), mass=_f(b.mass),
@@ -122,8 +127,8 @@ def _add_arm(root: ET.Element, scene: Scene) -> None:
     root.append(arm.find("actuator"))  # type: ignore[arg-type]
     equality = ET.SubElement(root, "equality")
     for b in scene.blocks:
-        ET.SubElement(equality, "weld", name=SUCTION_PREFIX + b.name, body1="arm/cup",
-                      body2=block_body(b.name), active="false", solref=_f(*WELD_SOLREF))  # fmt: skip
+        weld = {"name": SUCTION_PREFIX + b.name, "body1": "arm/cup", "body2": block_body(b.name)}
+        ET.SubElement(equality, "weld", **weld, active="false", solref=_f(*WELD_SOLREF))
 
 
 def _cameras(world: ET.Element, scene: Scene, params: SimParams) -> None:

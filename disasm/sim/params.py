@@ -28,8 +28,8 @@ class SimParams:
     rest_speed_mps: float = 1e-3
     rest_spin_radps: float = 1e-2
     rest_window_s: float = 0.1
-    presettle_s: float = 0.3  # intact pile, before any snapshot (initial contact penetration)
-    stability_check_s: float = 2.0  # intact pile must then stay put this long
+    presettle_s: float = 0.3  # intact pile settling into its contacts (sub-millimetre)...
+    stability_check_s: float = 2.0  # ... and then staying put; both measured from the scene
     settle_max_s: float = 4.0  # after a removal: run until at rest, at most this long
     settle_min_s: float = 0.5  # ... and at least this long (a collapse may start slowly)
     # rendering of the front camera

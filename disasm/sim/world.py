@@ -150,18 +150,23 @@ class World:
         return Motion(disp, rot, moved)
 
     def check_at_rest(self) -> float:
-        """Pre-settle the intact pile, then require it to stay put; returns simulated seconds."""
+        """The intact pile must stay where the scene puts it; returns simulated seconds.
+
+        Measured from the scene's own poses, not after the pre-settle: a pile that collapses
+        within the first fraction of a second must not pass for one at rest.
+        """
         p = self.params
-        self.run(p.presettle_s)
         before = self.poses()
-        self.run(p.stability_check_s)
+        self.run(p.presettle_s + p.stability_check_s)
         motion = self.motion_since(before)
         if motion.moved:
             worst = max(motion.moved, key=lambda n: motion.displacement_m[n])
             raise SimulationError(
                 f"scene {self.scene.name} is not stable at rest: {worst} moved "
-                f"{motion.displacement_m[worst] * 100:.1f} cm (turned {motion.rotation_deg[worst]:.1f}°) "
-                f"in {p.stability_check_s:.1f} s; fix its geometry (docs/scene-format.md)"
+                f"{motion.displacement_m[worst] * 100:.1f} cm "
+                f"(turned {motion.rotation_deg[worst]:.1f}°) "
+                f"in {p.presettle_s + p.stability_check_s:.1f} s; fix its geometry "
+                "(docs/scene-format.md)"
             )
         return p.presettle_s + p.stability_check_s
 
@@ -200,7 +205,9 @@ class World:
         self.data.qvel[arm.dadr] = 0.0
         self.data.ctrl[arm.actuators] = plan.waypoints[0].q
         mujoco.mj_forward(self.model, self.data)
-        self.note(f"platform in front of {block} at x = {plan.base[0]:.2f} m, height {plan.base[2]:.2f} m")
+        self.note(
+            f"platform in front of {block} at x = {plan.base[0]:.2f} m, height {plan.base[2]:.2f} m"
+        )
         times = np.array([w.t for w in plan.waypoints])
         qs = np.array([w.q for w in plan.waypoints])
         start, dt = self.time, self.model.opt.timestep
@@ -227,7 +234,9 @@ class World:
             self.step()
             if held and arm.weld_force(self.data, block) > _hold_limit():
                 arm.suction_off(self.data, block)
-                self.note(f"suction lost {block}: the hold needed more than the cup's limit", "warning")
+                self.note(
+                    f"suction lost {block}: the hold needed more than the cup's limit", "warning"
+                )
                 held, released = False, True
             self._watch_arm_contacts(block_geoms, block)
         self.vanish(block)  # collected from the drop zone
@@ -251,7 +260,11 @@ class World:
         arm = self.arm
         for c in self.data.contact[: self.data.ncon]:
             for a, b in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
-                if a in arm.arm_geoms and b in block_geoms and not (a == arm.cup_geom and block_geoms[b] == pulled):
+                if (
+                    a in arm.arm_geoms
+                    and b in block_geoms
+                    and not (a == arm.cup_geom and block_geoms[b] == pulled)
+                ):
                     self.arm_contacts.append((self.time, self.model.geom(a).name, block_geoms[b]))
 
     def set_contacts(self, block: str, on: bool) -> None:

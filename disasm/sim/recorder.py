@@ -1,0 +1,153 @@
+"""What of a running world goes into the MCAP log, and how often.
+
+Transforms of every block and arm body at TF_HZ, a front-camera frame at IMAGE_HZ, and every
+event as it happens. Blocks and arm links are sent once as frame-locked primitives, so the
+transforms alone animate them in Foxglove.
+"""
+
+from __future__ import annotations
+
+import os
+
+import mujoco
+import numpy as np
+
+from ..errors import EnvironmentProblem
+from ..log import McapLog, stamp
+from .mjcf import BLOCK_PREFIX, FRONT_CAMERA
+from .world import World
+
+TF_HZ = 25.0
+IMAGE_HZ = 5.0
+IMAGE_SIZE_PX = (640, 480)  # the log's frames; perception renders its own, larger ones
+JPEG_QUALITY = 85
+
+
+def open_renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Renderer:
+    """An offscreen renderer, or a clear error naming MUJOCO_GL when no GL context can be made."""
+    try:
+        return mujoco.Renderer(model, height, width)
+    except Exception as exc:  # MuJoCo raises several types, depending on the backend
+        backend = os.environ.get("MUJOCO_GL", "(unset)")
+        raise EnvironmentProblem(
+            f"cannot render offscreen with MUJOCO_GL={backend}: {exc}. On a machine without a "
+            "screen use MUJOCO_GL=egl (Mesa's EGL works on the CPU), or run without images "
+            "(--no-images)"
+        ) from None
+
+
+def _xyzw(wxyz: np.ndarray) -> dict[str, float]:
+    return {"x": float(wxyz[1]), "y": float(wxyz[2]), "z": float(wxyz[3]), "w": float(wxyz[0])}
+
+
+def _xyz(v: np.ndarray) -> dict[str, float]:
+    return {"x": float(v[0]), "y": float(v[1]), "z": float(v[2])}
+
+
+class Recorder:
+    """Hooked into World.on_step; writes the log as the world runs."""
+
+    def __init__(self, world: World, log: McapLog, images: bool = True):
+        self.world, self.log = world, log
+        m = world.model
+        self.bodies = [
+            b for b in range(1, m.nbody) if m.body(b).name.startswith((BLOCK_PREFIX, "arm/"))
+        ]
+        dt = m.opt.timestep
+        self.tf_every = max(1, round(1.0 / (TF_HZ * dt)))
+        self.image_every = max(1, round(1.0 / (IMAGE_HZ * dt)))
+        self.steps = 0
+        self.events_seen = 0
+        self.renderer = open_renderer(m, *IMAGE_SIZE_PX) if images else None
+        self.removed: set[str] = set()
+        self._send_scene()
+        self.record()
+
+    def __call__(self, world: World) -> None:
+        self.steps += 1
+        if self.steps % self.tf_every == 0:
+            self._transforms()
+        if self.renderer is not None and self.steps % self.image_every == 0:
+            self._image()
+        self._events()
+
+    def record(self) -> None:
+        """Write the present state at once (start, end, after a removal)."""
+        self._transforms()
+        if self.renderer is not None:
+            self._image()
+        self._events()
+
+    def close(self) -> None:
+        self._events()
+        if self.renderer is not None:
+            self.renderer.close()
+            self.renderer = None
+
+    # ------------------------------------------------------------------------- messages
+
+    def _send_scene(self) -> None:
+        m, t = self.world.model, self.world.time
+        entities = []
+        for b in self.bodies:
+            prims = {"cubes": [], "cylinders": []}
+            for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
+                kind = m.geom_type[g]
+                size = m.geom_size[g]
+                pose = {"position": _xyz(m.geom_pos[g]), "orientation": _xyzw(m.geom_quat[g])}
+                rgba = m.geom_rgba[g]
+                color = {
+                    "r": float(rgba[0]),
+                    "g": float(rgba[1]),
+                    "b": float(rgba[2]),
+                    "a": float(rgba[3]),
+                }
+                if kind == mujoco.mjtGeom.mjGEOM_BOX:
+                    prims["cubes"].append({"pose": pose, "size": _xyz(2 * size), "color": color})
+                elif kind in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
+                    length = 2 * size[1] + (
+                        2 * size[0] if kind == mujoco.mjtGeom.mjGEOM_CAPSULE else 0
+                    )
+                    prims["cylinders"].append({
+                        "pose": pose, "size": _xyz(np.array([2 * size[0], 2 * size[0], length])),
+                        "bottom_scale": 1.0, "top_scale": 1.0, "color": color,
+                    })  # fmt: skip
+            name = m.body(b).name
+            entities.append({
+                "timestamp": stamp(t), "frame_id": name, "id": name, "lifetime": stamp(0.0),
+                "frame_locked": True, "metadata": [{"key": "body", "value": name}],
+                "arrows": [], "spheres": [], "lines": [], "triangles": [], "texts": [],
+                "models": [],
+                **prims,
+            })  # fmt: skip
+        self.log.write("/scene", t, {"deletions": [], "entities": entities})
+
+    def _transforms(self) -> None:
+        d, t = self.world.data, self.world.time
+        self.log.write("/tf", t, {"transforms": [
+            {"timestamp": stamp(t), "parent_frame_id": "world",
+             "child_frame_id": self.world.model.body(b).name,
+             "translation": _xyz(d.xpos[b]), "rotation": _xyzw(d.xquat[b])}
+            for b in self.bodies
+        ]})  # fmt: skip
+        gone = set(self.world.removed) - self.removed
+        if gone:
+            self.removed |= gone
+            self.log.write("/scene", t, {"entities": [], "deletions": [
+                {"timestamp": stamp(t), "type": 0, "id": BLOCK_PREFIX + n} for n in sorted(gone)
+            ]})  # fmt: skip
+
+    def _image(self) -> None:
+        import cv2
+
+        self.renderer.update_scene(self.world.data, camera=FRONT_CAMERA)
+        rgb = self.renderer.render()
+        ok, jpeg = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY])
+        if ok:
+            self.log.image(self.world.time, jpeg.tobytes())
+
+    def _events(self) -> None:
+        events = self.world.events
+        for e in events[self.events_seen :]:
+            self.log.event(e.time, e.message, e.level)
+        self.events_seen = len(events)

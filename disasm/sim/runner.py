@@ -1,0 +1,220 @@
+"""One simulated run: settle the pile, take blocks off in order, record what moved.
+
+A run writes a self-describing folder: `scene.xml` (open it with MuJoCo's viewer),
+`manifest.json`, `run.mcap` (open it in Foxglove) and `outcome.json`.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Literal
+
+import mujoco
+import numpy as np
+
+from .. import __version__
+from ..errors import InputError, Problem
+from ..log import McapLog
+from ..scene import Scene
+from .mjcf import build_tree, to_xml
+from .params import DEFAULT, SimParams
+from .recorder import Recorder
+from .world import World
+
+Mode = Literal["arm", "vanish"]
+SCHEMA_VERSION = 1
+
+
+@dataclass(frozen=True)
+class StepOutcome:
+    block: str
+    moved: tuple[str, ...]
+    displacement_m: dict[str, float]
+    rotation_deg: dict[str, float]
+    sim_seconds: float
+    arm_contacts: tuple[str, ...] = ()  # blocks touched by an arm part other than the cup
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    scene: str
+    mode: Mode
+    sequence: tuple[str, ...]
+    steps: tuple[StepOutcome, ...]
+    collapsed: bool
+    interrupted: bool
+    out_dir: Path
+    mcap: Path | None
+    sim_seconds: float
+    wall_seconds: float
+    params: SimParams = field(default=DEFAULT)
+
+    @property
+    def moved(self) -> tuple[str, ...]:
+        seen: list[str] = []
+        for s in self.steps:
+            seen += [b for b in s.moved if b not in seen]
+        return tuple(seen)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "schema_version": SCHEMA_VERSION,
+            "scene": self.scene,
+            "mode": self.mode,
+            "steps": [_step_json(s) for s in self.steps],
+            "moved": list(self.moved),
+            "collapsed": self.collapsed,
+            "interrupted": self.interrupted,
+            "thresholds": {"moved_m": self.params.moved_m, "moved_deg": self.params.moved_deg},
+            "mcap": str(self.mcap) if self.mcap else None,
+            "sim_seconds": round(self.sim_seconds, 3),
+            "wall_seconds": round(self.wall_seconds, 3),
+        }
+
+
+def _step_json(s: StepOutcome) -> dict[str, Any]:
+    return {
+        "block": s.block,
+        "moved": list(s.moved),
+        "displacement": {k: round(v, 6) for k, v in s.displacement_m.items()},
+        "rotation_deg": {k: round(v, 3) for k, v in s.rotation_deg.items()},
+        "arm_contacts": list(s.arm_contacts),
+    }
+
+
+def default_out_dir(scene: Scene, root: Path = Path("runs")) -> Path:
+    return root / f"{time.strftime('%Y%m%d-%H%M%S')}_{scene.name}"
+
+
+def simulate(
+    scene: Scene,
+    sequence: Sequence[str],
+    mode: Mode = "arm",
+    out_dir: Path | None = None,
+    params: SimParams = DEFAULT,
+    keep_going: bool = False,
+    pull_friction: float = 0.0,
+    log: bool = True,
+    images: bool = True,
+    seed: int = 0,
+    command: str = "",
+    progress: Callable[[str], None] | None = None,
+) -> RunOutcome:
+    """Take `sequence` off `scene` in order and report which blocks moved at each step."""
+    out = out_dir or default_out_dir(scene)
+    _prepare(out)
+    xml = to_xml(build_tree(scene, params, arm=mode == "arm"))
+    (out / "scene.xml").write_text(xml)
+    manifest = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    world = World.from_xml(scene, xml, params)
+    if mode == "arm":
+        world.park_arm()
+    mcap = out / "run.mcap" if log else None
+    writer = McapLog(mcap, manifest) if mcap else None
+    recorder = Recorder(world, writer, images=images) if writer else None
+    world.on_step = recorder
+    steps: list[StepOutcome] = []
+    collapsed = interrupted = False
+    start = time.perf_counter()
+    try:
+        world.check_at_rest()
+        world.note("pile at rest")
+        for i, block in enumerate(sequence, 1):
+            if progress:
+                progress(
+                    f"[{i}/{len(sequence)}] {block}: {'pulling' if mode == 'arm' else 'removing'}"
+                )
+            step = _remove(world, block, mode, pull_friction)
+            steps.append(step)
+            world.note(f"after {block}: moved {', '.join(step.moved) or 'nothing'}",
+                       "warning" if step.moved else "info")  # fmt: skip
+            if progress:
+                progress(
+                    f"[{i}/{len(sequence)}] {block}: moved {', '.join(step.moved) or 'nothing'}"
+                )
+            if step.moved:
+                collapsed = True
+                if not keep_going:
+                    break
+    except KeyboardInterrupt:
+        interrupted = True
+        world.note("interrupted", "error")
+    finally:
+        result = RunOutcome(
+            scene.name, mode, tuple(sequence), tuple(steps), collapsed, interrupted, out, mcap,
+            world.time, time.perf_counter() - start, params,
+        )  # fmt: skip
+        if recorder:
+            recorder.record()
+            recorder.close()
+        if writer:
+            writer.write("/disasm/outcome", world.time, result.to_json())
+            writer.close()
+        (out / "outcome.json").write_text(json.dumps(result.to_json(), indent=2) + "\n")
+    if interrupted:
+        raise KeyboardInterrupt
+    return result
+
+
+def _remove(world: World, block: str, mode: Mode, pull_friction: float) -> StepOutcome:
+    before = world.poses()
+    t0 = world.time
+    contacts_before = len(world.arm_contacts)
+    if mode == "vanish":
+        world.vanish(block)
+    else:
+        world.pull(block, pull_friction)
+    world.settle(world.params.settle_max_s, world.params.settle_min_s)
+    motion = world.motion_since(before)
+    touched = tuple(sorted({b for _, _, b in world.arm_contacts[contacts_before:]}))
+    return StepOutcome(block, motion.moved, motion.displacement_m, motion.rotation_deg,
+                       world.time - t0, touched)  # fmt: skip
+
+
+def _prepare(out: Path) -> None:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(
+            [
+                Problem(
+                    "--out",
+                    "",
+                    f"cannot write to '{out}': {exc.strerror or exc}; choose another folder",
+                )
+            ]
+        ) from None
+
+
+def _manifest(
+    scene: Scene, sequence: Sequence[str], mode: Mode, params: SimParams, seed: int, command: str,
+    pull_friction: float,
+) -> dict[str, Any]:  # fmt: skip
+    return {
+        "disasm": __version__, "mujoco": mujoco.__version__, "numpy": np.__version__,
+        "python": platform.python_version(), "command": command or " ".join(sys.argv),
+        "seed": seed, "scene": scene.name, "scene_file": scene.source, "mode": mode,
+        "sequence": list(sequence), "pull_friction": pull_friction, "params": params.manifest(),
+        "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
+    }  # fmt: skip
+
+
+def with_thresholds(
+    params: SimParams, moved_cm: float | None, moved_deg: float | None
+) -> SimParams:
+    changes: dict[str, float] = {}
+    if moved_cm is not None:
+        changes["moved_m"] = moved_cm / 100
+    if moved_deg is not None:
+        changes["moved_deg"] = moved_deg
+    return replace(params, **changes) if changes else params
