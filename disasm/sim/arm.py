@@ -42,6 +42,9 @@ IK_TOL_M, IK_TOL_RAD, IK_DAMPING, IK_ITERS = 1e-4, 1e-3, 0.02, 300
 STOW_Q = np.radians([90.0, -10.0, 0.0, 20.0, 0.0, 80.0, 0.0])
 
 ARM_CLEARANCE_M = 0.005  # no arm part but the cup may come closer than this to any block
+CARRY_CLEARANCE_M = 0.02  # the held block keeps this far from the pile while swung aside
+CARRY_BACK_M = (0.8, 1.2)  # the platform backs away this far with the block before the swing
+CARRY_BACK_S = 2.0  # ... taking this long
 IK_STEP_RAD = 0.2  # at most this much joint motion per iteration (large errors, wild steps)
 
 # The cup's orientation for every pull: its axis (site z) along +y. The cup is round, so its
@@ -54,6 +57,7 @@ class Waypoint:
     t: float  # seconds from the start of the plan
     q: np.ndarray  # 7 joint targets
     phase: str  # approach, contact, pull, carry, release, home
+    base: np.ndarray | None = None  # where the platform is (None: where it was)
 
 
 @dataclass(frozen=True)
@@ -189,10 +193,11 @@ class Arm:
             self._clearance(q, base, boxes) < ARM_CLEARANCE_M for q in (*forward, *approach, *pull)
         ):
             return None
-        q_drop = pull[-1].copy()
-        side = 1.0 if block.cx < np.mean([b.cx for b in scene.blocks]) else -1.0
-        q_drop[0] = np.clip(q_drop[0] + side * math.radians(DROP_SWING_DEG), *self.range[0])
-        wps: list[Waypoint] = [Waypoint(0.0, q_out, "approach")]
+        carry = self._plan_carry(scene, block, pull[-1], base, boxes)
+        if carry is None:
+            return None
+        back, q_drop = carry
+        wps: list[Waypoint] = [Waypoint(0.0, q_out, "approach", base)]
         t = _timed_line(wps, 0.0, forward, _line_time(out, pre), "approach")
         t = _timed_line(wps, t, approach, APPROACH_GAP_M / 0.05, "contact")
         suction_on = t + 0.3
@@ -200,6 +205,7 @@ class Arm:
         t = _timed_line(
             wps, suction_on, pull, (scene.depth + PULL_MARGIN_M) / PULL_SPEED_MPS, "pull"
         )
+        t = _drive(wps, t, pull[-1], base, back, "carry")
         t = _free_move(wps, t, pull[-1], q_drop, "carry")
         release = t + 0.2
         wps.append(Waypoint(release, q_drop, "release"))
@@ -227,9 +233,42 @@ class Arm:
             qs.append(q)
         return qs
 
+    def _plan_carry(
+        self, scene: Scene, block: Block, q_out: np.ndarray, base: np.ndarray, boxes: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """Where the platform backs away to, and the swing of joint 1 there, keeping the held
+        block and the arm clear of the pile: a wide block's rear corner would swing into the
+        pile if the arm turned right in front of it."""
+        pile = np.array([i for i, b in enumerate(scene.blocks) if b.name != block.name], dtype=int)
+        others = boxes[pile]
+        corners = _held_block_points(scene, block)
+        centre_side = 1.0 if block.cx < np.mean([b.cx for b in scene.blocks]) else -1.0
+        for distance in CARRY_BACK_M:
+            back = base - np.array([0.0, distance, 0.0])
+            for side in (centre_side, -centre_side):
+                q_drop = q_out.copy()
+                q_drop[0] = q_out[0] + side * math.radians(DROP_SWING_DEG)
+                if not self.range[0, 0] <= q_drop[0] <= self.range[0, 1]:
+                    continue
+                swing = [q_out + s * (q_drop - q_out) for s in np.linspace(0, 1, 16)]
+                if all(self._carry_clear(q, back, corners, others) for q in swing):
+                    return back, q_drop
+        return None
+
+    def _carry_clear(
+        self, q: np.ndarray, base: np.ndarray, corners: np.ndarray, others: np.ndarray
+    ) -> bool:
+        if self._clearance(q, base, others) < ARM_CLEARANCE_M:
+            return False
+        p, r = self.site_pose(self._kin)  # _clearance left the kinematics at q
+        points = p + corners @ r.T
+        return _distance_to_boxes(points, others) >= CARRY_CLEARANCE_M
+
     def _clearance(self, q: np.ndarray, base: np.ndarray, boxes: np.ndarray) -> float:
         """Smallest distance between an arm capsule (not the cup) and a block, at pose q."""
         self._fk(q, base)
+        if len(boxes) == 0:
+            return np.inf
         kin, m = self._kin, self.model
         g = self._clear_geoms
         axis = kin.geom_xmat[g].reshape(-1, 3, 3)[:, :, 2]
@@ -306,6 +345,25 @@ def _rotation_error(target: np.ndarray, current: np.ndarray) -> np.ndarray:
     return vel
 
 
+def _held_block_points(scene: Scene, block: Block) -> np.ndarray:
+    """Points on the edges of the block held by the cup, in the cup-face frame (cup z = +y)."""
+    # cup frame (CUP_R): x_cup = -z world, y_cup = -x world, z_cup = +y world (into the block)
+    xs = np.linspace(-block.h / 2, block.h / 2, 3)
+    ys = np.linspace(-block.w / 2, block.w / 2, 5)
+    zs = np.linspace(0.0, scene.depth, 3)
+    grid = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1).reshape(-1, 3)
+    return grid[
+        (np.abs(grid[:, 0]) == xs[-1]) | (np.abs(grid[:, 1]) == ys[-1]) | (grid[:, 2] == zs[-1])
+    ]
+
+
+def _distance_to_boxes(points: np.ndarray, boxes: np.ndarray) -> float:
+    gap = np.maximum(boxes[None, :, 0] - points[:, None], 0.0) + np.maximum(
+        points[:, None] - boxes[None, :, 1], 0.0
+    )
+    return float(np.linalg.norm(gap, axis=2).min()) if len(boxes) else np.inf
+
+
 def _boxes(scene: Scene) -> np.ndarray:
     """Each block as its (min corner, max corner) in the world, shape (n, 2, 3)."""
     half_d = scene.depth / 2
@@ -329,6 +387,18 @@ def _base_candidates(face: np.ndarray) -> list[np.ndarray]:
 def _line_time(a: np.ndarray, b: np.ndarray) -> float:
     """Duration of a free Cartesian move of the cup (about 0.25 m/s, at least half a second)."""
     return max(0.5, float(np.linalg.norm(b - a)) / 0.25)
+
+
+def _drive(
+    wps: list[Waypoint], t0: float, q: np.ndarray, start: np.ndarray, end: np.ndarray, phase: str
+) -> float:
+    """The platform moves from start to end (minimum jerk), the arm holding its pose."""
+    n = max(2, math.ceil(CARRY_BACK_S / 0.05))
+    for k in range(1, n + 1):
+        wps.append(
+            Waypoint(t0 + CARRY_BACK_S * k / n, q, phase, start + _min_jerk(k / n) * (end - start))
+        )
+    return t0 + CARRY_BACK_S
 
 
 def _min_jerk(s: float) -> float:

@@ -210,19 +210,18 @@ class World:
         )
         times = np.array([w.t for w in plan.waypoints])
         qs = np.array([w.q for w in plan.waypoints])
-        start, dt = self.time, self.model.opt.timestep
+        bases = np.array(_fill_bases(plan))
+        start = self.time
         held = released = False
-        block_geoms = {self.model.body_geomadr[self.body_id(n)]: n for n in self.present()}
+        # the pile is every block still in it but the one being pulled (once gripped, it is the
+        # arm's; a tall one may lean on the wrist after release, far from the pile)
+        block_geoms = {
+            self.model.body_geomadr[self.body_id(n)]: n for n in self.present() if n != block
+        }
         while self.time - start < plan.duration:
             t = self.time - start
-            k = int(np.searchsorted(times, t))
-            if k == 0:
-                q_ref = qs[0]
-            elif k >= len(times):
-                q_ref = qs[-1]
-            else:
-                s = (t - times[k - 1]) / (times[k] - times[k - 1])
-                q_ref = qs[k - 1] + s * (qs[k] - qs[k - 1])
+            q_ref, base_ref = _interpolate(times, qs, t), _interpolate(times, bases, t)
+            self.data.mocap_pos[arm.mocap] = base_ref
             self.data.ctrl[arm.actuators] = q_ref
             if not held and not released and t >= plan.suction_on_at:
                 self._grip(spec, pull_friction)
@@ -238,10 +237,9 @@ class World:
                     f"suction lost {block}: the hold needed more than the cup's limit", "warning"
                 )
                 held, released = False, True
-            self._watch_arm_contacts(block_geoms, block)
+            self._watch_arm_contacts(block_geoms)
         self.vanish(block)  # collected from the drop zone
         self.note(f"{block} collected from the drop zone")
-        del dt
 
     def _grip(self, spec, pull_friction: float) -> None:
         arm = self.arm
@@ -256,16 +254,12 @@ class World:
         arm.suction_on(self.data, spec.name)
         self.note(f"suction on: {spec.name}")
 
-    def _watch_arm_contacts(self, block_geoms: dict[int, str], pulled: str) -> None:
+    def _watch_arm_contacts(self, pile_geoms: dict[int, str]) -> None:
         arm = self.arm
         for c in self.data.contact[: self.data.ncon]:
             for a, b in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
-                if (
-                    a in arm.arm_geoms
-                    and b in block_geoms
-                    and not (a == arm.cup_geom and block_geoms[b] == pulled)
-                ):
-                    self.arm_contacts.append((self.time, self.model.geom(a).name, block_geoms[b]))
+                if a in arm.arm_geoms and b in pile_geoms:
+                    self.arm_contacts.append((self.time, self.model.geom(a).name, pile_geoms[b]))
 
     def set_contacts(self, block: str, on: bool) -> None:
         g = self.model.body_geomadr[self.body_id(block)]
@@ -283,3 +277,23 @@ def _suction_tolerance() -> float:
     from .arm import SUCTION_TOLERANCE_M
 
     return SUCTION_TOLERANCE_M
+
+
+def _interpolate(times: np.ndarray, values: np.ndarray, t: float) -> np.ndarray:
+    """Piecewise-linear value at time t of a sampled trajectory (held at both ends)."""
+    k = int(np.searchsorted(times, t))
+    if k == 0:
+        return values[0]
+    if k >= len(times):
+        return values[-1]
+    s = (t - times[k - 1]) / (times[k] - times[k - 1])
+    return values[k - 1] + s * (values[k] - values[k - 1])
+
+
+def _fill_bases(plan) -> list[np.ndarray]:
+    """The platform position at every waypoint (a waypoint without one keeps the last)."""
+    out, last = [], plan.base
+    for w in plan.waypoints:
+        last = w.base if w.base is not None else last
+        out.append(last)
+    return out
