@@ -30,8 +30,8 @@ bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_sim.py
 
 lint: setup
-	$(BIN)/ruff check disasm tests bench
-	$(BIN)/ruff format --check disasm tests bench
+	$(BIN)/ruff check disasm tests bench scripts
+	$(BIN)/ruff format --check disasm tests bench scripts
 
 format: setup
 	$(BIN)/ruff format disasm tests bench

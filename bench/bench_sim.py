@@ -12,8 +12,8 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from disasm.scene import load_scene  # noqa: E402
-from disasm.sim.runner import simulate  # noqa: E402
+from disasm.scene import load_scene
+from disasm.sim.runner import simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 CASES = [  # (label, mode, sequence, log, target ratio)
@@ -31,7 +31,10 @@ def main() -> None:
         for i, (label, mode, seq, log, target) in enumerate(CASES):
             r = simulate(scene, seq, mode, out_dir=Path(tmp) / str(i), log=log)  # type: ignore[arg-type]
             ratio = r.sim_seconds / r.wall_seconds
-            text = f"{label:<32} {r.sim_seconds:6.1f} s sim in {r.wall_seconds:5.1f} s wall: {ratio:5.1f}x"
+            text = (
+                f"{label:<32} {r.sim_seconds:6.1f} s sim in {r.wall_seconds:5.1f} s wall: "
+                f"{ratio:5.1f}x"
+            )
             if target is not None:
                 text += f"   target >= {target:.0f}x   {'ok' if ratio >= target else 'MISSED'}"
             print(text, flush=True)
