@@ -22,14 +22,16 @@ def test_readme_opens_with_the_two_commands():
     assert [line.split("#")[0].strip() for line in first] == ["make demo", "make test"]
 
 
-def test_readme_console_transcripts_are_real_output():
+def test_readme_console_transcripts_are_real_output(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # `disasm simulate` writes its run folder here
     for block in fenced(ROOT / "README.md", "console"):
         command, *shown = block.rstrip("\n").splitlines()
         args = command.removeprefix("$ disasm ").split()
         result = CliRunner().invoke(app, args)
-        printed = (result.stderr + result.stdout).splitlines()  # --explain writes stderr first
         expected = [line for line in shown if line != "..."]
-        assert printed[: len(expected)] == expected, command
+        # data goes to stdout; --explain writes its trace to stderr, before the plan
+        streams = (result.stdout.splitlines(), (result.stderr + result.stdout).splitlines())
+        assert any(lines[: len(expected)] == expected for lines in streams), command
 
 
 def test_scene_format_example_loads():
