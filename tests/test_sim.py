@@ -86,37 +86,36 @@ def test_a_pile_that_is_not_at_rest_is_rejected():
         world_of(tipping, arm=False).check_at_rest()
 
 
-def test_vanish_the_bottom_of_a_tower_and_the_rest_falls():
-    tower = scene_of(
-        [("b1", 0, 0, 0.3, 0.2, 2), ("b2", 0, 0.2, 0.3, 0.2, 2), ("b3", 0, 0.4, 0.3, 0.2, 2)]
-    )
-    w = world_of(tower, arm=False)
-    w.check_at_rest()
-    before = w.poses()
-    w.vanish("b1")
-    w.settle(4.0, 0.5)
-    assert w.motion_since(before).moved == ("b2", "b3")
+TOWER = scene_of(
+    [("b1", 0, 0, 0.3, 0.2, 2), ("b2", 0, 0.2, 0.3, 0.2, 2), ("b3", 0, 0.4, 0.3, 0.2, 2)]
+)
 
 
-def test_vanish_the_top_and_nothing_moves():
-    tower = scene_of(
-        [("b1", 0, 0, 0.3, 0.2, 2), ("b2", 0, 0.2, 0.3, 0.2, 2), ("b3", 0, 0.4, 0.3, 0.2, 2)]
-    )
-    w = world_of(tower, arm=False)
+def remove(scene, block: str, arm: bool = False) -> tuple[tuple[str, ...], World]:
+    """Settle, take `block` off (vanish, or the arm pulls it), settle: what moved, and the world."""
+    w = world_of(scene, arm=arm)
     w.check_at_rest()
     before = w.poses()
-    w.vanish("b3")
+    if arm:
+        w.pull(block)
+    else:
+        w.vanish(block)
     w.settle(4.0, 0.5)
-    assert w.motion_since(before).moved == ()
+    return w.motion_since(before).moved, w
+
+
+def moved_after_vanish(scene, block: str) -> tuple[str, ...]:
+    return remove(scene, block)[0]
+
+
+@pytest.mark.parametrize(("block", "moved"), [("b1", ("b2", "b3")), ("b3", ())])
+def test_vanish_from_a_tower(block, moved):
+    # the bottom: everything above falls; the top: nothing moves
+    assert moved_after_vanish(TOWER, block) == moved
 
 
 def test_vanish_c2_b10_drops_b6_and_b7_as_in_the_paper(bundled):
-    w = world_of(bundled["c2"], arm=False)
-    w.check_at_rest()
-    before = w.poses()
-    w.vanish("b10")
-    w.settle(4.0, 0.5)
-    assert w.motion_since(before).moved == ("b6", "b7")
+    assert moved_after_vanish(bundled["c2"], "b10") == ("b6", "b7")
 
 
 def _cup_at_face(w: World, block: str) -> None:
@@ -174,12 +173,8 @@ def test_a_block_smaller_than_the_cup_cannot_be_gripped():
 
 @pytest.mark.slow
 def test_arm_pulls_c2_b6_and_nothing_else_moves(bundled):
-    w = world_of(bundled["c2"])
-    w.check_at_rest()
-    before = w.poses()
-    w.pull("b6")
-    w.settle(4.0, 0.5)
-    assert w.motion_since(before).moved == ()
+    moved, w = remove(bundled["c2"], "b6", arm=True)
+    assert moved == ()
     assert w.arm_contacts == []  # nothing but the cup touched the pile
     assert [e.message.split(":")[0] for e in w.events if e.message.startswith("suction")] == [
         "suction on", "suction off",
@@ -188,12 +183,8 @@ def test_arm_pulls_c2_b6_and_nothing_else_moves(bundled):
 
 @pytest.mark.slow
 def test_arm_pull_of_c3_b14_collapses_b13_and_b15(bundled):
-    w = world_of(bundled["c3"])
-    w.check_at_rest()
-    before = w.poses()
-    w.pull("b14")
-    w.settle(4.0, 0.5)
-    assert {"b13", "b15"} <= set(w.motion_since(before).moved)
+    moved, _ = remove(bundled["c3"], "b14", arm=True)
+    assert {"b13", "b15"} <= set(moved)
 
 
 @pytest.mark.slow
