@@ -13,7 +13,8 @@ import mujoco
 import numpy as np
 
 from ..errors import SimulationError
-from ..scene import Scene
+from ..scene import Block, Scene
+from .arm import HOLD_FORCE_N, STOW_Q, SUCTION_TOLERANCE_M, Arm, PullPlan
 from .mjcf import block_body
 from .params import DEFAULT, SimParams
 
@@ -58,13 +59,12 @@ class World:
     on_step: Callable[[World], None] | None = None  # called after every physics step (logging)
     events: list[Event] = field(default_factory=list)
     arm_contacts: list[tuple[float, str, str]] = field(default_factory=list)  # (t, arm geom, block)
-    _arm: object = None
+    _arm: Arm | None = None
 
     @property
-    def arm(self):  # the Arm planner, built on first use (only worlds with an arm have one)
+    def arm(self) -> Arm:
+        """The arm's planner, built on first use (only a world with an arm has one)."""
         if self._arm is None:
-            from .arm import Arm
-
             self._arm = Arm(self.model)
         return self._arm
 
@@ -186,8 +186,6 @@ class World:
 
     def park_arm(self) -> None:
         """Stow the arm on its platform, left of and in front of the pile."""
-        from .arm import STOW_Q
-
         left = min(b.x for b in self.scene.blocks)
         self.data.mocap_pos[self.arm.mocap] = (left - ARM_PARK_M[0], -ARM_PARK_M[1], 0.0)
         self.data.qpos[self.arm.qadr] = STOW_Q
@@ -231,7 +229,7 @@ class World:
                 self.note(f"suction off: {block} released in the drop zone")
                 held, released = False, True
             self.step()
-            if held and arm.weld_force(self.data, block) > _hold_limit():
+            if held and arm.weld_force(self.data, block) > HOLD_FORCE_N:
                 arm.suction_off(self.data, block)
                 self.note(
                     f"suction lost {block}: the hold needed more than the cup's limit", "warning"
@@ -241,12 +239,12 @@ class World:
         self.vanish(block)  # collected from the drop zone
         self.note(f"{block} collected from the drop zone")
 
-    def _grip(self, spec, pull_friction: float) -> None:
+    def _grip(self, spec: Block, pull_friction: float) -> None:
         arm = self.arm
         if not arm.cup_on_face(self.data, self.scene, spec):
             raise SimulationError(
                 f"suction failed: the cup is not on {spec.name}'s front face "
-                f"(within {1000 * _suction_tolerance():.0f} mm); the arm did not reach it"
+                f"(within {1000 * SUCTION_TOLERANCE_M:.0f} mm); the arm did not reach it"
             )
         g = self.model.body_geomadr[self.body_id(spec.name)]
         self.model.geom_friction[g, 0] = pull_friction  # the paper: no friction while pulling
@@ -267,18 +265,6 @@ class World:
         self.model.geom_conaffinity[g] = 1 if on else 0
 
 
-def _hold_limit() -> float:
-    from .arm import HOLD_FORCE_N
-
-    return HOLD_FORCE_N
-
-
-def _suction_tolerance() -> float:
-    from .arm import SUCTION_TOLERANCE_M
-
-    return SUCTION_TOLERANCE_M
-
-
 def _interpolate(times: np.ndarray, values: np.ndarray, t: float) -> np.ndarray:
     """Piecewise-linear value at time t of a sampled trajectory (held at both ends)."""
     k = int(np.searchsorted(times, t))
@@ -290,7 +276,7 @@ def _interpolate(times: np.ndarray, values: np.ndarray, t: float) -> np.ndarray:
     return values[k - 1] + s * (values[k] - values[k - 1])
 
 
-def _fill_bases(plan) -> list[np.ndarray]:
+def _fill_bases(plan: PullPlan) -> list[np.ndarray]:
     """The platform position at every waypoint (a waypoint without one keeps the last)."""
     out, last = [], plan.base
     for w in plan.waypoints:
