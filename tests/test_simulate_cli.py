@@ -37,6 +37,7 @@ def test_vanish_json_shape(tmp_path):
     assert set(step["displacement"]) == {f"b{i}" for i in range(1, 16)} - {"b10"}
     assert step["displacement"]["b7"] > 0.01 and step["displacement"]["b15"] < 0.01
     assert doc["moved"] == ["b6", "b7"] and doc["collapsed"] is True
+    assert doc["completed"] is True and doc["error"] is None
     assert doc["thresholds"] == {"moved_m": 0.01, "moved_deg": 5.0}
     assert doc["mcap"] == str(tmp_path / "run.mcap")
     assert doc["sim_seconds"] > 2 and doc["wall_seconds"] > 0
@@ -154,6 +155,21 @@ def test_pile_not_at_rest_is_a_clear_error(tmp_path):
     result = simulate(str(scene), "-b", "beam", "--mode", "vanish", "--out", str(tmp_path / "o"))
     assert result.exit_code == 2
     assert result.stderr.startswith("scene tip is not stable at rest: beam moved ")
+    assert result.stderr.count("\n") == 1
+    outcome = json.loads((tmp_path / "o" / "outcome.json").read_text())
+    assert outcome["completed"] is False and outcome["error"].startswith("scene tip is not stable")
+
+
+def test_a_block_the_arm_cannot_reach_is_named(tmp_path):
+    scene = tmp_path / "tower.yaml"
+    rows = "".join(
+        f"  - {{name: t{i}, x: 0, z: {0.5 * i}, w: 0.4, h: 0.5, mass: 2}}\n" for i in range(6)
+    )
+    scene.write_text("name: tower\nblocks:\n" + rows)
+    result = simulate(str(scene), "-b", "t5", "--out", str(tmp_path / "o"), "--no-images")
+    assert result.exit_code == 2
+    assert f"{scene}:8 block 't5' cannot be reached: no platform position" in result.stderr
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.output
 
 
 def test_no_working_gl_backend_is_a_clear_error(tmp_path):

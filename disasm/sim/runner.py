@@ -19,9 +19,10 @@ import mujoco
 import numpy as np
 
 from .. import __version__
-from ..errors import InputError, Problem
+from ..errors import DisasmError, InputError, Problem
 from ..log import McapLog
 from ..scene import Scene
+from .arm import PullPlan
 from .mjcf import build_tree, to_xml
 from .params import DEFAULT, SimParams
 from .recorder import Recorder
@@ -54,6 +55,7 @@ class RunOutcome:
     sim_seconds: float
     wall_seconds: float
     params: SimParams = field(default=DEFAULT)
+    error: str | None = None  # why the run stopped before its end (pile not at rest, ...)
 
     @property
     def moved(self) -> tuple[str, ...]:
@@ -71,6 +73,8 @@ class RunOutcome:
             "moved": list(self.moved),
             "collapsed": self.collapsed,
             "interrupted": self.interrupted,
+            "completed": self.error is None and not self.interrupted,
+            "error": self.error,
             "thresholds": {"moved_m": self.params.moved_m, "moved_deg": self.params.moved_deg},
             "mcap": str(self.mcap) if self.mcap else None,
             "sim_seconds": round(self.sim_seconds, 3),
@@ -114,14 +118,19 @@ def simulate(
     manifest = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
     world = World.from_xml(scene, xml, params)
+    plans = {}
     if mode == "arm":
         world.park_arm()
+        # every pull is planned before anything moves: a block out of reach fails at once
+        # (plans read only the scene's geometry, and removals only free space)
+        plans = {b: world.arm.plan_pull(scene, scene.block(b)) for b in sequence}
     mcap = out / "run.mcap" if log else None
     writer = McapLog(mcap, manifest) if mcap else None
     recorder = Recorder(world, writer, images=images) if writer else None
     world.on_step = recorder
     steps: list[StepOutcome] = []
     collapsed = interrupted = False
+    error: str | None = None
     start = time.perf_counter()
     try:
         world.check_at_rest()
@@ -131,7 +140,7 @@ def simulate(
                 progress(
                     f"[{i}/{len(sequence)}] {block}: {'pulling' if mode == 'arm' else 'removing'}"
                 )
-            step = _remove(world, block, mode, pull_friction)
+            step = _remove(world, block, mode, pull_friction, plans.get(block))
             steps.append(step)
             world.note(f"after {block}: moved {', '.join(step.moved) or 'nothing'}",
                        "warning" if step.moved else "info")  # fmt: skip
@@ -146,10 +155,14 @@ def simulate(
     except KeyboardInterrupt:
         interrupted = True
         world.note("interrupted", "error")
+    except DisasmError as exc:  # recorded as such, so no file passes for a finished run
+        error = str(exc)
+        world.note(f"stopped: {error}", "error")
+        raise
     finally:
         result = RunOutcome(
             scene.name, mode, tuple(sequence), tuple(steps), collapsed, interrupted, out, mcap,
-            world.time, time.perf_counter() - start, params,
+            world.time, time.perf_counter() - start, params, error,
         )  # fmt: skip
         if recorder:
             recorder.record()
@@ -163,14 +176,16 @@ def simulate(
     return result
 
 
-def _remove(world: World, block: str, mode: Mode, pull_friction: float) -> StepOutcome:
+def _remove(
+    world: World, block: str, mode: Mode, pull_friction: float, plan: PullPlan | None
+) -> StepOutcome:
     before = world.poses()
     t0 = world.time
     contacts_before = len(world.arm_contacts)
     if mode == "vanish":
         world.vanish(block)
     else:
-        world.pull(block, pull_friction)
+        world.pull(block, pull_friction, plan)
     world.settle(world.params.settle_max_s, world.params.settle_min_s)
     motion = world.motion_since(before)
     touched = tuple(sorted({b for _, _, b in world.arm_contacts[contacts_before:]}))

@@ -192,11 +192,11 @@ class World:
         self.data.ctrl[self.arm.actuators] = STOW_Q
         mujoco.mj_forward(self.model, self.data)
 
-    def pull(self, block: str, pull_friction: float = 0.0) -> None:
+    def pull(self, block: str, pull_friction: float = 0.0, plan: PullPlan | None = None) -> None:
         """The arm pulls `block` out along -y, carries it aside, releases it and goes home."""
         arm = self.arm
         spec = self.scene.block(block)
-        plan = arm.plan_pull(self.scene, spec)
+        plan = plan or arm.plan_pull(self.scene, spec)
         # the platform brings the arm, already in its working pose, in front of the block
         self.data.mocap_pos[arm.mocap] = plan.base
         self.data.qpos[arm.qadr] = plan.waypoints[0].q
