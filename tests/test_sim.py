@@ -8,7 +8,7 @@ import pytest
 
 from disasm.errors import SimulationError
 from disasm.sim import arm as arm_module
-from disasm.sim.mjcf import block_body, build_tree, front_view, to_xml
+from disasm.sim.mjcf import SEAM_M, block_body, build_tree, front_view, to_xml
 from disasm.sim.world import World
 
 from .conftest import scene_of
@@ -62,9 +62,11 @@ def test_front_camera_has_the_promised_pixel_scale(bundled):
     b = scene.block("b4")
     cols = np.nonzero((seg[:, :, 0] == w.model.geom(block_body("b4")).id).any(axis=0))[0]
     expected = ((b.x - view.x_left) * view.px_per_m, (b.right - view.x_left) * view.px_per_m)
-    assert cols[0] == pytest.approx(expected[0], abs=1.0) and cols[-1] + 1 == pytest.approx(
-        expected[1], abs=1.0
-    )
+    # the visual box is inset by half a seam; the scale makes both edges whole pixels
+    inset = SEAM_M / 2 * view.px_per_m
+    assert cols[0] == pytest.approx(expected[0] + inset, abs=1.0)
+    assert cols[-1] + 1 == pytest.approx(expected[1] - inset, abs=1.0)
+    assert view.px_per_m % 100 == 0 and round(view.x_left * 100) == pytest.approx(view.x_left * 100)
 
 
 @pytest.mark.parametrize("name", ["c1", "c2", "c3"])

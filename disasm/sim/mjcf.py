@@ -6,6 +6,7 @@ Element names come from the block names: body, free joint and geom of block `b3`
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from importlib import resources
@@ -14,11 +15,17 @@ from ..scene import Scene
 from .params import DEFAULT, SimParams
 
 BLOCK_PREFIX = "block/"
+VISUAL_PREFIX = "visual/"
+SEAM_M = 0.004  # visible gap between touching blocks: cartons show seams, boxes in MuJoCo do not
+COLLISION_GROUP = (
+    3  # the true boxes: simulated, hidden from cameras (the segmentation oracle shows them)
+)
 SUCTION_PREFIX = "suction/"
 ARM_FILE = "iiwa14.xml"
 WELD_SOLREF = (0.01, 1.0)  # stiff enough to carry 8 kg with millimetre sag
 FRONT_CAMERA = "front"
 OVERVIEW_CAMERA = "overview"
+PX_PER_M_STEP = 100  # the front camera's scale is a whole multiple of this (1 cm = whole pixels)
 CAMERA_DISTANCE_M = 6.0  # the orthographic front camera stands this far in front of the pile
 FLOOR_HALF_SIZE_M = 6.0
 
@@ -47,15 +54,23 @@ class FrontView:
 
 
 def front_view(scene: Scene, params: SimParams = DEFAULT) -> FrontView:
-    """The front camera's framing: the pile plus a margin, at a whole pixel scale."""
+    """The front camera's framing: the pile plus a margin, at a whole pixel scale.
+
+    The scale is a whole multiple of PX_PER_M_STEP and the frame starts on a whole centimetre,
+    so scene edges on a centimetre grid fall exactly on pixel edges: a perceived bitmap then
+    has the same symmetries as the exact one (C1's cartons centred over seams stay centred).
+    """
     m = params.camera_margin_m
     x0 = min(b.x for b in scene.blocks) - m
     x1 = max(b.right for b in scene.blocks) + m
     z0, z1 = -m, max(b.top for b in scene.blocks) + m
     w_px, h_px = params.image_width_px, params.image_height_px
-    px_per_m = min(w_px / (x1 - x0), h_px / (z1 - z0))
+    fit = min(w_px / (x1 - x0), h_px / (z1 - z0))
+    px_per_m = max(PX_PER_M_STEP, math.floor(fit / PX_PER_M_STEP) * PX_PER_M_STEP)
     cx, cz = (x0 + x1) / 2, (z0 + z1) / 2
-    return FrontView(w_px, h_px, px_per_m, cx - w_px / px_per_m / 2, cz + h_px / px_per_m / 2)
+    x_left = round((cx - w_px / px_per_m / 2) * 100) / 100
+    z_top = round((cz + h_px / px_per_m / 2) * 100) / 100
+    return FrontView(w_px, h_px, float(px_per_m), x_left, z_top)
 
 
 def _f(*values: float) -> str:
@@ -101,14 +116,20 @@ def build_tree(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> E
     ET.SubElement(world, "geom", name="floor", type="plane", material="floor",
                   size=_f(FLOOR_HALF_SIZE_M, FLOOR_HALF_SIZE_M, 0.1))  # fmt: skip
     _cameras(world, scene, params)
+    inset = SEAM_M / 2
     for b in scene.blocks:
         body = ET.SubElement(
             world, "body", name=block_body(b.name), pos=_f(b.cx, 0.0, b.z + b.h / 2)
         )
         ET.SubElement(body, "freejoint", name=block_body(b.name))
+        # first geom: the block as simulated; second: what a camera sees, inset so that blocks
+        # that touch show a seam (massless, colliding with nothing)
         ET.SubElement(body, "geom", name=block_body(b.name), type="box",
                       size=_f(b.w / 2, scene.depth / 2, b.h / 2), mass=_f(b.mass),
-                      rgba=_rgba(b.color))  # fmt: skip
+                      rgba=_rgba(b.color), group=str(COLLISION_GROUP))  # fmt: skip
+        ET.SubElement(body, "geom", name=VISUAL_PREFIX + b.name, type="box",
+                      size=_f(b.w / 2 - inset, scene.depth / 2, b.h / 2 - inset), mass="0",
+                      contype="0", conaffinity="0", rgba=_rgba(b.color))  # fmt: skip
     if arm:
         _add_arm(root, scene)
     return root

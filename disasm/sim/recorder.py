@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import EnvironmentProblem
 from ..log import McapLog, stamp
-from .mjcf import BLOCK_PREFIX, FRONT_CAMERA
+from .mjcf import BLOCK_PREFIX, FRONT_CAMERA, VISUAL_PREFIX
 from .world import World
 
 TF_HZ = 25.0
@@ -92,6 +92,8 @@ class Recorder:
         for b in self.bodies:
             prims = {"cubes": [], "cylinders": []}
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
+                if m.geom(g).name.startswith(VISUAL_PREFIX):
+                    continue  # Foxglove shows the true box, not the camera's inset one
                 kind = m.geom_type[g]
                 size = m.geom_size[g]
                 pose = {"position": _xyz(m.geom_pos[g]), "orientation": _xyzw(m.geom_quat[g])}

@@ -1,0 +1,61 @@
+"""What the front camera sees: an RGB render and, for tests, MuJoCo's segmentation of the blocks.
+
+The pile is rendered as the scene builds it (no physics step), with the arm parked out of view.
+The segmentation buffer shows the true boxes (the collision geoms, which cameras otherwise
+do not draw) and is the oracle perception is scored against, never its input.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..scene import Scene
+from .mjcf import (
+    BLOCK_PREFIX,
+    COLLISION_GROUP,
+    FRONT_CAMERA,
+    FrontView,
+    build_tree,
+    front_view,
+    to_xml,
+)
+from .params import DEFAULT, SimParams
+from .recorder import open_renderer
+from .world import World
+
+
+@dataclass(frozen=True, eq=False)
+class FrontImage:
+    rgb: np.ndarray  # (rows, cols, 3) uint8
+    view: FrontView
+    oracle: dict[str, np.ndarray] | None = None  # block -> boolean mask, when asked for
+
+
+def render_front(scene: Scene, params: SimParams = DEFAULT, oracle: bool = False) -> FrontImage:
+    """Render the front camera at the parameters' resolution (arm parked, blocks as built)."""
+    world = World.from_xml(scene, to_xml(build_tree(scene, params)), params)
+    world.park_arm()
+    view = front_view(scene, params)
+    renderer = open_renderer(world.model, view.width_px, view.height_px)
+    try:
+        renderer.update_scene(world.data, camera=FRONT_CAMERA)
+        rgb = renderer.render().copy()
+        masks = _oracle(renderer, world) if oracle else None
+    finally:
+        renderer.close()
+    return FrontImage(rgb, view, masks)
+
+
+def _oracle(renderer: mujoco.Renderer, world: World) -> dict[str, np.ndarray]:
+    option = mujoco.MjvOption()
+    option.geomgroup[:] = 0
+    option.geomgroup[COLLISION_GROUP] = 1  # the true boxes only: no inset faces, no arm
+    renderer.enable_segmentation_rendering()
+    renderer.update_scene(world.data, camera=FRONT_CAMERA, scene_option=option)
+    seg = renderer.render()[:, :, 0]
+    renderer.disable_segmentation_rendering()
+    m = world.model
+    return {n: seg == m.geom(BLOCK_PREFIX + n).id for n in world.scene.names}
