@@ -8,7 +8,7 @@ import pytest
 
 from disasm.errors import SimulationError
 from disasm.sim import arm as arm_module
-from disasm.sim.mjcf import SEAM_M, block_body, build_tree, front_view, to_xml
+from disasm.sim.mjcf import SEAM_M, VISUAL_PREFIX, block_body, build_tree, front_view, to_xml
 from disasm.sim.world import World
 
 from .conftest import scene_of
@@ -60,7 +60,7 @@ def test_front_camera_has_the_promised_pixel_scale(bundled):
         r.update_scene(w.data, camera="front")
         seg = r.render()
     b = scene.block("b4")
-    cols = np.nonzero((seg[:, :, 0] == w.model.geom(block_body("b4")).id).any(axis=0))[0]
+    cols = np.nonzero((seg[:, :, 0] == w.model.geom(VISUAL_PREFIX + "b4").id).any(axis=0))[0]
     expected = ((b.x - view.x_left) * view.px_per_m, (b.right - view.x_left) * view.px_per_m)
     # the visual box is inset by half a seam; the scale makes both edges whole pixels
     inset = SEAM_M / 2 * view.px_per_m
