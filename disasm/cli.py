@@ -10,11 +10,15 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from .errors import EXIT_INTERRUPTED, EXIT_NO, DisasmError, InputError, Problem
+
+if TYPE_CHECKING:  # annotations only: the modules load lazily, where they are needed
+    from .relations import Relations
+    from .scene import Scene
 
 SCHEMA_VERSION = 1
 
@@ -74,6 +78,12 @@ def plan(
             "--explain", help="Print QS's reasoning for the target, line by line, on stderr."
         ),
     ] = False,
+    from_render: Annotated[
+        bool,
+        typer.Option(
+            "--from-render", help="Reason on what the front camera sees (rendered, segmented)."
+        ),
+    ] = False,
 ) -> None:
     """What falls if each block is pulled; with --target, PD's shortest safe sequence."""
     from .planning import pile_dec, survey
@@ -86,7 +96,7 @@ def plan(
         if target is not None:
             check_block_names(spec, "--target", [target])
         chosen = get_analyzer(analyzer)
-        rel = relations_of(spec)
+        rel = _perceived(spec) if from_render else relations_of(spec)
         pile = Pile.of(rel)
         if png is not None:
             _check_writable(png, "--png")
@@ -109,6 +119,22 @@ def plan(
         raise _fail(exc) from None
     if target is not None and result.sequence is None:
         raise typer.Exit(EXIT_NO)
+
+
+def _perceived(spec: Scene) -> Relations:
+    """Relations from the front camera's render; every block must have been found."""
+    from .vision import perceive, perceived_relations
+
+    perception, _ = perceive(spec)
+    if perception.missing or perception.extra:
+        found = ", ".join(perception.missing) or "none"
+        raise InputError([Problem(
+            "--from-render", "",
+            f"perception did not see the pile as the scene has it (missing: {found}; "
+            f"{len(perception.extra)} unmatched segments); see disasm perceive "
+            f"{spec.name} --out DIR",
+        )])  # fmt: skip
+    return perceived_relations(spec, perception)
 
 
 def _check_writable(path: Path, option: str) -> None:
@@ -328,6 +354,54 @@ def _print_run(result: object) -> None:
     )
     if result.mcap:
         typer.echo(f"log: {result.mcap} (open in Foxglove, or: disasm log {result.mcap})")
+
+
+@app.command()
+def perceive(
+    scene: SceneArg,
+    out: Annotated[
+        Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
+    ] = None,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print one JSON object on stdout.")
+    ] = False,
+    noise: Annotated[
+        float, typer.Option(help="Gaussian pixel noise (sigma, 0-255 scale) added to the render.")
+    ] = 0.0,
+    blur: Annotated[
+        int, typer.Option(help="Gaussian blur kernel (pixels, odd) applied to the render.")
+    ] = 0,
+    seed: Annotated[int, typer.Option(help="Seed of the noise.")] = 0,
+) -> None:
+    """Render the front camera, segment it, and compare what it sees with the scene."""
+    from .scene import load_scene
+
+    try:
+        spec = load_scene(scene)
+        from .perception_report import perception_report, write_perception
+        from .sim.runner import default_out_dir
+
+        folder = out or default_out_dir(spec)
+        doc = perception_report(spec, noise, blur, seed)
+        write_perception(folder, doc)
+    except DisasmError as exc:
+        raise _fail(exc) from None
+    summary = doc.summary
+    if as_json:
+        typer.echo(json.dumps(summary))
+    else:
+        worst = min(summary["blocks"].items(), key=lambda kv: kv[1]["iou"], default=None)
+        lowest = f", lowest IoU {worst[1]['iou']:.3f} ({worst[0]})" if worst else ""
+        found = f"{len(summary['blocks'])} of {len(spec.blocks)} blocks found"
+        typer.echo(f"{spec.name}: {found}{lowest}")
+        if summary["missing"] or summary["extra"]:
+            missing = ", ".join(summary["missing"]) or "-"
+            typer.echo(f"  missing: {missing}; unmatched segments: {len(summary['extra'])}")
+        verdict = "equal the scene's" if summary["relations_match"] else "DIFFER from the scene's"
+        typer.echo(f"  perceived lies_on relations {verdict}")
+        typer.echo(f"  wrote {folder}/render.png, labels.png, relations.json")
+    if not summary["relations_match"] or summary["missing"]:
+        raise typer.Exit(EXIT_NO)
 
 
 @app.command("log")

@@ -13,9 +13,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .bitmap import GROUND_LABEL, rasterize
+from .bitmap import GROUND_LABEL, LabelBitmap, rasterize
 from .errors import InputError, Problem
-from .relations import relations_from_bitmap
+from .relations import Relations, relations_from_bitmap
 from .scene import Scene
 
 MAX_WIDTH_PX = 1400  # pictures wider than this are scaled down
@@ -39,15 +39,38 @@ def draw_pile(
     """Write a picture of the scene's bitmap, its relations, the target and its fall set."""
     bitmap = rasterize(scene)
     rel = relations_from_bitmap(bitmap, {b.name: b.mass for b in scene.blocks}, scene.tolerance_px)
+    colors = {b.name: _bgr(b.color) for b in scene.blocks}
+    draw_bitmap(
+        bitmap, rel, colors, path, _caption_text(scene.name, target, falls, rel), target, falls
+    )
+
+
+def draw_bitmap(
+    bitmap: LabelBitmap,
+    rel: Relations,
+    colors: dict[str, tuple[int, int, int]],
+    path: Path,
+    caption: str,
+    target: str | None = None,
+    falls: Iterable[str] = (),
+    background: np.ndarray | None = None,
+) -> None:
+    """Draw a label bitmap: blocks in their colours (over `background`, an RGB image on the
+    same pixel grid, when given), names, lies_on arrows, the target and the fall set."""
     falls = set(falls)
     scale = min(1.0, MAX_WIDTH_PX / bitmap.labels.shape[1])
     labels = cv2.resize(bitmap.labels, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
-    img = np.full((*labels.shape, 3), BACKGROUND, dtype=np.uint8)
-    img[labels == GROUND_LABEL] = GROUND_COLOR
-    colors = {b.name: _bgr(b.color) for b in scene.blocks}
+    if background is None:
+        img = np.full((*labels.shape, 3), BACKGROUND, dtype=np.uint8)
+        img[labels == GROUND_LABEL] = GROUND_COLOR
+    else:
+        img = cv2.resize(background[:, :, ::-1], (labels.shape[1], labels.shape[0]))
     for k, name in enumerate(bitmap.names):
         mask = labels == k + 1
-        img[mask] = colors[name]
+        if background is None:
+            img[mask] = colors[name]
+        else:  # tint the segment, so the render shows through
+            img[mask] = (0.45 * img[mask] + 0.55 * np.array(colors[name])).astype(np.uint8)
         if name in falls:
             _hatch(img, mask)
     for k, name in enumerate(bitmap.names):  # outlines after fills, so they stay visible
@@ -55,28 +78,33 @@ def draw_pile(
         contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
         color, width = (TARGET_COLOR, 4) if name == target else ((40, 40, 40), 1)
         cv2.drawContours(img, contours, -1, color, width)
-
-    def to_px(x: float, z: float) -> tuple[int, int]:
-        col = (x - bitmap.x0) * bitmap.px_per_m * scale
-        row = labels.shape[0] - (z - bitmap.z0) * bitmap.px_per_m * scale
-        return round(col), round(row)
-
-    centre_z = {b.name: b.z + b.h / 2 for b in scene.blocks}
-    for upper, lower in rel.pairs():  # arrow: upper -> middle of its border with lower
+    rows = np.arange(labels.shape[0])
+    for upper, lower in rel.pairs():  # arrow: upper's centre -> middle of its border with lower
+        k = bitmap.names.index(upper) + 1
+        present = (labels == k).any(axis=1)
+        centre_row = rows[present].mean()
+        bottom_row = rows[present].max()
         left, right = rel.border[(upper, lower)]
-        z = scene.block(upper).z
-        start = to_px(rel.centre[upper], centre_z[upper])
-        end = to_px((left + right) / 2, z)
+        start = (_col(bitmap, rel.centre[upper], scale), round(centre_row))
+        end = (_col(bitmap, (left + right) / 2, scale), int(bottom_row))
         length = max(1.0, float(np.hypot(end[0] - start[0], end[1] - start[1])))
         cv2.arrowedLine(
             img, start, end, ARROW_COLOR, 1, cv2.LINE_AA, tipLength=ARROW_TIP_PX / length
         )
-    for name in bitmap.names:
-        x, y = to_px(rel.centre[name], centre_z[name])
-        _label(img, name, (x, y), bold=name == target)
+    for k, name in enumerate(bitmap.names):
+        present = labels == k + 1
+        row = int(np.nonzero(present.any(axis=1))[0].mean())
+        _label(img, name, (_col(bitmap, rel.centre[name], scale), row), bold=name == target)
     img = cv2.copyMakeBorder(img, MARGIN_PX + 30, MARGIN_PX, MARGIN_PX, MARGIN_PX,
                              cv2.BORDER_CONSTANT, value=BACKGROUND)  # fmt: skip
-    _caption(img, scene.name, target, sorted(falls, key=rel.order.__getitem__))
+    cv2.putText(
+        img, caption, (MARGIN_PX, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (0, 0, 0), 1, cv2.LINE_AA
+    )
+    write_png(img, path)
+
+
+def write_png(img: np.ndarray, path: Path) -> None:
+    """Encode and write a BGR image, or a one-line error naming the file."""
     ok, data = cv2.imencode(".png", img)
     if not ok:
         raise InputError([Problem(str(path), "", "could not encode the picture as PNG")])
@@ -86,6 +114,10 @@ def draw_pile(
         raise InputError(
             [Problem(str(path), "", f"cannot write the picture: {exc.strerror}")]
         ) from None
+
+
+def _col(bitmap: LabelBitmap, x: float, scale: float) -> int:
+    return round((x - bitmap.x0) * bitmap.px_per_m * scale)
 
 
 def _hatch(img: np.ndarray, mask: np.ndarray) -> None:
@@ -104,13 +136,10 @@ def _label(img: np.ndarray, text: str, centre: tuple[int, int], bold: bool) -> N
     cv2.putText(img, text, org, font, size, (0, 0, 0), thick, cv2.LINE_AA)
 
 
-def _caption(img: np.ndarray, scene: str, target: str | None, falls: list[str]) -> None:
+def _caption_text(scene: str, target: str | None, falls: Iterable[str], rel: Relations) -> str:
+    falls = sorted(falls, key=rel.order.__getitem__)
     if target is None:
-        text = f"{scene}: blocks and lies_on relations (arrow: upper -> what it lies on)"
-    elif falls:
-        text = f"{scene}: pulling {target} (red) drops {', '.join(falls)} (hatched)"
-    else:
-        text = f"{scene}: {target} (red) can be pulled out at once"
-    cv2.putText(
-        img, text, (MARGIN_PX, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (0, 0, 0), 1, cv2.LINE_AA
-    )
+        return f"{scene}: blocks and lies_on relations (arrow: upper -> what it lies on)"
+    if falls:
+        return f"{scene}: pulling {target} (red) drops {', '.join(falls)} (hatched)"
+    return f"{scene}: {target} (red) can be pulled out at once"

@@ -31,6 +31,7 @@ import cv2
 import numpy as np
 
 from .bitmap import GROUND_LABEL, LabelBitmap
+from .relations import Relations, relations_from_bitmap
 from .scene import Scene
 from .sim.camera import FrontImage, render_front
 from .sim.mjcf import SEAM_M, FrontView
@@ -77,9 +78,12 @@ def perceive(
     blur: int = 0,
     seed: int = 0,
     params: SimParams = DEFAULT,
+    oracle: bool = False,
 ) -> tuple[Perception, FrontImage]:
-    """Render the front camera, degrade it as asked, segment it and name the segments."""
-    image = render_front(scene, params)
+    """Render the front camera, degrade it as asked, segment it and name the segments.
+
+    With `oracle`, the image also carries MuJoCo's segmentation, for scoring only."""
+    image = render_front(scene, params, oracle=oracle)
     rgb = degrade(image.rgb, noise_sigma, blur, np.random.default_rng(seed))
     segments = segment(rgb, seam_px(image.view), inset_px(image.view))
     return identify(segments, scene, image.view), replace(image, rgb=rgb)
@@ -257,4 +261,20 @@ def degrade(rgb: np.ndarray, noise_sigma: float, blur: int, rng: np.random.Gener
     if noise_sigma > 0:
         noisy = out.astype(np.float32) + rng.normal(0.0, noise_sigma, out.shape).astype(np.float32)
         out = np.clip(noisy, 0, 255).astype(np.uint8)
+    return out
+
+
+def perceived_relations(scene: Scene, perception: Perception) -> Relations:
+    """The relations QS reads, taken from the perceived bitmap (masses from the scene)."""
+    masses = {b.name: b.mass for b in scene.blocks}
+    return relations_from_bitmap(perception.bitmap, masses, scene.tolerance_px)
+
+
+def oracle_iou(perception: Perception, oracle: dict[str, np.ndarray]) -> dict[str, float]:
+    """IoU of each found block's segment with MuJoCo's segmentation of the true box."""
+    out = {}
+    for k, name in enumerate(perception.bitmap.names):
+        mine = perception.bitmap.labels == k + 1
+        union = (mine | oracle[name]).sum()
+        out[name] = float((mine & oracle[name]).sum() / union) if union else 0.0
     return out

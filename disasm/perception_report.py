@@ -1,0 +1,78 @@
+"""What `disasm perceive` reports and writes: the render, the segmentation drawn over it, the
+perceived relations and how they compare with the scene's geometry."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from .errors import InputError, Problem
+from .figures import _bgr, draw_bitmap, write_png
+from .relations import Relations, relations_of
+from .scene import Scene
+from .vision import Perception, oracle_iou, perceive, perceived_relations
+
+SCHEMA_VERSION = 1
+
+
+@dataclass(frozen=True, eq=False)
+class PerceptionDoc:
+    scene: Scene
+    perception: Perception
+    relations: Relations
+    rgb: np.ndarray
+    summary: dict[str, Any] = field(repr=False)
+
+
+def perception_report(
+    scene: Scene, noise: float = 0.0, blur: int = 0, seed: int = 0
+) -> PerceptionDoc:
+    perception, image = perceive(scene, noise, blur, seed, oracle=True)
+    rel = perceived_relations(scene, perception)
+    iou = oracle_iou(perception, image.oracle or {})
+    geometric = set(relations_of(scene).pairs())
+    seen = set(rel.pairs())
+    blocks = {
+        n: {"iou": round(iou[n], 4), "match_iou": round(perception.match_iou[n], 4)}
+        for n in perception.bitmap.names
+    }
+    view = image.view
+    summary = {
+        "schema_version": SCHEMA_VERSION,
+        "scene": scene.name,
+        "blocks": blocks,
+        "lies_on": [list(p) for p in rel.pairs()],
+        "relations_match": seen == geometric and not perception.missing,
+        "lies_on_missed": sorted(map(list, geometric - seen)),
+        "lies_on_extra": sorted(map(list, seen - geometric)),
+        "missing": list(perception.missing),
+        "extra": [{"bbox_px": list(s.bbox), "area_px": s.area_px} for s in perception.extra],
+        "camera": {
+            "px_per_m": view.px_per_m,
+            "x_left_m": view.x_left,
+            "z_top_m": view.z_top,
+            "size_px": [view.width_px, view.height_px],
+        },
+        "degradation": {"noise_sigma": noise, "blur_px": blur, "seed": seed},
+    }
+    return PerceptionDoc(scene, perception, rel, image.rgb, summary)
+
+
+def write_perception(folder: Path, doc: PerceptionDoc) -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(
+            [Problem("--out", "", f"cannot write to '{folder}': {exc.strerror}")]
+        ) from None
+    write_png(cv2.cvtColor(doc.rgb, cv2.COLOR_RGB2BGR), folder / "render.png")
+    colors = {b.name: _bgr(b.color) for b in doc.scene.blocks}
+    caption = f"{doc.scene.name}: what the front camera sees, segmented (arrow: lies_on)"
+    draw_bitmap(doc.perception.bitmap, doc.relations, colors, folder / "labels.png", caption,
+                background=doc.rgb)  # fmt: skip
+    (folder / "relations.json").write_text(json.dumps(doc.summary, indent=1) + "\n")
