@@ -358,7 +358,9 @@ def _print_run(result: object) -> None:
 
 @app.command()
 def perceive(
-    scene: SceneArg,
+    scenes: Annotated[
+        list[str], typer.Argument(help="A scene file or bundled scene; several with --sweep.")
+    ],
     out: Annotated[
         Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
     ] = None,
@@ -366,23 +368,30 @@ def perceive(
         bool, typer.Option("--json", help="Print one JSON object on stdout.")
     ] = False,
     noise: Annotated[
-        float, typer.Option(help="Gaussian pixel noise (sigma, 0-255 scale) added to the render.")
+        float, typer.Option(help="Gaussian pixel noise (sigma, 0-255) added to the render.")
     ] = 0.0,
-    blur: Annotated[
-        int, typer.Option(help="Gaussian blur kernel (pixels, odd) applied to the render.")
-    ] = 0,
+    blur: Annotated[int, typer.Option(help="Gaussian blur kernel (pixels) applied first.")] = 0,
     seed: Annotated[int, typer.Option(help="Seed of the noise.")] = 0,
+    sweep: Annotated[
+        bool, typer.Option("--sweep", help="Measure relation accuracy over noise, blur and c.")
+    ] = False,
 ) -> None:
     """Render the front camera, segment it, and compare what it sees with the scene."""
     from .scene import load_scene
 
     try:
-        spec = load_scene(scene)
-        from .perception_report import perception_report, write_perception
+        specs = [load_scene(s) for s in scenes]
+        if len(specs) > 1 and not sweep:
+            raise InputError([Problem("SCENES", "", "several scenes only with --sweep")])
         from .sim.runner import default_out_dir
 
-        folder = out or default_out_dir(spec)
-        doc = perception_report(spec, noise, blur, seed)
+        folder = out or default_out_dir(specs[0])
+        if sweep:
+            _sweep(specs, folder)
+            return
+        from .perception_report import perception_report, write_perception
+
+        doc = perception_report(specs[0], noise, blur, seed)
         write_perception(folder, doc)
     except DisasmError as exc:
         raise _fail(exc) from None
@@ -390,18 +399,30 @@ def perceive(
     if as_json:
         typer.echo(json.dumps(summary))
     else:
-        worst = min(summary["blocks"].items(), key=lambda kv: kv[1]["iou"], default=None)
-        lowest = f", lowest IoU {worst[1]['iou']:.3f} ({worst[0]})" if worst else ""
-        found = f"{len(summary['blocks'])} of {len(spec.blocks)} blocks found"
-        typer.echo(f"{spec.name}: {found}{lowest}")
-        if summary["missing"] or summary["extra"]:
-            missing = ", ".join(summary["missing"]) or "-"
-            typer.echo(f"  missing: {missing}; unmatched segments: {len(summary['extra'])}")
-        verdict = "equal the scene's" if summary["relations_match"] else "DIFFER from the scene's"
-        typer.echo(f"  perceived lies_on relations {verdict}")
-        typer.echo(f"  wrote {folder}/render.png, labels.png, relations.json")
+        _print_perception(specs[0], summary, folder)
     if not summary["relations_match"] or summary["missing"]:
         raise typer.Exit(EXIT_NO)
+
+
+def _sweep(specs: list[Scene], folder: Path) -> None:
+    from . import perception_sweep
+
+    cells = perception_sweep.sweep(specs, progress=lambda text: typer.echo(text, err=True))
+    perception_sweep.write(cells, folder, specs)
+    typer.echo((folder / "sweep.md").read_text())
+    typer.echo(f"wrote {folder}/sweep.png, sweep.md, sweep.json", err=True)
+
+
+def _print_perception(spec: Scene, summary: dict, folder: Path) -> None:
+    worst = min(summary["blocks"].items(), key=lambda kv: kv[1]["iou"], default=None)
+    lowest = f", lowest IoU {worst[1]['iou']:.3f} ({worst[0]})" if worst else ""
+    typer.echo(f"{spec.name}: {len(summary['blocks'])} of {len(spec.blocks)} blocks found{lowest}")
+    if summary["missing"] or summary["extra"]:
+        missing = ", ".join(summary["missing"]) or "-"
+        typer.echo(f"  missing: {missing}; unmatched segments: {len(summary['extra'])}")
+    verdict = "equal the scene's" if summary["relations_match"] else "DIFFER from the scene's"
+    typer.echo(f"  perceived lies_on relations {verdict}")
+    typer.echo(f"  wrote {folder}/render.png, labels.png, relations.json")
 
 
 @app.command("log")

@@ -91,6 +91,8 @@ def perceive(
 
 def segment(rgb: np.ndarray, max_seam_px: int, inset_px: int = 1) -> np.ndarray:
     """Segment labels (0: none) for an RGB image of a pile seen from the front."""
+    # no denoising: seams are about 2 px wide, and any smoothing (a 3x3 median included, which
+    # was tried: the robustness sweep got worse) erodes them before noise does
     r, g, b = cv2.split(rgb)
     v = cv2.max(cv2.max(r, g), b)  # brightness; numpy's max over the colour axis is 20x slower
     kernel = np.ones((NEIGHBOURHOOD_PX, NEIGHBOURHOOD_PX), np.uint8)

@@ -1,0 +1,187 @@
+"""How far perception can be trusted: relation accuracy against pixel noise, blur and c.
+
+For every combination of noise sigma, blur kernel and tolerance c, over the given scenes and
+a few noise seeds: does the perceived lies_on relation equal the geometric one, how many of
+its pairs are right (precision, recall), and does QS reach the same verdict for every block?
+Written as sweep.png (heatmaps, noise x blur, one panel per c) and sweep.md (the table).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from .figures import write_png
+from .reasoning import QS
+from .relations import Pile, Relations, relations_from_bitmap, relations_of
+from .scene import Scene
+from .sim.camera import render_front
+from .vision import degrade, identify, inset_px, seam_px, segment
+
+NOISE = (0.0, 5.0, 10.0, 20.0, 40.0)  # sigma, on the 0-255 scale
+BLUR = (0, 3, 5, 9)  # Gaussian kernel, pixels (0: none)
+TOLERANCE = (2, 3, 4, 6)  # c, pixels
+SEEDS = (0, 1)
+
+
+@dataclass(frozen=True)
+class Cell:
+    noise: float
+    blur: int
+    c: int
+    trials: int
+    exact: float  # share of trials whose perceived lies_on equals the geometric one
+    precision: float
+    recall: float
+    verdicts: float  # share of blocks whose QS fall set equals the geometric one
+    min_iou_match: float  # lowest match IoU of any found block (1.0: every outline exact)
+
+
+def sweep(scenes: Sequence[Scene], progress: Callable[[str], None] | None = None) -> list[Cell]:
+    """Run the whole grid; each scene is rendered once and degraded per cell."""
+    cells: dict[tuple[float, int, int], list[dict[str, float]]] = {}
+    qs = QS()
+    for scene in scenes:
+        image = render_front(scene)
+        masses = {b.name: b.mass for b in scene.blocks}
+        truth = {c: _truth(scene, c, qs) for c in TOLERANCE}
+        for noise, blur, seed in itertools.product(NOISE, BLUR, SEEDS):
+            if progress:
+                progress(f"{scene.name}: noise {noise:g}, blur {blur}, seed {seed}")
+            rgb = degrade(image.rgb, noise, blur, np.random.default_rng(seed))
+            perception = identify(
+                segment(rgb, seam_px(image.view), inset_px(image.view)), scene, image.view
+            )
+            for c in TOLERANCE:
+                rel = (
+                    relations_from_bitmap(perception.bitmap, masses, c)
+                    if perception.bitmap.names
+                    else None
+                )
+                cells.setdefault((noise, blur, c), []).append(_score(rel, truth[c], perception, qs))
+    return [_cell(key, rows) for key, rows in sorted(cells.items())]
+
+
+def _truth(scene: Scene, c: int, qs: QS) -> tuple[set[tuple[str, str]], dict[str, frozenset[str]]]:
+    rel = relations_of(dataclasses.replace(scene, tolerance_px=c))
+    pile = Pile.of(rel)
+    return set(rel.pairs()), {b: qs.falls(pile, b) for b in scene.names}
+
+
+def _score(rel: Relations | None, truth, perception, qs: QS) -> dict[str, float]:
+    pairs, falls = truth
+    seen = set(rel.pairs()) if rel else set()
+    agree = 0
+    if rel is not None and not perception.missing:
+        pile = Pile.of(rel)
+        agree = sum(qs.falls(pile, b) == f for b, f in falls.items())
+    return {
+        "exact": float(seen == pairs and not perception.missing),
+        "precision": len(seen & pairs) / len(seen) if seen else 0.0,
+        "recall": len(seen & pairs) / len(pairs),
+        "verdicts": agree / len(falls),
+        "min_iou": min(perception.match_iou.values(), default=0.0),
+    }
+
+
+def _cell(key: tuple[float, int, int], rows: list[dict[str, float]]) -> Cell:
+    mean = {k: float(np.mean([r[k] for r in rows])) for k in rows[0]}
+    worst = float(min(r["min_iou"] for r in rows))
+    return Cell(
+        *key, len(rows), mean["exact"], mean["precision"], mean["recall"], mean["verdicts"], worst
+    )
+
+
+# ----------------------------------------------------------------------------- outputs
+
+CELL_PX = 54
+LABEL_PX = 70
+
+
+def draw(cells: list[Cell], path: Path) -> None:
+    """Two rows of heatmaps (relations exact, QS verdicts agree), one column per c."""
+    panels = []
+    for metric, title in (
+        ("exact", "perceived lies_on = geometric"),
+        ("verdicts", "QS verdicts agree"),
+    ):
+        row = [_panel(cells, c, metric, f"{title}, c = {c}") for c in TOLERANCE]
+        panels.append(cv2.hconcat(row))
+    img = cv2.vconcat(panels)
+    header = np.full((40, img.shape[1], 3), 255, np.uint8)
+    title = "perception robustness: share of trials, rows = noise sigma, columns = blur (px)"
+    cv2.putText(header, title,
+                (10, 27), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (0, 0, 0), 1, cv2.LINE_AA)  # fmt: skip
+    write_png(cv2.vconcat([header, img]), path)
+
+
+def _panel(cells: list[Cell], c: int, metric: str, title: str) -> np.ndarray:
+    h = LABEL_PX + CELL_PX * len(NOISE) + 10
+    w = LABEL_PX + CELL_PX * len(BLUR) + 20
+    img = np.full((h, w, 3), 255, np.uint8)
+    cv2.putText(img, title, (6, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.42, (0, 0, 0), 1, cv2.LINE_AA)
+    by_key = {(x.noise, x.blur): x for x in cells if x.c == c}
+    for j, blur in enumerate(BLUR):
+        cv2.putText(img, str(blur), (LABEL_PX + j * CELL_PX + 20, LABEL_PX - 10),
+                    cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)  # fmt: skip
+    for i, noise in enumerate(NOISE):
+        y = LABEL_PX + i * CELL_PX
+        cv2.putText(
+            img,
+            f"{noise:g}",
+            (20, y + 32),
+            cv2.FONT_HERSHEY_SIMPLEX,
+            0.45,
+            (0, 0, 0),
+            1,
+            cv2.LINE_AA,
+        )
+        for j, blur in enumerate(BLUR):
+            value = getattr(by_key[(noise, blur)], metric)
+            x = LABEL_PX + j * CELL_PX
+            color = (
+                int(80 + 150 * value),
+                int(90 + 160 * value),
+                int(230 - 150 * value),
+            )  # red..green (BGR)
+            cv2.rectangle(img, (x, y), (x + CELL_PX - 2, y + CELL_PX - 2), color, -1)
+            cv2.putText(img, f"{value * 100:.0f}", (x + 12, y + 32), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
+                        (0, 0, 0), 1, cv2.LINE_AA)  # fmt: skip
+    return img
+
+
+def table(cells: list[Cell]) -> str:
+    """Markdown: one row per (noise, blur); per c, relations exact % / QS verdicts agree %."""
+    head = (
+        "| noise σ | blur px | "
+        + " | ".join(f"c = {c}: exact / verdicts" for c in TOLERANCE)
+        + " | lowest IoU |"
+    )
+    lines = [head, "|" + "---|" * (3 + len(TOLERANCE))]
+    by = {(x.noise, x.blur, x.c): x for x in cells}
+    for noise, blur in itertools.product(NOISE, BLUR):
+        cells_c = [by[(noise, blur, c)] for c in TOLERANCE]
+        row = [f"{x.exact * 100:.0f} % / {x.verdicts * 100:.0f} %" for x in cells_c]
+        iou = by[(noise, blur, TOLERANCE[0])].min_iou_match
+        lines.append(f"| {noise:g} | {blur} | " + " | ".join(row) + f" | {iou:.3f} |")
+    return "\n".join(lines) + "\n"
+
+
+def write(cells: list[Cell], folder: Path, scenes: Sequence[Scene]) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    draw(cells, folder / "sweep.png")
+    names = ", ".join(s.name for s in scenes)
+    intro = (f"# Perception robustness ({names}; {len(SEEDS)} noise seeds per cell)\n\n"
+             "exact: the perceived lies_on relation equals the geometric one (every block found);\n"
+             "verdicts: blocks whose QS fall set equals the geometric one.\n\n")  # fmt: skip
+    (folder / "sweep.md").write_text(intro + table(cells))
+    (folder / "sweep.json").write_text(
+        json.dumps([dataclasses.asdict(c) for c in cells], indent=1) + "\n"
+    )
