@@ -146,11 +146,7 @@ def _panel(cells: list[Cell], c: int, metric: str, title: str) -> np.ndarray:
         for j, blur in enumerate(BLUR):
             value = getattr(by_key[(noise, blur)], metric)
             x = LABEL_PX + j * CELL_PX
-            color = (
-                int(80 + 150 * value),
-                int(90 + 160 * value),
-                int(230 - 150 * value),
-            )  # red..green (BGR)
+            color = (int(70 + 30 * value), int(70 + 150 * value), int(225 - 145 * value))  # BGR
             cv2.rectangle(img, (x, y), (x + CELL_PX - 2, y + CELL_PX - 2), color, -1)
             cv2.putText(img, f"{value * 100:.0f}", (x + 12, y + 32), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
                         (0, 0, 0), 1, cv2.LINE_AA)  # fmt: skip
