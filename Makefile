@@ -28,6 +28,7 @@ test-fast: setup  ## the quick tier only
 bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_core.py
 	$(BIN)/python bench/bench_sim.py
+	$(BIN)/python bench/bench_vision.py
 
 lint: setup
 	$(BIN)/ruff check disasm tests bench scripts
