@@ -27,8 +27,9 @@ def main() -> None:
             times.append(time.perf_counter() - t)
         best, median = min(times), sorted(times)[len(times) // 2]
         verdict = "ok" if median < TARGET_S else "MISSED"
-        print(f"segment {name} ({w}x{h})          median {median * 1000:6.1f} ms (best {best * 1000:5.1f})"
-              f"   target {TARGET_S * 1000:.0f} ms   ratio {median / TARGET_S:4.2f}   {verdict}")  # fmt: skip
+        timing = f"median {median * 1000:6.1f} ms (best {best * 1000:5.1f})"
+        target = f"target {TARGET_S * 1000:.0f} ms   ratio {median / TARGET_S:4.2f}   {verdict}"
+        print(f"segment {name} ({w}x{h})          {timing}   {target}")
 
 
 if __name__ == "__main__":
