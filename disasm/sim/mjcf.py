@@ -112,7 +112,7 @@ def build_tree(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> E
     ET.SubElement(asset, "material", name="floor", texture="grid", texrepeat="8 8")
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", name="sun", pos="0 -3 4", dir="0 0.6 -0.8", directional="true",
-                  diffuse="0.4 0.4 0.4", specular="0.05 0.05 0.05", castshadow="false")  # fmt: skip
+                  diffuse="0.4 0.4 0.4", specular="0.05 0.05 0.05", castshadow="true")  # fmt: skip
     ET.SubElement(world, "geom", name="floor", type="plane", material="floor",
                   size=_f(FLOOR_HALF_SIZE_M, FLOOR_HALF_SIZE_M, 0.1))  # fmt: skip
     _cameras(world, scene, params)
