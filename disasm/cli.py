@@ -8,6 +8,7 @@ so `disasm plan` starts fast.
 from __future__ import annotations
 
 import json
+import re
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -19,8 +20,10 @@ from .errors import EXIT_INTERRUPTED, EXIT_NO, DisasmError, InputError, Problem
 if TYPE_CHECKING:  # annotations only: the modules load lazily, where they are needed
     from .relations import Relations
     from .scene import Scene
+    from .sim.params import SimParams
 
 SCHEMA_VERSION = 1
+MIN_IMAGE_PX, MAX_IMAGE_PX = 64, 4096  # the upper bound keeps one frame under 50 MB
 
 app = typer.Typer(
     help="Which blocks of a pile can a robot pull out without a collapse? "
@@ -33,6 +36,13 @@ app = typer.Typer(
 SceneArg = Annotated[
     str,
     typer.Argument(help="A scene file (.yaml) or a bundled scene: c1, c2, c3.", show_default=False),
+]
+ResolutionOpt = Annotated[
+    str | None,
+    typer.Option(
+        help="Front camera image size, WIDTHxHEIGHT pixels (default 1280x960).",
+        show_default=False,
+    ),
 ]
 
 
@@ -84,6 +94,7 @@ def plan(
             "--from-render", help="Reason on what the front camera sees (rendered, segmented)."
         ),
     ] = False,
+    resolution: ResolutionOpt = None,
 ) -> None:
     """What falls if each block is pulled; with --target, PD's shortest safe sequence."""
     from .planning import pile_dec, survey
@@ -96,7 +107,9 @@ def plan(
         if target is not None:
             check_block_names(spec, "--target", [target])
         chosen = get_analyzer(analyzer)
-        rel = _perceived(spec) if from_render else relations_of(spec)
+        if resolution is not None and not from_render:
+            raise InputError([Problem("--resolution", "", "only with --from-render")])
+        rel = _perceived(spec, _camera(resolution, spec)) if from_render else relations_of(spec)
         pile = Pile.of(rel)
         if png is not None:
             _check_writable(png, "--png")
@@ -121,11 +134,11 @@ def plan(
         raise typer.Exit(EXIT_NO)
 
 
-def _perceived(spec: Scene) -> Relations:
+def _perceived(spec: Scene, params: SimParams) -> Relations:
     """Relations from the front camera's render; every block must have been found."""
     from .vision import perceive, perceived_relations
 
-    perception, _ = perceive(spec)
+    perception, _ = perceive(spec, params=params)
     if perception.missing or perception.extra:
         found = ", ".join(perception.missing) or "none"
         raise InputError([Problem(
@@ -135,6 +148,40 @@ def _perceived(spec: Scene) -> Relations:
             f"{spec.name} --out DIR",
         )])  # fmt: skip
     return perceived_relations(spec, perception)
+
+
+def _camera(resolution: str | None, *specs: Scene) -> SimParams:
+    """The simulation parameters with the front camera at `resolution` (WIDTHxHEIGHT); warns on
+    stderr for each scene whose seams that is too coarse for."""
+    from dataclasses import replace
+
+    from .sim.params import DEFAULT
+    from .vision import coarse_view_warning
+
+    params = DEFAULT
+    if resolution is not None:
+        w, h = _parse_resolution(resolution)
+        params = replace(DEFAULT, image_width_px=w, image_height_px=h)
+    for spec in specs:
+        warning = coarse_view_warning(spec, params)
+        if warning:
+            typer.echo(f"warning: {warning}", err=True)
+    return params
+
+
+def _parse_resolution(text: str) -> tuple[int, int]:
+    match = re.fullmatch(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*", text)
+    if not match:
+        raise InputError(
+            [Problem("--resolution", "", f"expected WIDTHxHEIGHT such as 1280x960, got {text!r}")]
+        )
+    w, h = int(match[1]), int(match[2])
+    if min(w, h) < MIN_IMAGE_PX or max(w, h) > MAX_IMAGE_PX:
+        raise InputError([Problem(
+            "--resolution", "",
+            f"{w}x{h} is outside {MIN_IMAGE_PX}-{MAX_IMAGE_PX} pixels per side",
+        )])  # fmt: skip
+    return w, h
 
 
 def _check_writable(path: Path, option: str) -> None:
@@ -375,6 +422,7 @@ def perceive(
     sweep: Annotated[
         bool, typer.Option("--sweep", help="Measure relation accuracy over noise, blur and c.")
     ] = False,
+    resolution: ResolutionOpt = None,
 ) -> None:
     """Render the front camera, segment it, and compare what it sees with the scene."""
     from .scene import load_scene
@@ -385,13 +433,14 @@ def perceive(
             raise InputError([Problem("SCENES", "", "several scenes only with --sweep")])
         from .sim.runner import default_out_dir
 
+        params = _camera(resolution, *specs)
         folder = out or default_out_dir(specs[0])
         if sweep:
-            _sweep(specs, folder)
+            _sweep(specs, folder, params)
             return
         from .perception_report import perception_report, write_perception
 
-        doc = perception_report(specs[0], noise, blur, seed)
+        doc = perception_report(specs[0], noise, blur, seed, params)
         write_perception(folder, doc)
     except DisasmError as exc:
         raise _fail(exc) from None
@@ -404,10 +453,12 @@ def perceive(
         raise typer.Exit(EXIT_NO)
 
 
-def _sweep(specs: list[Scene], folder: Path) -> None:
+def _sweep(specs: list[Scene], folder: Path, params: SimParams) -> None:
     from . import perception_sweep
 
-    cells = perception_sweep.sweep(specs, progress=lambda text: typer.echo(text, err=True))
+    cells = perception_sweep.sweep(
+        specs, progress=lambda text: typer.echo(text, err=True), params=params
+    )
     perception_sweep.write(cells, folder, specs)
     typer.echo((folder / "sweep.md").read_text())
     typer.echo(f"wrote {folder}/sweep.png, sweep.md, sweep.json", err=True)

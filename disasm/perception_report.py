@@ -15,6 +15,7 @@ from .errors import InputError, Problem
 from .figures import _bgr, draw_bitmap, write_png
 from .relations import Relations, relations_of
 from .scene import Scene
+from .sim.params import DEFAULT, SimParams
 from .vision import Perception, oracle_iou, perceive, perceived_relations
 
 SCHEMA_VERSION = 1
@@ -30,9 +31,9 @@ class PerceptionDoc:
 
 
 def perception_report(
-    scene: Scene, noise: float = 0.0, blur: int = 0, seed: int = 0
+    scene: Scene, noise: float = 0.0, blur: int = 0, seed: int = 0, params: SimParams = DEFAULT
 ) -> PerceptionDoc:
-    perception, image = perceive(scene, noise, blur, seed, oracle=True)
+    perception, image = perceive(scene, noise, blur, seed, params, oracle=True)
     rel = perceived_relations(scene, perception)
     iou = oracle_iou(perception, image.oracle or {})
     geometric = set(relations_of(scene).pairs())

@@ -23,6 +23,7 @@ from .reasoning import QS
 from .relations import Pile, Relations, relations_from_bitmap, relations_of
 from .scene import Scene
 from .sim.camera import render_front
+from .sim.params import DEFAULT, SimParams
 from .vision import degrade, identify, inset_px, seam_px, segment
 
 NOISE = (0.0, 5.0, 10.0, 20.0, 40.0)  # sigma, on the 0-255 scale
@@ -44,12 +45,16 @@ class Cell:
     min_iou_match: float  # lowest match IoU of any found block (1.0: every outline exact)
 
 
-def sweep(scenes: Sequence[Scene], progress: Callable[[str], None] | None = None) -> list[Cell]:
+def sweep(
+    scenes: Sequence[Scene],
+    progress: Callable[[str], None] | None = None,
+    params: SimParams = DEFAULT,
+) -> list[Cell]:
     """Run the whole grid; each scene is rendered once and degraded per cell."""
     cells: dict[tuple[float, int, int], list[dict[str, float]]] = {}
     qs = QS()
     for scene in scenes:
-        image = render_front(scene)
+        image = render_front(scene, params)
         masses = {b.name: b.mass for b in scene.blocks}
         truth = {c: _truth(scene, c, qs) for c in TOLERANCE}
         for noise, blur, seed in itertools.product(NOISE, BLUR, SEEDS):

@@ -34,7 +34,7 @@ from .bitmap import GROUND_LABEL, LabelBitmap
 from .relations import Relations, relations_from_bitmap
 from .scene import Scene
 from .sim.camera import FrontImage, render_front
-from .sim.mjcf import SEAM_M, FrontView
+from .sim.mjcf import SEAM_M, FrontView, front_view
 from .sim.params import DEFAULT, SimParams
 
 BACKGROUND_V = 25  # of 255: darker pixels are background or seam
@@ -42,6 +42,9 @@ SEAM_RATIO = 0.6  # darker than this share of the neighbourhood's brightest: a s
 NEIGHBOURHOOD_PX = 7  # the neighbourhood of that comparison
 MIN_SEGMENT_PX = 200  # bright specks smaller than this are noise, not blocks
 MATCH_IOU = 0.5  # a segment is block b when it overlaps b's expected rectangle at least this well
+# measured on C1-C3 (docs/perception.md): seams of 0.8 px (200 px/m) still separate every block,
+# seams of 0.4 px (100 px/m) do not
+MIN_SEAM_PX = 0.8
 
 
 @dataclass(frozen=True)
@@ -70,6 +73,31 @@ def seam_px(view: FrontView) -> int:
 def inset_px(view: FrontView) -> int:
     """How far inside a block's true outline the camera draws its face, in whole pixels."""
     return max(1, round(SEAM_M / 2 * view.px_per_m))
+
+
+def coarse_view_warning(scene: Scene, params: SimParams = DEFAULT) -> str | None:
+    """Why the camera's resolution is too low for this scene, with a size that is enough;
+    None when it is fine."""
+    view = front_view(scene, params)
+    seam = SEAM_M * view.px_per_m
+    if seam >= MIN_SEAM_PX:
+        return None
+    w, h = params.image_width_px, params.image_height_px
+    k = 1.0
+    while seam < MIN_SEAM_PX:
+        k += 0.25
+        bigger = replace(params, image_width_px=_even(w * k), image_height_px=_even(h * k))
+        seam = SEAM_M * front_view(scene, bigger).px_per_m
+    return (
+        f"at {w}x{h} the camera sees {scene.name} at {view.px_per_m:.0f} px/m: seams between "
+        f"touching blocks are {SEAM_M * view.px_per_m:.1f} px, under the {MIN_SEAM_PX} px the "
+        f"segmenter needs, so blocks may merge; "
+        f"{bigger.image_width_px}x{bigger.image_height_px} is enough"
+    )
+
+
+def _even(px: float) -> int:
+    return 2 * math.ceil(px / 2)
 
 
 def perceive(

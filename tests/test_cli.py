@@ -107,6 +107,26 @@ def test_png_into_a_missing_folder_is_a_clear_error(tmp_path):
     assert result.stderr.count("\n") == 1
 
 
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (
+            ["--from-render", "--resolution", "12x"],
+            "expected WIDTHxHEIGHT such as 1280x960, got '12x'",
+        ),
+        (
+            ["--from-render", "--resolution", "5000x100"],
+            "5000x100 is outside 64-4096 pixels per side",
+        ),
+        (["--resolution", "640x480"], "only with --from-render"),
+    ],
+)
+def test_a_bad_resolution_is_one_clear_line(args, message):
+    result = run("c1", *args)
+    assert result.exit_code == 2
+    assert result.stderr == f"--resolution: {message}\n"
+
+
 def test_plan_does_not_import_mujoco_or_opencv():
     """The reasoning core and `disasm plan` stay free of MuJoCo, OpenCV and the renderer."""
     code = (

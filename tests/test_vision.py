@@ -146,3 +146,25 @@ def test_plan_from_render_gives_the_same_json_as_the_geometric_plan():
         runner.invoke(app, ["plan", "c3", "-t", "b11", "--json", "--from-render"]).stdout
     )
     assert seen == geometric
+
+
+def test_a_smaller_camera_still_sees_every_block_and_says_so(tmp_path):
+    result = runner.invoke(
+        app, ["perceive", "c3", "--resolution", "640x480", "--out", str(tmp_path), "--json"]
+    )
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["camera"]["size_px"] == [640, 480] and doc["camera"]["px_per_m"] == 200
+    assert doc["relations_match"] is True and "warning" not in result.stderr
+
+
+def test_a_camera_too_coarse_for_the_seams_is_warned_about_and_fails(tmp_path):
+    result = runner.invoke(
+        app, ["perceive", "c3", "--resolution", "320x240", "--out", str(tmp_path)]
+    )
+    assert result.exit_code == 1
+    assert "0.4 px, under the 0.8 px" in result.stderr and "missing:" in result.stdout
+    # the size the warning names as enough is enough
+    enough = result.stderr.rsplit(";", 1)[1].split()[0]
+    again = runner.invoke(app, ["perceive", "c3", "--resolution", enough, "--out", str(tmp_path)])
+    assert again.exit_code == 0 and "warning" not in again.stderr, again.output
