@@ -317,13 +317,15 @@ class Arm:
 
     def weld_force(self, data: mujoco.MjData, block: str) -> float:
         """Magnitude of the force the weld transmits now (N)."""
-        e = self.weld_id(block)
-        rows = (data.efc_type[: data.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (
-            data.efc_id[: data.nefc] == e
-        )
-        forces = data.efc_force[: data.nefc][rows]
+        # equality rows come first in the constraint arrays (data.ne of them); comparing with
+        # a plain int, not the enum, keeps numpy from falling back to per-element Python
+        ne = data.ne
+        rows = (data.efc_type[:ne] == _EQUALITY) & (data.efc_id[:ne] == self.weld_id(block))
+        forces = data.efc_force[:ne][rows]
         return float(np.linalg.norm(forces[:3])) if forces.size else 0.0
 
+
+_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
 
 # IK seeds for the working pose: elbow up with the shoulder below the face, elbow down above it
 _SEEDS = tuple(

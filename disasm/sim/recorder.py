@@ -59,6 +59,10 @@ class Recorder:
         self.steps = 0
         self.events_seen = 0
         self.renderer = open_renderer(m, *IMAGE_SIZE_PX) if images else None
+        if self.renderer is not None:
+            # rendered on the CPU, shadows make a frame 6x dearer (10 -> 60 ms at 640x480);
+            # the log's frames are for watching, perception renders its own with shadows
+            self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
         self.removed: set[str] = set()
         self._send_scene()
         self.record()

@@ -217,6 +217,8 @@ class World:
         block_geoms = {
             self.model.body_geomadr[self.body_id(n)]: n for n in self.present() if n != block
         }
+        is_arm = np.zeros(self.model.ngeom, bool)
+        is_arm[list(arm.arm_geoms)] = True
         while self.time - start < plan.duration:
             t = self.time - start
             q_ref, base_ref = _interpolate(times, qs, t), _interpolate(times, bases, t)
@@ -236,7 +238,7 @@ class World:
                     f"suction lost {block}: the hold needed more than the cup's limit", "warning"
                 )
                 held, released = False, True
-            self._watch_arm_contacts(block_geoms)
+            self._watch_arm_contacts(is_arm, block_geoms)
         self.vanish(block)  # collected from the drop zone
         self.note(f"{block} collected from the drop zone")
 
@@ -253,11 +255,14 @@ class World:
         arm.suction_on(self.data, spec.name)
         self.note(f"suction on: {spec.name}")
 
-    def _watch_arm_contacts(self, pile_geoms: dict[int, str]) -> None:
-        arm = self.arm
-        for c in self.data.contact[: self.data.ncon]:
-            for a, b in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
-                if a in arm.arm_geoms and b in pile_geoms:
+    def _watch_arm_contacts(self, is_arm: np.ndarray, pile_geoms: dict[int, str]) -> None:
+        # vectorised: this runs every step, and a Python loop over ~90 contacts cost more than
+        # the physics step itself
+        pairs = self.data.contact.geom[: self.data.ncon]
+        hits = is_arm[pairs[:, 0]] | is_arm[pairs[:, 1]]
+        for g1, g2 in pairs[hits]:
+            for a, b in ((g1, g2), (g2, g1)):
+                if is_arm[a] and b in pile_geoms:
                     self.arm_contacts.append((self.time, self.model.geom(a).name, pile_geoms[b]))
 
     def set_contacts(self, block: str, on: bool) -> None:
