@@ -29,6 +29,7 @@ bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_core.py
 	$(BIN)/python bench/bench_sim.py
 	$(BIN)/python bench/bench_vision.py
+	$(BIN)/python bench/bench_evaluate.py
 
 lint: setup
 	$(BIN)/ruff check disasm tests bench scripts

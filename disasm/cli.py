@@ -7,11 +7,12 @@ so `disasm plan` starts fast.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import re
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -474,6 +475,130 @@ def _print_perception(spec: Scene, summary: dict, folder: Path) -> None:
     verdict = "equal the scene's" if summary["relations_match"] else "DIFFER from the scene's"
     typer.echo(f"  perceived lies_on relations {verdict}")
     typer.echo(f"  wrote {folder}/render.png, labels.png, relations.json")
+
+
+@app.command()
+def evaluate(
+    scenes: Annotated[
+        list[str],
+        typer.Argument(
+            help="all-configs (C1, C2, C3), bundled scene names, scene files or globs.",
+            show_default=False,
+        ),
+    ],
+    mode: Annotated[
+        str, typer.Option(help="arm: the arm pulls each block; vanish: it leaves at once.")
+    ] = "arm",
+    analyzer: Annotated[
+        str, typer.Option(help="Stability analyzer: qs (the paper) or qs-literal.")
+    ] = "qs",
+    geometry: Annotated[
+        bool,
+        typer.Option(
+            "--geometry", help="Predict from the exact geometry, not from the camera's render."
+        ),
+    ] = False,
+    out: Annotated[
+        Path | None, typer.Option(help="Output folder (default runs/<time>_evaluate/).")
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(help="Parallel simulation processes (default: the number of cores).", min=1),
+    ] = None,
+    seed: Annotated[
+        int, typer.Option(help="Recorded with every run; the simulation is deterministic.")
+    ] = 0,
+    moved_cm: Annotated[
+        float | None, typer.Option(help="A block moved if displaced more than this (default 1 cm).")
+    ] = None,
+    moved_deg: Annotated[
+        float | None, typer.Option(help="... or turned more than this (default 5 degrees).")
+    ] = None,
+    images: Annotated[
+        bool, typer.Option(help="Put front-camera frames into each run's log (about 2x slower).")
+    ] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print summary.json on stdout.")] = False,
+) -> None:
+    """The paper's experiment: QS's predictions against simulation for every block, PD's
+    sequences executed, classification matrices and a report beside the paper's results."""
+    import time
+
+    from . import evaluate as ev
+    from .reasoning import get_analyzer
+
+    try:
+        if mode not in ("arm", "vanish"):
+            raise InputError([Problem("--mode", "", f"unknown mode '{mode}'; use arm or vanish")])
+        suite, specs = ev.resolve_suite(scenes)
+        chosen = get_analyzer(analyzer)
+        from .sim.params import DEFAULT
+        from .sim.runner import prepare_out_dir, with_thresholds
+
+        params = with_thresholds(DEFAULT, moved_cm, moved_deg)
+        folder = out or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}_evaluate"
+        prepare_out_dir(folder)
+        request = ev.Request(
+            suite, tuple(specs), mode, chosen, geometry, folder, workers or ev.default_workers(),
+            seed, params, images,
+        )  # fmt: skip
+        start = time.perf_counter()
+        evaluation, runs = _run_evaluation(request)
+        from .report import write_report
+
+        write_report(
+            evaluation, folder, time.perf_counter() - start, runs,
+            "disasm evaluate " + " ".join(sys.argv[2:]), request.workers, params.manifest(),
+        )  # fmt: skip
+    except DisasmError as exc:
+        raise _fail(exc) from None
+    except KeyboardInterrupt:
+        typer.echo("interrupted: no report written (finished runs keep their folders)", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    if as_json:
+        typer.echo(json.dumps(evaluation.summary()))
+    else:
+        _print_evaluation(evaluation, folder)
+
+
+def _run_evaluation(request: Any) -> tuple[Any, int]:
+    from . import evaluate as ev
+
+    typer.echo(
+        f"predicting from {'the geometry' if request.geometry else 'the front camera'}...",
+        err=True,
+    )
+    state: dict[str, Any] = {"runs": 0}
+    with contextlib.ExitStack() as stack:
+
+        def start(n: int) -> None:
+            state["runs"] = n
+            state["bar"] = stack.enter_context(typer.progressbar(
+                length=n, label=f"simulating {n} runs ({request.mode}, {request.workers} workers)",
+                file=sys.stderr, show_pos=True, show_eta=True,
+            ))  # fmt: skip
+
+        evaluation = ev.evaluate(request, on_done=lambda _: state["bar"].update(1), on_jobs=start)
+    return evaluation, state["runs"]
+
+
+def _print_evaluation(evaluation: Any, folder: Path) -> None:
+    typer.echo(f"{evaluation.suite}: {evaluation.analyzer} ({evaluation.prediction}) vs MuJoCo "
+               f"({evaluation.mode})")  # fmt: skip
+    typer.echo("config  trials  correct safe  dangerous  over-cautious  exact")
+    for name, config in evaluation.configs.items():
+        c = config.counts
+        typer.echo(
+            f"{name:<7} {c.trials:>6}  {c.correct_safe:>12}  {c.dangerous:>9}  "
+            f"{c.over_cautious:>13}  {c.exact:>5}"
+        )
+    rows = evaluation.paper
+    if rows:
+        typer.echo(f"beside the paper: {sum(r.match for r in rows)} of {len(rows)} verdicts match")
+    clean = sum(1 for r in evaluation.pd if r.sequence and not r.collapsed and not r.error)
+    ran = sum(1 for r in evaluation.pd if r.sequence)
+    if ran:
+        typer.echo(f"PD sequences executed: {clean} of {ran} clean")
+    typer.echo(f"wrote {folder}/report.md, summary.json, matrix_*.png", err=True)
 
 
 @app.command("log")

@@ -112,7 +112,7 @@ def simulate(
 ) -> RunOutcome:
     """Take `sequence` off `scene` in order and report which blocks moved at each step."""
     out = out_dir or default_out_dir(scene)
-    _prepare(out)
+    prepare_out_dir(out)
     xml = to_xml(build_tree(scene, params, arm=mode == "arm"))
     (out / "scene.xml").write_text(xml)
     manifest = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
@@ -193,7 +193,7 @@ def _remove(
                        world.time - t0, touched)  # fmt: skip
 
 
-def _prepare(out: Path) -> None:
+def prepare_out_dir(out: Path) -> None:
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".write-test"

@@ -1,0 +1,431 @@
+"""The paper's experiment: for every block of every configuration, QS's prediction against what
+the simulation shows, and PD's sequences executed.
+
+`evaluate` predicts in this process (perception renders here), then runs one simulation per
+trial, in parallel worker processes when asked. Every trial writes its own run folder (MCAP
+included). The result is an `Evaluation`; `report.py` turns it into files. Nothing here depends
+on how many workers ran: the same scenes and seed give the same summary.
+"""
+
+from __future__ import annotations
+
+import glob
+import multiprocessing
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from .errors import InputError, Problem
+from .paper import PD_TARGETS, Comparison, compare_all, paper_pd
+from .planning import Plan, pile_dec
+from .reasoning import Analyzer
+from .relations import Pile, Relations, relations_of
+from .scene import Scene, bundled_scene_names, load_scene
+
+if TYPE_CHECKING:  # the simulation loads only where runs happen
+    from .sim.params import SimParams
+
+SCHEMA_VERSION = 1
+SUITES = {"all-configs": ("c1", "c2", "c3")}
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One block pulled out of the intact pile: predicted against observed falls."""
+
+    config: str
+    block: str
+    predicted: tuple[str, ...]  # the analyzer's fall set, the pulled block excluded
+    observed: tuple[str, ...]  # blocks the simulation moved beyond the thresholds
+    displacement_cm: dict[str, float] = field(default_factory=dict)  # every other block
+    arm_contacts: tuple[str, ...] = ()
+    run_dir: str = ""  # relative to the evaluation's folder
+    error: str | None = None  # the run could not be completed (block out of reach, ...)
+
+
+@dataclass(frozen=True)
+class PdRun:
+    """PD's sequence for a target that cannot be pulled at once, executed."""
+
+    config: str
+    target: str
+    sequence: tuple[str, ...] | None  # None: PD found no safe sequence (nothing to execute)
+    collapsed: bool | None
+    moved_at_step: tuple[tuple[str, ...], ...] = ()  # per executed step; stops at a collapse
+    paper_case: bool = False
+    paper_sequence: bool = False  # the sequence is one the paper names for this case
+    run_dir: str = ""
+    error: str | None = None
+
+
+@dataclass(frozen=True)
+class Counts:
+    trials: int
+    safe_predicted: int
+    safe_observed: int
+    correct_safe: int  # predicted safe, nothing fell
+    dangerous: int  # predicted safe, something fell
+    over_cautious: int  # predicted a fall, nothing fell
+    exact: int  # the predicted fall set is the observed one
+    errors: int = 0  # trials that did not complete (left out of the other counts)
+
+    @classmethod
+    def of(cls, trials: Sequence[Trial]) -> Counts:
+        done = [t for t in trials if t.error is None]
+        p = [not t.predicted for t in done]
+        o = [not t.observed for t in done]
+        return cls(
+            trials=len(done),
+            safe_predicted=sum(p),
+            safe_observed=sum(o),
+            correct_safe=sum(a and b for a, b in zip(p, o, strict=True)),
+            dangerous=sum(a and not b for a, b in zip(p, o, strict=True)),
+            over_cautious=sum(b and not a for a, b in zip(p, o, strict=True)),
+            exact=sum(set(t.predicted) == set(t.observed) for t in done),
+            errors=len(trials) - len(done),
+        )
+
+    def to_json(self) -> dict[str, int]:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class Config:
+    scene: Scene
+    trials: tuple[Trial, ...]
+    relations_match: bool  # the relations the predictions used equal the geometric ones
+
+    @property
+    def counts(self) -> Counts:
+        return Counts.of(self.trials)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    suite: str
+    mode: str
+    analyzer: str
+    prediction: str  # "perceived" or "geometry"
+    seed: int
+    moved_cm: float
+    configs: dict[str, Config]
+    pd: tuple[PdRun, ...]
+
+    @property
+    def paper(self) -> list[Comparison]:
+        trials = {
+            n: {t.block: t for t in c.trials if t.error is None} for n, c in self.configs.items()
+        }
+        source = " (perceived)" if self.prediction == "perceived" else ""
+        return compare_all(trials, self.moved_cm, source)
+
+    def summary(self) -> dict[str, Any]:
+        """The summary.json object: everything but times, so a rerun gives the same one."""
+        return {
+            "schema_version": SCHEMA_VERSION,
+            "suite": self.suite,
+            "mode": self.mode,
+            "analyzer": self.analyzer,
+            "prediction": self.prediction,
+            "seed": self.seed,
+            "moved_cm": self.moved_cm,
+            "configs": {name: _config_json(c) for name, c in self.configs.items()},
+            "pd": [_pd_json(r) for r in self.pd],
+            "paper": [
+                {
+                    "config": c.verdict.config,
+                    "block": c.verdict.block,
+                    "paper": c.verdict.says,
+                    "ours": c.ours,
+                    "match": c.match,
+                    "reason": c.reason,
+                }
+                for c in self.paper
+            ],
+        }
+
+
+def _config_json(c: Config) -> dict[str, Any]:
+    trials = {
+        t.block: {
+            "predicted": list(t.predicted),
+            "observed": list(t.observed),
+            "run": t.run_dir,
+            **({"error": t.error} if t.error else {}),
+            **({"arm_contacts": list(t.arm_contacts)} if t.arm_contacts else {}),
+        }
+        for t in c.trials
+    }
+    return {"trials": trials, "counts": c.counts.to_json(), "relations_match": c.relations_match}
+
+
+def _pd_json(r: PdRun) -> dict[str, Any]:
+    return {
+        "config": r.config,
+        "target": r.target,
+        "sequence": list(r.sequence) if r.sequence else None,
+        "collapsed": r.collapsed,
+        "moved_at_step": [list(m) for m in r.moved_at_step],
+        "paper_case": r.paper_case,
+        "paper_sequence": r.paper_sequence,
+        "run": r.run_dir,
+        **({"error": r.error} if r.error else {}),
+    }
+
+
+# ----------------------------------------------------------------------------- scenes
+
+
+def resolve_suite(args: Sequence[str]) -> tuple[str, list[Scene]]:
+    """Suite names (`all-configs`), bundled scene names, files and globs, in order given."""
+    names: list[str] = []
+    for arg in args:
+        if arg in SUITES:
+            names += SUITES[arg]
+        elif arg in bundled_scene_names() or Path(arg).is_file():
+            names.append(arg)
+        elif glob.has_magic(arg):
+            found = sorted(glob.glob(arg))
+            if not found:
+                raise InputError([Problem(arg, "", "the pattern matches no file")])
+            names += found
+        else:
+            names.append(arg)  # load_scene says what is wrong with it
+    scenes = [load_scene(n) for n in names]
+    seen: dict[str, str] = {}
+    for name, scene in zip(names, scenes, strict=True):
+        if scene.name in seen:
+            raise InputError([Problem(
+                name, "name", f"scene name '{scene.name}' is also that of {seen[scene.name]}; "
+                "the report keys configurations by name",
+            )])  # fmt: skip
+        seen[scene.name] = name
+    suite = args[0] if len(args) == 1 else "+".join(s.name for s in scenes)
+    return suite, scenes
+
+
+# ----------------------------------------------------------------------------- predictions
+
+
+def predict(scene: Scene, analyzer: Analyzer, relations: Relations) -> dict[str, Plan]:
+    """PD's plan (with QS's fall set) for every block; the paper's PD cases get every
+    shortest solution, so both C3/b11 orders can be executed."""
+    pile = Pile.of(relations)
+    return {
+        b: pile_dec(b, pile, analyzer, all_solutions=(scene.name, b) in PD_TARGETS)
+        for b in pile.present
+    }
+
+
+def perceived_relations_of(scene: Scene, params: SimParams) -> Relations:
+    """What the front camera sees; every block must be found."""
+    from .vision import perceive, perceived_relations
+
+    perception, _ = perceive(scene, params=params)
+    if perception.missing or perception.extra:
+        raise InputError([Problem(
+            scene.source or scene.name, "",
+            f"perception did not see {scene.name} as the scene has it (missing: "
+            f"{', '.join(perception.missing) or 'none'}; {len(perception.extra)} unmatched "
+            f"segments); use --geometry, or see disasm perceive {scene.name}",
+        )])  # fmt: skip
+    return perceived_relations(scene, perception)
+
+
+# ----------------------------------------------------------------------------- runs
+
+
+@dataclass(frozen=True)
+class Job:
+    """One simulated run: the sequence taken off one configuration."""
+
+    kind: str  # "trial" or "pd"
+    scene: Scene
+    target: str
+    sequence: tuple[str, ...]
+    run_dir: str  # relative to the evaluation's folder
+
+    @property
+    def weight(self) -> int:
+        return len(self.sequence)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    mode: str
+    folder: Path
+    params: SimParams
+    seed: int
+    images: bool
+
+
+def run_job(job: Job, settings: RunSettings) -> dict[str, Any]:
+    """Run one job (in a worker process or here) and return what the evaluation keeps."""
+    from .errors import DisasmError
+    from .sim.runner import simulate
+
+    command = f"disasm evaluate: {job.kind} {job.scene.name}/{job.target}"
+    try:
+        out = simulate(
+            job.scene, job.sequence, settings.mode,  # type: ignore[arg-type]
+            out_dir=settings.folder / job.run_dir, params=settings.params, images=settings.images,
+            seed=settings.seed, command=command,
+        )  # fmt: skip
+    except DisasmError as exc:
+        return {"error": str(exc), "steps": []}
+    return {
+        "error": out.error,
+        "steps": [
+            {
+                "moved": s.moved,
+                "displacement_cm": {b: round(100 * d, 2) for b, d in s.displacement_m.items()},
+                "arm_contacts": s.arm_contacts,
+            }
+            for s in out.steps
+        ],
+    }
+
+
+def run_all(
+    jobs: Sequence[Job],
+    settings: RunSettings,
+    workers: int,
+    on_done: Callable[[Job], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Every job's result, in the order of `jobs`, whatever order they finish in."""
+    results: list[dict[str, Any] | None] = [None] * len(jobs)
+    if workers <= 1:
+        for i, job in enumerate(jobs):
+            results[i] = run_job(job, settings)
+            if on_done:
+                on_done(job)
+        return [r for r in results if r is not None]
+    # spawn, not fork: this process may hold an EGL context (perception), which a forked child
+    # must not inherit
+    ctx = multiprocessing.get_context("spawn")
+    order = sorted(range(len(jobs)), key=lambda i: -jobs[i].weight)  # long runs first
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        futures = {pool.submit(run_job, jobs[i], settings): i for i in order}
+        try:
+            for future in as_completed(futures):
+                results[futures[future]] = future.result()
+                if on_done:
+                    on_done(jobs[futures[future]])
+        except BaseException:
+            for future in futures:
+                future.cancel()
+            raise
+    return [r for r in results if r is not None]
+
+
+def default_workers() -> int:
+    return max(
+        1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    )
+
+
+# ----------------------------------------------------------------------------- the experiment
+
+
+@dataclass(frozen=True)
+class Request:
+    suite: str
+    scenes: tuple[Scene, ...]
+    mode: str
+    analyzer: Analyzer
+    geometry: bool
+    folder: Path
+    workers: int
+    seed: int
+    params: SimParams
+    images: bool = False
+
+
+def plan_jobs(
+    scenes: Sequence[Scene], plans: dict[str, dict[str, Plan]]
+) -> tuple[list[Job], list[Job]]:
+    """The runs to make: a trial per block, and PD's sequences for blocks that cannot be
+    pulled at once (every shortest one for the paper's cases). A PD job with no sequence
+    stands for "no safe sequence" and is not run."""
+    trials = [Job("trial", s, b, (b,), f"trials/{s.name}/{b}") for s in scenes for b in s.names]
+    pd: list[Job] = []
+    for s in scenes:
+        for b in s.names:
+            plan = plans[s.name][b]
+            if plan.safe:
+                continue
+            if plan.sequence is None:
+                pd.append(Job("pd", s, b, (), ""))
+                continue
+            sequences = plan.solutions if (s.name, b) in PD_TARGETS else (plan.sequence,)
+            for k, seq in enumerate(sequences):
+                pd.append(Job("pd", s, b, seq, f"pd/{s.name}_{b}" + (f"_{k + 1}" if k else "")))
+    return trials, pd
+
+
+def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
+             on_jobs: Callable[[int], None] | None = None) -> Evaluation:  # fmt: skip
+    """Predict, simulate every trial and PD sequence, and collect the evaluation."""
+    relations = {}
+    matches = {}
+    for s in request.scenes:
+        geometric = relations_of(s)
+        rel = geometric if request.geometry else perceived_relations_of(s, request.params)
+        relations[s.name] = rel
+        matches[s.name] = set(rel.pairs()) == set(geometric.pairs())
+    plans = {s.name: predict(s, request.analyzer, relations[s.name]) for s in request.scenes}
+    trials, pd = plan_jobs(request.scenes, plans)
+    jobs = trials + [j for j in pd if j.sequence]
+    if on_jobs:
+        on_jobs(len(jobs))
+    settings = RunSettings(
+        request.mode, request.folder, request.params, request.seed, request.images
+    )
+    done = run_all(jobs, settings, request.workers, on_done)
+    results = {j.run_dir: r for j, r in zip(jobs, done, strict=True)}
+    configs = {
+        s.name: Config(
+            s,
+            tuple(
+                _trial(j, plans[s.name][j.target], results[j.run_dir])
+                for j in trials
+                if j.scene is s
+            ),
+            matches[s.name],
+        )
+        for s in request.scenes
+    }
+    pd_runs = tuple(_pd_run(j, results.get(j.run_dir)) for j in pd)
+    return Evaluation(
+        request.suite, request.mode, request.analyzer.name,
+        "geometry" if request.geometry else "perceived", request.seed,
+        100 * request.params.moved_m, configs, pd_runs,
+    )  # fmt: skip
+
+
+def _trial(job: Job, plan: Plan, result: dict[str, Any]) -> Trial:
+    config, block = job.scene.name, job.target
+    if result["error"] or not result["steps"]:
+        error = result["error"] or "no step ran"
+        return Trial(config, block, plan.falls, (), run_dir=job.run_dir, error=error)
+    step = result["steps"][0]
+    return Trial(
+        config, block, plan.falls, tuple(step["moved"]), dict(step["displacement_cm"]),
+        tuple(step["arm_contacts"]), job.run_dir,
+    )  # fmt: skip
+
+
+def _pd_run(job: Job, result: dict[str, Any] | None) -> PdRun:
+    config, target = job.scene.name, job.target
+    case = (config, target) in PD_TARGETS
+    if result is None:  # PD found no safe sequence
+        return PdRun(config, target, None, None, paper_case=case)
+    moved = tuple(tuple(s["moved"]) for s in result["steps"])
+    named = paper_pd(config, target, job.sequence) is not None
+    return PdRun(
+        config, target, job.sequence, any(moved), moved, case, named, job.run_dir,
+        result["error"],
+    )  # fmt: skip

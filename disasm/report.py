@@ -1,0 +1,318 @@
+"""An evaluation as files: classification matrices (PNG and markdown), report.md, summary.json
+and the manifest. The matrices follow the paper's Fig. 3: a row per pulled block, a column per
+block, green where a fall was predicted and seen, red where seen but not predicted, blue where
+predicted but not seen.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from . import __version__
+from .evaluate import Config, Evaluation, PdRun, Trial
+from .figures import write_png
+from .paper import paper_pd
+
+CELL_PX = 34
+LABEL_PX = 56
+TITLE_PX = 44
+LEGEND_PX = 64
+OUTCOME_PX = 150  # the column naming each row's outcome
+FONT = cv2.FONT_HERSHEY_SIMPLEX
+# BGR
+HIT = (80, 175, 76)  # predicted and seen
+MISS = (60, 60, 220)  # seen but not predicted
+OVER = (220, 140, 40)  # predicted but not seen
+PULLED = (70, 70, 70)
+ERROR = (170, 170, 170)
+GRID = (215, 215, 215)
+INK = (30, 30, 30)
+
+MD_SYMBOL = {"hit": "+", "miss": "−", "over": "o", "pulled": "■", "": " "}
+
+
+def cell(trial: Trial, column: str) -> str:
+    """'pulled', 'hit', 'miss', 'over' or '' (neither predicted nor seen)."""
+    if column == trial.block:
+        return "pulled"
+    predicted, seen = column in trial.predicted, column in trial.observed
+    return {(True, True): "hit", (False, True): "miss", (True, False): "over"}.get(
+        (predicted, seen), ""
+    )
+
+
+def outcome(trial: Trial) -> str:
+    """One word for a row: how the prediction fared."""
+    if trial.error:
+        return "error"
+    predicted, seen = set(trial.predicted), set(trial.observed)
+    if predicted == seen:
+        return "exact" if seen else "safe"
+    if not predicted:
+        return "dangerous"
+    if not seen:
+        return "over-cautious"
+    return "misses some" if seen - predicted else "over-predicts"
+
+
+def draw_matrix(config: Config, title: str, path: Path) -> None:
+    names = config.scene.names
+    n = len(names)
+    width = LABEL_PX + n * CELL_PX + OUTCOME_PX
+    height = TITLE_PX + LABEL_PX + n * CELL_PX + LEGEND_PX
+    img = np.full((height, width, 3), 255, np.uint8)
+    _text(img, title, (12, 28), 0.6, 1)
+    top = TITLE_PX + LABEL_PX
+    _text(img, "row: the block pulled out; column: a block predicted to fall or seen falling",
+          (12, TITLE_PX + 12), 0.42)  # fmt: skip
+    colours = {"hit": HIT, "miss": MISS, "over": OVER, "pulled": PULLED}
+    for j, name in enumerate(names):
+        x = LABEL_PX + j * CELL_PX
+        _centred(img, name, (x + CELL_PX // 2, top - 14), 0.45)
+    for i, trial in enumerate(config.trials):
+        y = top + i * CELL_PX
+        _centred(img, trial.block, (LABEL_PX // 2, y + CELL_PX // 2), 0.45)
+        for j, name in enumerate(names):
+            x = LABEL_PX + j * CELL_PX
+            kind = "error" if trial.error and name != trial.block else cell(trial, name)
+            colour = ERROR if kind == "error" else colours.get(kind)
+            if colour:
+                cv2.rectangle(img, (x + 1, y + 1), (x + CELL_PX - 2, y + CELL_PX - 2), colour, -1)
+            cv2.rectangle(img, (x, y), (x + CELL_PX - 1, y + CELL_PX - 1), GRID, 1)
+            symbol = {"hit": "+", "miss": "-"}.get(kind)
+            if symbol:
+                _centred(img, symbol, (x + CELL_PX // 2, y + CELL_PX // 2), 0.6, (255, 255, 255), 2)
+        _text(img, outcome(trial), (LABEL_PX + n * CELL_PX + 10, y + CELL_PX // 2 + 5), 0.45)
+    _legend(img, top + n * CELL_PX + 20)
+    write_png(img, path)
+
+
+def _legend(img: np.ndarray, y: int) -> None:
+    x = 12
+    for colour, label in (
+        (HIT, "+ fall predicted and seen"),
+        (MISS, "- seen, not predicted"),
+        (OVER, "predicted, not seen"),
+        (PULLED, "pulled block"),
+    ):
+        cv2.rectangle(img, (x, y), (x + 16, y + 16), colour, -1)
+        _text(img, label, (x + 22, y + 13), 0.42)
+        x += 30 + cv2.getTextSize(label, FONT, 0.42, 1)[0][0]
+
+
+def _text(img: np.ndarray, text: str, org: tuple[int, int], size: float, thick: int = 1) -> None:
+    cv2.putText(img, text, org, FONT, size, INK, thick, cv2.LINE_AA)
+
+
+def _centred(
+    img: np.ndarray,
+    text: str,
+    centre: tuple[int, int],
+    size: float,
+    colour: tuple[int, int, int] = INK,
+    thick: int = 1,
+) -> None:
+    (w, h), _ = cv2.getTextSize(text, FONT, size, thick)
+    org = (centre[0] - w // 2, centre[1] + h // 2)
+    cv2.putText(img, text, org, FONT, size, colour, thick, cv2.LINE_AA)
+
+
+def matrix_markdown(config: Config) -> str:
+    names = config.scene.names
+    lines = [
+        "| pulled | " + " | ".join(names) + " | outcome |",
+        "|---|" + "---|" * len(names) + "---|",
+    ]
+    for t in config.trials:
+        cells = [MD_SYMBOL[cell(t, n)] for n in names]
+        lines.append(f"| **{t.block}** | " + " | ".join(cells) + f" | {outcome(t)} |")
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- report.md
+
+
+def title_of(ev: Evaluation, config: Config) -> str:
+    c = config.counts
+    return (
+        f"{config.scene.name}: {ev.analyzer} ({ev.prediction}) vs MuJoCo ({ev.mode}): "
+        f"{c.correct_safe} correct safe, {c.dangerous} dangerous, {c.over_cautious} over-cautious"
+    )
+
+
+def report_markdown(ev: Evaluation, wall_s: float, runs: int) -> str:
+    source = "the perceived bitmap" if ev.prediction == "perceived" else "the exact geometry"
+    out = [
+        f"# disasm evaluate: {ev.suite}",
+        "",
+        f"Mode **{ev.mode}**, analyzer **{ev.analyzer}** on {source}, seed {ev.seed}; a block "
+        f"*moved* if displaced more than {ev.moved_cm:g} cm (or turned more than the "
+        f"threshold in `manifest.json`). {runs} simulated runs in {wall_s:.0f} s, disasm "
+        f"{__version__}.",
+        "",
+        "## Headline",
+        "",
+        "| config | trials | safe predicted | safe in simulation | correct safe | dangerous | "
+        "over-cautious | exact fall set | perceived relations exact |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, config in ev.configs.items():
+        c = config.counts
+        errors = f" ({c.errors} failed to run)" if c.errors else ""
+        out.append(
+            f"| {name} | {c.trials}{errors} | {c.safe_predicted} | {c.safe_observed} | "
+            f"{c.correct_safe} | {c.dangerous} | {c.over_cautious} | {c.exact} | "
+            f"{'yes' if config.relations_match else 'NO'} |"
+        )
+    out += [
+        "",
+        "*dangerous*: predicted safe, yet something fell. *over-cautious*: predicted a fall, "
+        "nothing fell. *exact*: the predicted fall set is the one seen (safe included).",
+        "",
+        "How to read a matrix: each row is one trial, the pulled block dark. A green cell with + "
+        "is a block QS said would fall and that fell; red with − fell without QS predicting it "
+        "(the dangerous kind); blue was predicted to fall and stayed. A row with no colour but "
+        "the pulled block is a safe pull that was predicted safe.",
+    ]
+    for name, config in ev.configs.items():
+        out += _config_section(name, config)
+    out += _paper_section(ev)
+    out += _pd_section(ev.pd)
+    return "\n".join(out) + "\n"
+
+
+def _config_section(name: str, config: Config) -> list[str]:
+    out = ["", f"## {name}", "", f"![{name} classification matrix](matrix_{name}.png)", ""]
+    out += ["<details><summary>as a table</summary>", "", matrix_markdown(config), "", "</details>"]
+    differing = [t for t in config.trials if outcome(t) not in ("safe", "exact")]
+    if differing:
+        out += ["", "Where prediction and simulation differ:", ""]
+        for t in differing:
+            if t.error:
+                out.append(f"- **{t.block}**: the run failed: {t.error}")
+                continue
+            out.append(
+                f"- **{t.block}** ({outcome(t)}): predicted {', '.join(t.predicted) or 'nothing'}; "
+                f"seen {_seen(t)} ([run]({t.run_dir}/run.mcap))"
+            )
+    return out
+
+
+def _seen(t: Trial) -> str:
+    if not t.observed:
+        return "nothing"
+    return ", ".join(f"{b} ({t.displacement_cm.get(b, 0):.1f} cm)" for b in t.observed)
+
+
+def _paper_section(ev: Evaluation) -> list[str]:
+    rows = ev.paper
+    if not rows:
+        return []
+    matched = sum(r.match for r in rows)
+    out = [
+        "",
+        "## Beside the paper",
+        "",
+        f"Every single-pull verdict the paper states (`FACTS.md`), against ours: {matched} of "
+        f"{len(rows)} match. A mismatch says why, from the trial itself.",
+        "",
+        "| config | block | the paper | ours | match | why not |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        v = r.verdict
+        mark = "yes" if r.match else "**no**"
+        out.append(f"| {v.config} | {v.block} | {v.says} | {r.ours} | {mark} | {r.reason} |")
+    out += [
+        "",
+        'The paper\'s printed counts ("6/9/6, 6/9/6, and 0/1/2") are garbled in the text and '
+        "contradict its own lists, so they are not compared. Its lists name 6 (C1), 9 (C2) and "
+        "6 (C3) blocks as safe in both QS and simulation; the headline's *correct safe* column "
+        "is the same measure.",
+    ]
+    return out
+
+
+def _pd_section(runs: tuple[PdRun, ...]) -> list[str]:
+    if not runs:
+        return []
+    out = ["", "## PD verification", ""]
+    cases = [r for r in runs if r.paper_case]
+    if cases:
+        out += ["The paper's cases (Table 1):", ""]
+        out += [f"- {_pd_line(r)}" for r in cases]
+        out.append("")
+    out += [
+        "Every block that cannot be pulled at once, its PD sequence executed (a run stops at "
+        "the first step that moves something):",
+        "",
+        "| config | target | sequence | outcome |",
+        "|---|---|---|---|",
+    ]
+    for r in runs:
+        seq = " → ".join(r.sequence) if r.sequence else "none (PD: no safe sequence)"
+        out.append(f"| {r.config} | {r.target} | {seq} | {_pd_outcome(r)} |")
+    return out
+
+
+def _pd_outcome(r: PdRun) -> str:
+    if r.sequence is None:
+        return "not run"
+    if r.error:
+        return f"failed to run: {r.error}"
+    if not r.collapsed:
+        return f"clean: {len(r.moved_at_step)} pulls, nothing moved"
+    step = next(i for i, m in enumerate(r.moved_at_step) if m)
+    moved = ", ".join(r.moved_at_step[step])
+    return f"collapse at step {step + 1} ({r.sequence[step]}): {moved} moved"
+
+
+def _pd_line(r: PdRun) -> str:
+    seq = " → ".join(r.sequence) if r.sequence else "no sequence"
+    paper = paper_pd(r.config, r.target, r.sequence) if r.sequence else None
+    if paper is None:
+        return (
+            f"**{r.config}/{r.target}**: {seq}: {_pd_outcome(r)}; the paper lists other sequences"
+        )
+    if paper.collapses is None or r.collapsed is None or r.error:
+        verdict = ""
+    else:
+        verdict = " — **agrees**" if paper.collapses == r.collapsed else " — **differs**"
+    return f"**{r.config}/{r.target}**: {seq}: {_pd_outcome(r)}. The paper: {paper.says}{verdict}"
+
+
+# ----------------------------------------------------------------------------- files
+
+
+def write_report(
+    ev: Evaluation, folder: Path, wall_s: float, runs: int, command: str, workers: int,
+    params: dict[str, Any],
+) -> list[Path]:  # fmt: skip
+    """Write the figures, report.md, summary.json and manifest.json; summary.json last, so its
+    presence means the evaluation finished."""
+    written = []
+    for name, config in ev.configs.items():
+        path = folder / f"matrix_{name}.png"
+        draw_matrix(config, title_of(ev, config), path)
+        written.append(path)
+    (folder / "report.md").write_text(report_markdown(ev, wall_s, runs))
+    manifest = {
+        "disasm": __version__,
+        "python": platform.python_version(),
+        "command": command,
+        "workers": workers,
+        "runs": runs,
+        "wall_seconds": round(wall_s, 1),
+        "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        "params": params,
+    }
+    (folder / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    (folder / "summary.json").write_text(json.dumps(ev.summary(), indent=2) + "\n")
+    return [*written, folder / "report.md", folder / "manifest.json", folder / "summary.json"]
