@@ -32,8 +32,8 @@ bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_evaluate.py
 
 lint: setup
-	$(BIN)/ruff check disasm tests bench scripts
-	$(BIN)/ruff format --check disasm tests bench scripts
+	$(BIN)/ruff check disasm tests bench
+	$(BIN)/ruff format --check disasm tests bench
 
 format: setup
 	$(BIN)/ruff format disasm tests bench
