@@ -38,6 +38,17 @@ SceneArg = Annotated[
     str,
     typer.Argument(help="A scene file (.yaml) or a bundled scene: c1, c2, c3.", show_default=False),
 ]
+AnalyzerOpt = Annotated[str, typer.Option(help="Stability analyzer: qs (the paper) or qs-literal.")]
+ModeOpt = Annotated[
+    str,
+    typer.Option(help="arm: the arm pulls each block out; vanish: it leaves the world at once."),
+]
+MovedCmOpt = Annotated[
+    float | None, typer.Option(help="A block moved if displaced more than this (default 1 cm).")
+]
+MovedDegOpt = Annotated[
+    float | None, typer.Option(help="... or turned more than this (default 5 degrees).")
+]
 ResolutionOpt = Annotated[
     str | None,
     typer.Option(
@@ -45,6 +56,11 @@ ResolutionOpt = Annotated[
         show_default=False,
     ),
 ]
+
+
+def _check_mode(mode: str) -> None:
+    if mode not in ("arm", "vanish"):
+        raise InputError([Problem("--mode", "", f"unknown mode '{mode}'; use arm or vanish")])
 
 
 def _fail(exc: DisasmError) -> typer.Exit:
@@ -67,9 +83,7 @@ def plan(
             "--target", "-t", help="The block to pull out; without it, a table of every block."
         ),
     ] = None,
-    analyzer: Annotated[
-        str, typer.Option(help="Stability analyzer: qs (the paper) or qs-literal.")
-    ] = "qs",
+    analyzer: AnalyzerOpt = "qs",
     as_json: Annotated[
         bool, typer.Option("--json", help="Print one JSON object on stdout.")
     ] = False,
@@ -292,10 +306,7 @@ def simulate(
     sequence: Annotated[
         str | None, typer.Option(help="Blocks to take off in order, comma-separated: b6,b7,b5,b2.")
     ] = None,
-    mode: Annotated[
-        str,
-        typer.Option(help="arm: the arm pulls the block out; vanish: it leaves the world at once."),
-    ] = "arm",
+    mode: ModeOpt = "arm",
     out: Annotated[
         Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
     ] = None,
@@ -311,12 +322,8 @@ def simulate(
     pull_friction: Annotated[
         float, typer.Option(help="Friction of the pulled block against its neighbours (paper: 0).")
     ] = 0.0,
-    moved_cm: Annotated[
-        float | None, typer.Option(help="A block moved if displaced more than this (default 1 cm).")
-    ] = None,
-    moved_deg: Annotated[
-        float | None, typer.Option(help="... or turned more than this (default 5 degrees).")
-    ] = None,
+    moved_cm: MovedCmOpt = None,
+    moved_deg: MovedDegOpt = None,
     log: Annotated[
         bool, typer.Option(help="Write run.mcap (Foxglove); --no-log is faster.")
     ] = True,
@@ -329,8 +336,7 @@ def simulate(
         spec = load_scene(scene)
         blocks = _sequence_arg(block, sequence)
         check_block_names(spec, "--sequence" if sequence else "--block", blocks)
-        if mode not in ("arm", "vanish"):
-            raise InputError([Problem("--mode", "", f"unknown mode '{mode}'; use arm or vanish")])
+        _check_mode(mode)
         from .sim.params import DEFAULT
         from .sim.runner import simulate as run_sim
         from .sim.runner import with_thresholds
@@ -486,12 +492,8 @@ def evaluate(
             show_default=False,
         ),
     ],
-    mode: Annotated[
-        str, typer.Option(help="arm: the arm pulls each block; vanish: it leaves at once.")
-    ] = "arm",
-    analyzer: Annotated[
-        str, typer.Option(help="Stability analyzer: qs (the paper) or qs-literal.")
-    ] = "qs",
+    mode: ModeOpt = "arm",
+    analyzer: AnalyzerOpt = "qs",
     geometry: Annotated[
         bool,
         typer.Option(
@@ -508,12 +510,8 @@ def evaluate(
     seed: Annotated[
         int, typer.Option(help="Recorded with every run; the simulation is deterministic.")
     ] = 0,
-    moved_cm: Annotated[
-        float | None, typer.Option(help="A block moved if displaced more than this (default 1 cm).")
-    ] = None,
-    moved_deg: Annotated[
-        float | None, typer.Option(help="... or turned more than this (default 5 degrees).")
-    ] = None,
+    moved_cm: MovedCmOpt = None,
+    moved_deg: MovedDegOpt = None,
     images: Annotated[
         bool, typer.Option(help="Put front-camera frames into each run's log (about 2x slower).")
     ] = False,
@@ -527,8 +525,7 @@ def evaluate(
     from .reasoning import get_analyzer
 
     try:
-        if mode not in ("arm", "vanish"):
-            raise InputError([Problem("--mode", "", f"unknown mode '{mode}'; use arm or vanish")])
+        _check_mode(mode)
         suite, specs = ev.resolve_suite(scenes)
         chosen = get_analyzer(analyzer)
         from .sim.params import DEFAULT

@@ -34,36 +34,29 @@ def _safe(config: str, *blocks: str) -> tuple[PaperVerdict, ...]:
     )
 
 
+def _over(config: str, *blocks: str) -> tuple[PaperVerdict, ...]:
+    says = "QS predicts more falls than seen"
+    return tuple(PaperVerdict(config, b, False, False, "over", says=says) for b in blocks)
+
+
+def _missed(
+    config: str, block: str, says: str, falls: tuple[str, ...] = (), exact: bool = False
+) -> PaperVerdict:
+    """QS calls `block` safe, and the simulation collapses (`falls` among what fell)."""
+    return PaperVerdict(config, block, True, False, "miss", frozenset(falls), exact, says)
+
+
 VERDICTS: tuple[PaperVerdict, ...] = (
     *_safe("c1", "b2", "b3", "b5", "b6", "b13", "b15"),
-    PaperVerdict("c1", "b4", False, False, "over", says="QS predicts more falls than seen"),
-    PaperVerdict("c1", "b8", False, False, "over", says="QS predicts more falls than seen"),
+    *_over("c1", "b4", "b8"),
     PaperVerdict("c1", "b7", False, False, "miss", says="QS misses some blocks that fell"),
     PaperVerdict("c1", "b11", False, False, "miss", says="QS misses some blocks that fell"),
     *_safe("c2", "b1", "b3", "b5", "b6", "b8", "b12", "b13", "b14", "b15"),
-    PaperVerdict(
-        "c2",
-        "b10",
-        True,
-        False,
-        "miss",
-        frozenset({"b6", "b7"}),
-        True,
-        says="QS: safe; simulation: b6 and b7 fall",
-    ),
-    PaperVerdict("c2", "b4", False, False, "over", says="QS predicts more falls than seen"),
-    PaperVerdict("c2", "b9", False, False, "over", says="QS predicts more falls than seen"),
+    _missed("c2", "b10", "QS: safe; simulation: b6 and b7 fall", ("b6", "b7"), exact=True),
+    *_over("c2", "b4", "b9"),
     *_safe("c3", "b1", "b2", "b3", "b4", "b7", "b15"),
-    PaperVerdict("c3", "b6", True, False, "miss", says="QS: safe; simulation collapses"),
-    PaperVerdict(
-        "c3",
-        "b14",
-        True,
-        False,
-        "miss",
-        frozenset({"b13", "b15"}),
-        says="QS: safe; simulation: b13 and b15 fall",
-    ),
+    _missed("c3", "b6", "QS: safe; simulation collapses"),
+    _missed("c3", "b14", "QS: safe; simulation: b13 and b15 fall", ("b13", "b15")),
 )
 
 
