@@ -13,6 +13,10 @@ Definitions (paper, Sect. "Assumptions and Representation"):
 - Mass centre of a block: the centroid of its pixels (mass is uniformly distributed); of a set
   of blocks: the mass-weighted mean of its members' centres (masses come from the scene).
 
+Beyond the paper, for the statics analyzer: each block's vertical extent and centroid height,
+and *side* contacts (`beside`), read like lies_on but along rows: a pixel of one block has a
+pixel of another fewer than c columns to its right, with only empty pixels between.
+
 The ground is a support that never falls: it has no mass, no centre, and an unbounded extent.
 """
 
@@ -25,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .bitmap import EMPTY_LABEL, GROUND_LABEL, LabelBitmap, rasterize
-from .scene import GROUND, Scene
+from .scene import DEFAULT_FRICTION, GROUND, Scene
 
 Span = tuple[float, float]  # (left, right) in metres
 
@@ -41,6 +45,10 @@ class Relations:
     lies_on: Mapping[str, tuple[str, ...]]  # b -> what b lies on (blocks or GROUND)
     border: Mapping[tuple[str, str], Span]  # (upper, lower) -> (left_p, right_p), m
     tolerance_px: int
+    height: Mapping[str, Span] = field(default_factory=dict)  # (bottom, top) of the pixels, m
+    centre_z: Mapping[str, float] = field(default_factory=dict)  # height of the mass centre, m
+    beside: Mapping[tuple[str, str], Span] = field(default_factory=dict)  # (left, right) -> z span
+    friction: float = DEFAULT_FRICTION  # Coulomb coefficient between blocks (the scene's)
     lies_under: Mapping[str, tuple[str, ...]] = field(init=False)  # b -> blocks lying on b
     order: Mapping[str, int] = field(init=False)
 
@@ -59,11 +67,15 @@ class Relations:
 
 
 def relations_from_bitmap(
-    bitmap: LabelBitmap, masses: Mapping[str, float], tolerance_px: int
+    bitmap: LabelBitmap,
+    masses: Mapping[str, float],
+    tolerance_px: int,
+    friction: float = DEFAULT_FRICTION,
 ) -> Relations:
     """Compute lies_on, borders, extents and centres from a label bitmap (exact or perceived)."""
     names = bitmap.names
     centre, extent = _block_columns(bitmap)
+    centre_z, height = _block_rows(bitmap)
 
     def name(label: int) -> str:
         return GROUND if label == GROUND_LABEL else names[label - 1]
@@ -84,6 +96,10 @@ def relations_from_bitmap(
         lies_on={n: tuple(v) for n, v in lies_on.items()},
         border=dict(sorted(border.items())),
         tolerance_px=tolerance_px,
+        height=height,
+        centre_z=centre_z,
+        beside=_side_contacts(bitmap, tolerance_px),
+        friction=friction,
     )
 
 
@@ -98,19 +114,46 @@ def _border_columns(
     for d in range(1, tolerance_px):
         upper, lower = labels[:-d], labels[d:]
         hit = (upper > 0) & (lower != EMPTY_LABEL) & (upper != lower)
-        if not hit.any():
-            continue
-        cols = np.nonzero(hit)[1]
-        pairs = np.stack([upper[hit], lower[hit]], axis=1)
-        keys, inverse = np.unique(pairs, axis=0, return_inverse=True)
-        first = np.full(len(keys), labels.shape[1])
-        last = np.full(len(keys), -1)
-        np.minimum.at(first, inverse.ravel(), cols)
-        np.maximum.at(last, inverse.ravel(), cols)
-        for (u, lo), a, b in zip(keys.tolist(), first.tolist(), last.tolist(), strict=True):
-            old = spans.get((u, lo), (a, b))
-            spans[(u, lo)] = (min(old[0], a), max(old[1], b))
+        for key, (a, b) in _first_last(upper[hit], lower[hit], np.nonzero(hit)[1]).items():
+            old = spans.get(key, (a, b))
+            spans[key] = (min(old[0], a), max(old[1], b))
     return spans
+
+
+def _side_contacts(bitmap: LabelBitmap, tolerance_px: int) -> dict[tuple[str, str], Span]:
+    """(left, right) block pairs touching side by side, with the z span of the touching rows."""
+    labels = bitmap.labels
+    rows_of: dict[tuple[int, int], tuple[int, int]] = {}
+    for d in range(1, tolerance_px):
+        left, right = labels[:, :-d], labels[:, d:]
+        hit = (left > 0) & (right > 0) & (left != right)
+        for k in range(1, d):  # only empty pixels in between: no contact through a third block
+            hit &= labels[:, k : labels.shape[1] - d + k] == EMPTY_LABEL
+        for (a, b), span in _first_last(left[hit], right[hit], np.nonzero(hit)[0]).items():
+            old = rows_of.get((a, b), span)
+            rows_of[(a, b)] = (min(old[0], span[0]), max(old[1], span[1]))
+    names = bitmap.names
+    return {
+        (names[a - 1], names[b - 1]): (bitmap.row_to_z(last + 1), bitmap.row_to_z(first))
+        for (a, b), (first, last) in sorted(rows_of.items())
+    }
+
+
+def _first_last(
+    a: np.ndarray, b: np.ndarray, where: np.ndarray
+) -> dict[tuple[int, int], tuple[int, int]]:
+    """For each (a, b) label pair, the least and greatest `where` it occurs at."""
+    if not a.size:
+        return {}
+    keys, inverse = np.unique(np.stack([a, b], axis=1), axis=0, return_inverse=True)
+    first = np.full(len(keys), np.iinfo(np.int64).max)
+    last = np.full(len(keys), -1)
+    np.minimum.at(first, inverse.ravel(), where)
+    np.maximum.at(last, inverse.ravel(), where)
+    return {
+        (u, v): (f, g)
+        for (u, v), f, g in zip(keys.tolist(), first.tolist(), last.tolist(), strict=True)
+    }
 
 
 def _scene_order(names: tuple[str, ...]) -> dict[str, int]:
@@ -133,10 +176,23 @@ def _block_columns(bitmap: LabelBitmap) -> tuple[dict[str, float], dict[str, Spa
     return centre, extent
 
 
+def _block_rows(bitmap: LabelBitmap) -> tuple[dict[str, float], dict[str, Span]]:
+    """Per block: centroid height and vertical extent (bottom, top) of its pixels."""
+    centre: dict[str, float] = {}
+    height: dict[str, Span] = {}
+    i = np.arange(bitmap.labels.shape[0])
+    for k, name in enumerate(bitmap.names):
+        count = (bitmap.labels == k + 1).sum(axis=1)
+        present = np.flatnonzero(count)
+        centre[name] = bitmap.row_to_z(float((count * i).sum() / count.sum()) + 0.5)
+        height[name] = (bitmap.row_to_z(present[-1] + 1), bitmap.row_to_z(present[0]))
+    return centre, height
+
+
 def relations_of(scene: Scene) -> Relations:
     """Relations of a scene's exact bitmap."""
     masses = {b.name: b.mass for b in scene.blocks}
-    return relations_from_bitmap(rasterize(scene), masses, scene.tolerance_px)
+    return relations_from_bitmap(rasterize(scene), masses, scene.tolerance_px, scene.friction)
 
 
 # ----------------------------------------------------------------------------- a pile view

@@ -297,7 +297,7 @@ def degrade(rgb: np.ndarray, noise_sigma: float, blur: int, rng: np.random.Gener
 def perceived_relations(scene: Scene, perception: Perception) -> Relations:
     """The relations QS reads, taken from the perceived bitmap (masses from the scene)."""
     masses = {b.name: b.mass for b in scene.blocks}
-    return relations_from_bitmap(perception.bitmap, masses, scene.tolerance_px)
+    return relations_from_bitmap(perception.bitmap, masses, scene.tolerance_px, scene.friction)
 
 
 def oracle_iou(perception: Perception, oracle: dict[str, np.ndarray]) -> dict[str, float]:

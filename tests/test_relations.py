@@ -104,3 +104,37 @@ def test_dropped_piles_have_every_block_supported(scene):
 def test_a_reduced_pile_keeps_the_relations_of_the_remaining_blocks(bundled):
     pile = Pile.of(relations_of(bundled["c2"])).without(["b6"])
     assert "b6" not in pile.present and pile.ordered(["b10", "b2", "b7"]) == ["b2", "b7", "b10"]
+
+
+def test_heights_centres_and_side_contacts_come_from_pixels():
+    # a (0.1 wide, 0.2 tall) stands on the ground touching b (0.1 x 0.1) on its right; c stands
+    # 1 mm right of b: within c = 3 px of b at 1000 px/m, so it touches b too, but not a.
+    scene = scene_of(
+        [
+            ("a", 0.0, 0.0, 0.1, 0.2, 1.0),
+            ("b", 0.1, 0.0, 0.1, 0.1, 1.0),
+            ("c", 0.201, 0.0, 0.1, 0.05, 1.0),
+        ]
+    )
+    rel = relations_of(scene)
+    assert rel.height["a"] == pytest.approx((0.0, 0.2))
+    assert rel.centre_z["a"] == pytest.approx(0.1)
+    assert rel.centre_z["c"] == pytest.approx(0.025)
+    assert rel.beside[("a", "b")] == pytest.approx((0.0, 0.1))  # the rows where both have pixels
+    assert rel.beside[("b", "c")] == pytest.approx((0.0, 0.05))
+    assert ("a", "c") not in rel.beside and ("b", "a") not in rel.beside
+    assert rel.friction == scene.friction
+
+
+def test_no_side_contact_through_a_third_block():
+    # b is 2 px wide between a and c; c is within c = 4 px of a, but b's pixels lie between
+    scene = scene_of(
+        [
+            ("a", 0.0, 0.0, 0.1, 0.1, 1.0),
+            ("b", 0.1, 0.0, 0.002, 0.1, 1.0),
+            ("c", 0.102, 0.0, 0.1, 0.1, 1.0),
+        ],
+        tolerance_px=2,
+    )
+    rel = relations_from_bitmap(rasterize(scene), {"a": 1.0, "b": 1.0, "c": 1.0}, tolerance_px=4)
+    assert set(rel.beside) == {("a", "b"), ("b", "c")}
