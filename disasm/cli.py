@@ -38,7 +38,13 @@ SceneArg = Annotated[
     str,
     typer.Argument(help="A scene file (.yaml) or a bundled scene: c1, c2, c3.", show_default=False),
 ]
-AnalyzerOpt = Annotated[str, typer.Option(help="Stability analyzer: qs (the paper) or qs-literal.")]
+AnalyzerOpt = Annotated[
+    str,
+    typer.Option(
+        help="Stability analyzer: qs (the paper), qs-literal, qs+ (QS with more rules), "
+        "lp (exact statics with a margin) or lp-nominal (exact statics, no margin)."
+    ),
+]
 ModeOpt = Annotated[
     str,
     typer.Option(help="arm: the arm pulls each block out; vanish: it leaves the world at once."),

@@ -49,6 +49,7 @@ class Relations:
     centre_z: Mapping[str, float] = field(default_factory=dict)  # height of the mass centre, m
     beside: Mapping[tuple[str, str], Span] = field(default_factory=dict)  # (left, right) -> z span
     friction: float = DEFAULT_FRICTION  # Coulomb coefficient between blocks (the scene's)
+    px_per_m: float = 0.0  # the bitmap's resolution (0: unknown)
     lies_under: Mapping[str, tuple[str, ...]] = field(init=False)  # b -> blocks lying on b
     order: Mapping[str, int] = field(init=False)
 
@@ -100,6 +101,7 @@ def relations_from_bitmap(
         centre_z=centre_z,
         beside=_side_contacts(bitmap, tolerance_px),
         friction=friction,
+        px_per_m=bitmap.px_per_m,
     )
 
 

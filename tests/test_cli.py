@@ -128,12 +128,13 @@ def test_a_bad_resolution_is_one_clear_line(args, message):
 
 
 def test_plan_does_not_import_mujoco_or_opencv():
-    """The reasoning core and `disasm plan` stay free of MuJoCo, OpenCV and the renderer."""
+    """The reasoning core and `disasm plan` (with QS) stay free of MuJoCo, OpenCV, the renderer
+    and scipy (which only the statics analyzer loads)."""
     code = (
         "import sys\n"
         "from disasm.cli import app\n"
         "try:\n    app(['plan', 'c2', '-t', 'b2', '--json'])\nexcept SystemExit:\n    pass\n"
-        "heavy = sorted(m for m in ('mujoco', 'cv2', 'OpenGL') if m in sys.modules)\n"
+        "heavy = sorted(m for m in ('mujoco', 'cv2', 'OpenGL', 'scipy') if m in sys.modules)\n"
         "print('HEAVY', heavy)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -7,32 +7,7 @@ from hypothesis import given, settings
 from disasm.reasoning.qs import LITERAL, PAPER, qual_stab
 from disasm.relations import Pile, relations_of
 
-from .conftest import dropped_piles, pile_of, scene_of
-
-TOWER = scene_of(
-    [("b1", 0, 0, 0.4, 0.2, 2), ("b2", 0, 0.2, 0.4, 0.2, 2), ("b3", 0, 0.4, 0.4, 0.2, 2)]
-)
-
-# Two posts l, r, a plank p across them, a box t in the plank's middle.
-BRIDGE = scene_of(
-    [
-        ("l", 0.0, 0.0, 0.2, 0.4, 3),
-        ("r", 0.8, 0.0, 0.2, 0.4, 3),
-        ("p", 0.0, 0.4, 1.0, 0.1, 2),
-        ("t", 0.4, 0.5, 0.2, 0.2, 2),
-    ]
-)
-
-# A beam c overhangs its base a to the right (own centre 0.6 > a's edge 0.4); the heavy box w
-# on its left end holds it down; a light box x sits on its far end.
-COUNTERWEIGHT = scene_of(
-    [
-        ("a", 0.0, 0.0, 0.4, 0.2, 3),
-        ("c", 0.2, 0.2, 0.8, 0.1, 1),
-        ("w", 0.2, 0.3, 0.2, 0.2, 8),
-        ("x", 0.8, 0.3, 0.2, 0.1, 1),
-    ]
-)
+from .conftest import BRIDGE, COUNTERWEIGHT, TOWER, dropped_piles, pile_of, scene_of
 
 
 def test_tower_pull_bottom_everything_falls():

@@ -12,6 +12,7 @@ from typing import Protocol
 from ..errors import InputError, Problem, did_you_mean
 from ..relations import Pile
 from .qs import LITERAL, PAPER, QSReading, qual_stab
+from .statics import LP
 
 
 class Analyzer(Protocol):
@@ -34,6 +35,8 @@ class QS:
 ANALYZERS: dict[str, Analyzer] = {
     "qs": QS(),
     "qs-literal": QS(LITERAL, name="qs-literal"),
+    "lp": LP(),
+    "lp-nominal": LP(name="lp-nominal", robust=False),
 }
 
 
@@ -53,4 +56,4 @@ def get_analyzer(name: str, option: str = "--analyzer") -> Analyzer:
     )
 
 
-__all__ = ["ANALYZERS", "QS", "Analyzer", "QSReading", "get_analyzer", "qual_stab"]
+__all__ = ["ANALYZERS", "LP", "QS", "Analyzer", "QSReading", "get_analyzer", "qual_stab"]

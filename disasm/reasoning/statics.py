@@ -1,0 +1,284 @@
+"""`lp`: rigid-block statics (Blum, Griffith & Neumann 1970, the method the paper cites).
+
+After the pull, which blocks can no longer be held in equilibrium by any admissible set of
+contact forces? The blocks that can form the *maximal stable subset* U of the pile: a set is
+stable when its blocks balance under gravity with compressive, Coulomb-bounded forces at their
+contacts with each other and the ground. Stable sets are closed under union (set the forces
+between them to zero), so U is unique and the blocks that fall are exactly the rest. U is found
+by one small mixed-integer program, not by peeling blocks off one at a time.
+
+Formulation (all from the same bitmap relations QS reads, docs/algorithms.md "lp"):
+- interfaces: every lies_on(upper, lower) border is a horizontal segment at the upper block's
+  bottom, with friction mu (the scene's); every side contact (`Relations.beside`) is a vertical
+  segment at the seam, frictionless by default (side friction lets the program "wedge" a block
+  between neighbours with unbounded squeeze, a known artefact of the method);
+- at each end of a segment, a normal force lam >= 0 and friction phi+ - phi- with
+  phi+ + phi- <= mu lam: in 2D that *is* the Coulomb cone, no linearisation;
+- per alive block i, three equilibrium rows (Fx, Fz, torque about its mass centre), with the
+  weight z_i m_i g; z_i is 1 when i stays, 0 when it falls;
+- lam <= M z for both blocks of an interface: a fallen block neither gives nor takes force;
+- maximise sum z_i. Lengths are scaled by the pile's size and masses by its total, so M (in
+  units of the pile's weight) and the solver's tolerances mean the same on every pile.
+After solving, the equilibrium residual with z rounded is re-checked (1e-6 of the weight).
+
+Statics says what *can* stand, not what will: with friction the program may hold a tipping
+block through a frame of neighbours that compliant real contacts never load that way, and a
+mass centre exactly over an edge is balanced on paper only. So `lp` asks for a margin: every
+interface one pixel shorter at both ends and half the scene's friction (`LP.robust`). The exact
+reading ships beside it as `lp-nominal`; a verdict the two readings (or a pixel longer
+interface) disagree on is *marginal*. docs/algorithms.md shows the cases behind these choices.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..relations import Pile, Relations
+from ..scene import GROUND
+
+if TYPE_CHECKING:  # scipy loads on the first query: `disasm plan` with qs starts without it
+    from scipy.optimize import LinearConstraint
+
+RESIDUAL_TOL = 1e-6  # of the pile's weight: what the post-check accepts
+DEFAULT_BIG_M = 10.0  # force cap per contact end, in units of the pile's weight
+
+
+@dataclass(frozen=True)
+class Interface:
+    """A contact segment between `a` (below or left) and `b` (above or right), metres."""
+
+    a: str  # may be GROUND
+    b: str
+    ends: tuple[tuple[float, float], tuple[float, float]]  # (x, z) of both ends
+    normal: tuple[float, float]  # unit, pointing from a into b
+    mu: float
+
+
+@dataclass(frozen=True)
+class StaticsResult:
+    """One query: what falls, how sure, and how well the solution balances."""
+
+    falls: frozenset[str]
+    marginal: bool
+    residual: float  # max equilibrium residual, in units of the pile's weight
+    status: str  # "stable" (nothing falls), "solved" (MILP), or the solver's message
+
+
+def interfaces(
+    rel: Relations, alive: frozenset[str], mu: float, side_mu: float = 0.0
+) -> list[Interface]:
+    """The contact segments among `alive` blocks and the ground, in a fixed order."""
+    out: list[Interface] = []
+    for (upper, lower), (left, right) in rel.border.items():
+        if upper in alive and (lower == GROUND or lower in alive):
+            z = rel.height[upper][0]
+            out.append(Interface(lower, upper, ((left, z), (right, z)), (0.0, 1.0), mu))
+    for (left, right), (bottom, top) in rel.beside.items():
+        if left in alive and right in alive:
+            x = (rel.extent[left][1] + rel.extent[right][0]) / 2
+            out.append(Interface(left, right, ((x, bottom), (x, top)), (1.0, 0.0), side_mu))
+    return out
+
+
+def _resized(face: Interface, delta: float) -> Interface:
+    """The segment lengthened by delta at each end (shortened when delta < 0, never reversed)."""
+    (x0, z0), (x1, z1) = face.ends
+    length = float(np.hypot(x1 - x0, z1 - z0))
+    if length == 0.0:
+        return face
+    grow = max(delta, -length / 2)
+    ux, uz = (x1 - x0) / length, (z1 - z0) / length
+    ends = ((x0 - grow * ux, z0 - grow * uz), (x1 + grow * ux, z1 + grow * uz))
+    return Interface(face.a, face.b, ends, face.normal, face.mu)
+
+
+@dataclass(frozen=True)
+class _Program:
+    """The MILP's matrices for one set of interfaces (nondimensional)."""
+
+    c: np.ndarray
+    eq: LinearConstraint
+    ub: LinearConstraint | None
+    integrality: np.ndarray
+    blocks: tuple[str, ...]
+    n_force: int
+
+
+def _program(
+    rel: Relations, blocks: tuple[str, ...], faces: list[Interface], big_m: float
+) -> _Program:
+    from scipy.optimize import LinearConstraint
+    from scipy.sparse import coo_array
+
+    index = {b: i for i, b in enumerate(blocks)}
+    total = sum(rel.mass[b] for b in blocks)
+    xs = [x for f in faces for x, _ in f.ends] + [rel.extent[b][k] for b in blocks for k in (0, 1)]
+    zs = [z for f in faces for _, z in f.ends] + [rel.height[b][k] for b in blocks for k in (0, 1)]
+    scale = max(max(xs) - min(xs), max(zs) - min(zs), 1e-9)
+    rows, cols, vals = [], [], []  # equality matrix entries
+    ub_rows, ub_cols, ub_vals = [], [], []
+    col = 0
+    n_ub = 0
+    columns: list[tuple[Interface, tuple[float, float], int, int]] = []  # face, end, lam, phi
+    for f in faces:
+        for end in f.ends:
+            phi = col + 1 if f.mu > 0 else -1
+            columns.append((f, end, col, phi))
+            col += 3 if f.mu > 0 else 1
+    n_force = col
+    z_col = {b: n_force + i for i, b in enumerate(blocks)}
+    for f, (px, pz), lam, phi in columns:
+        nx, nz = f.normal
+        tx, tz = -nz, nx
+        for body, sign in ((f.b, 1.0), (f.a, -1.0)):
+            if body == GROUND:
+                continue
+            r = 3 * index[body]
+            dx = (px - rel.centre[body]) / scale
+            dz = (pz - rel.centre_z[body]) / scale
+            # force (nx, nz) lam + (tx, tz) (phi+ - phi-), torque (p - c) x F about the centre
+            for var, (fx, fz) in [(lam, (nx, nz))] + (
+                [(phi, (tx, tz)), (phi + 1, (-tx, -tz))] if phi >= 0 else []
+            ):
+                for k, v in enumerate((fx, fz, dx * fz - dz * fx)):
+                    if v:
+                        rows.append(r + k)
+                        cols.append(var)
+                        vals.append(sign * v)
+        if phi >= 0:  # phi+ + phi- <= mu lam
+            ub_rows += [n_ub] * 3
+            ub_cols += [phi, phi + 1, lam]
+            ub_vals += [1.0, 1.0, -f.mu]
+            n_ub += 1
+        for body in (f.a, f.b):  # lam <= M z: fallen blocks carry nothing
+            if body != GROUND:
+                ub_rows += [n_ub, n_ub]
+                ub_cols += [lam, z_col[body]]
+                ub_vals += [1.0, -big_m]
+                n_ub += 1
+    for b in blocks:  # the supports carry z_b m_b g (upwards): sum F_z - z m = 0
+        rows.append(3 * index[b] + 1)
+        cols.append(z_col[b])
+        vals.append(-rel.mass[b] / total)
+    n = n_force + len(blocks)
+    a_eq = coo_array((vals, (rows, cols)), shape=(3 * len(blocks), n)).tocsr()
+    eq = LinearConstraint(a_eq, 0.0, 0.0)
+    ub = None
+    if n_ub:
+        a_ub = coo_array((ub_vals, (ub_rows, ub_cols)), shape=(n_ub, n)).tocsr()
+        ub = LinearConstraint(a_ub, -np.inf, 0.0)
+    c = np.zeros(n)
+    c[n_force:] = -1.0  # maximise the blocks that stay
+    integrality = np.zeros(n)
+    integrality[n_force:] = 1
+    return _Program(c, eq, ub, integrality, blocks, n_force)
+
+
+def _solve(program: _Program, fixed_stay: bool) -> tuple[frozenset[str] | None, float, str]:
+    """Solve; with fixed_stay, only ask whether everything can stay (an LP). None: infeasible."""
+    from scipy.optimize import Bounds, milp
+
+    n = len(program.c)
+    lower = np.zeros(n)
+    upper = np.full(n, np.inf)
+    upper[program.n_force :] = 1.0
+    if fixed_stay:
+        lower[program.n_force :] = 1.0
+    constraints = [program.eq] + ([program.ub] if program.ub is not None else [])
+    res = milp(
+        program.c,
+        constraints=constraints,
+        integrality=np.zeros(n) if fixed_stay else program.integrality,
+        bounds=Bounds(lower, upper),
+    )
+    if res.status == 2 or res.x is None:  # infeasible
+        return None, 0.0, res.message
+    x = res.x.copy()
+    stay = np.round(x[program.n_force :])
+    x[program.n_force :] = stay
+    residual = float(np.max(np.abs(program.eq.A @ x), initial=0.0))
+    falls = frozenset(b for b, s in zip(program.blocks, stay, strict=True) if s < 0.5)
+    return falls, residual, "stable" if fixed_stay else "solved"
+
+
+def max_stable_falls(
+    rel: Relations, alive: frozenset[str], mu: float, side_mu: float = 0.0,
+    big_m: float = DEFAULT_BIG_M, delta: float = 0.0,
+) -> tuple[frozenset[str], float, str]:  # fmt: skip
+    """Blocks of `alive` outside the maximal stable subset, with residual and how it was found.
+
+    mu is the friction at lies_on interfaces, side_mu at side contacts; delta lengthens (> 0)
+    or shortens (< 0) every interface at both ends, in metres.
+    """
+    blocks = tuple(b for b in rel.names if b in alive)
+    if not blocks:
+        return frozenset(), 0.0, "stable"
+    faces = [_resized(f, delta) for f in interfaces(rel, alive, mu, side_mu)]
+    program = _program(rel, blocks, faces, big_m)
+    falls, residual, status = _solve(program, fixed_stay=True)  # an LP: can everything stay?
+    if falls is None:
+        falls, residual, status = _solve(program, fixed_stay=False)
+    if falls is None:  # cannot happen: everything falling is always feasible
+        raise RuntimeError(f"statics program infeasible: {status}")
+    if residual > RESIDUAL_TOL:
+        raise RuntimeError(f"statics solution does not balance (residual {residual:.2g})")
+    return falls, residual, status
+
+
+@dataclass
+class LP:
+    """The `lp` analyzers: the complement of the maximal stable subset after the pull.
+
+    The verdict asks for stability with a margin (`robust`, the default): every interface
+    shortened by `delta_px` pixels at both ends and friction scaled by `friction_factor`. A block
+    that stands only on a knife edge the bitmap cannot resolve, or only through friction taken
+    to its last newton (a rigid "frame" that compliant real contacts do not form), counts as
+    falling. `robust=False` reads the bitmap and the scene's friction exactly.
+    """
+
+    name: str = "lp"
+    robust: bool = True
+    friction_factor: float = 0.5  # the share of the scene's friction the verdict relies on
+    delta_px: float = 1.0  # interfaces shortened / lengthened by this many pixels
+    side_mu: float = 0.0  # friction at side contacts (0: no squeeze artefact)
+    big_m: float = DEFAULT_BIG_M
+    cache_size: int = 200_000
+    _cache: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
+
+    def falls(self, pile: Pile, block: str) -> frozenset[str]:
+        rel = pile.relations
+        if self.robust:
+            mu, delta = rel.friction * self.friction_factor, -self._delta(rel)
+        else:
+            mu, delta = rel.friction, 0.0
+        return self._falls(rel, pile.present - {block}, mu, delta)[0]
+
+    def analyze(self, pile: Pile, block: str) -> StaticsResult:
+        """The verdict, flagged marginal when the exact reading (or a pixel more of every
+        interface) says otherwise."""
+        rel, alive = pile.relations, pile.present - {block}
+        falls = self.falls(pile, block)
+        _, residual, status = self._falls(rel, alive, rel.friction, 0.0)
+        others = {self._falls(rel, alive, rel.friction, d)[0] for d in (0.0, self._delta(rel))}
+        return StaticsResult(falls, others != {falls}, residual, status)
+
+    def _delta(self, rel: Relations) -> float:
+        return self.delta_px / rel.px_per_m if rel.px_per_m else 0.0
+
+    def _falls(
+        self, rel: Relations, alive: frozenset[str], mu: float, delta: float
+    ) -> tuple[frozenset[str], float, str]:
+        key = (id(rel), alive, mu, delta)
+        hit = self._cache.get(key)
+        if hit is not None and hit[0] is rel:  # an id can be reused once its object is gone
+            self._cache.move_to_end(key)
+            return hit[1]
+        result = max_stable_falls(rel, alive, mu, self.side_mu, self.big_m, delta)
+        self._cache[key] = (rel, result)
+        if len(self._cache) > self.cache_size:
+            self._cache.popitem(last=False)
+        return result
