@@ -604,6 +604,116 @@ def _print_evaluation(evaluation: Any, folder: Path) -> None:
     typer.echo(f"wrote {folder}/report.md, summary.json, matrix_*.png", err=True)
 
 
+def _parse_blocks(text: str) -> tuple[int, int]:
+    """'8..30' (or '12') -> (8, 30), with a one-line error for anything else."""
+    lo, sep, hi = text.partition("..")
+    try:
+        span = (int(lo), int(hi) if sep else int(lo))
+    except ValueError:
+        span = (0, -1)
+    if not 2 <= span[0] <= span[1] <= 200:
+        raise InputError(
+            [Problem("--blocks", "", f"expected N..M with 2 <= N <= M <= 200, got '{text}'")]
+        )
+    return span
+
+
+@app.command()
+def generate(
+    out: Annotated[Path, typer.Option(help="Folder for the scene files (created if missing).")],
+    n: Annotated[int, typer.Option("--n", help="How many piles.", min=1)] = 10,
+    seed: Annotated[int, typer.Option(help="Pile k of a seed is always the same pile.")] = 0,
+    blocks: Annotated[str, typer.Option(help="Blocks per pile, N..M.")] = "8..30",
+    style: Annotated[
+        str,
+        typer.Option(
+            help="packed (walls, towers), shifted (overhangs, bridges, counterweights), "
+            "irregular, or mixed (the three in turn)."
+        ),
+    ] = "mixed",
+    workers: Annotated[
+        int | None,
+        typer.Option(help="Parallel simulation processes (default: the number of cores).", min=1),
+    ] = None,
+    max_attempts: Annotated[
+        int, typer.Option(help="Draws per pile before giving up.", min=1)
+    ] = 200,
+) -> None:
+    """Random piles that stay at rest in simulation (others are redrawn), as scene files."""
+    from . import generate as gen
+    from .evaluate import default_workers
+
+    try:
+        if style not in (*gen.STYLES, "mixed"):
+            raise InputError([Problem("--style", "", f"unknown style '{style}'; use "
+                                      f"{', '.join(gen.STYLES)} or mixed")])  # fmt: skip
+        draw = gen.Draw(_parse_blocks(blocks), style)
+        if out.exists() and not out.is_dir():
+            raise InputError([Problem(str(out), "", "exists and is not a folder")])
+        out.mkdir(parents=True, exist_ok=True)
+        piles = _generate_piles(seed, n, draw, max_attempts, workers or default_workers())
+    except DisasmError as exc:
+        raise _fail(exc) from None
+    except gen.NoPileAtRest as exc:
+        typer.echo(f"disasm generate: {exc}; try other --blocks or --style", err=True)
+        raise typer.Exit(1) from None
+    except OSError as exc:
+        typer.echo(f"{out}: cannot write: {exc.strerror or exc}", err=True)
+        raise typer.Exit(2) from None
+    _write_piles(out, piles, seed, draw)
+
+
+def _generate_piles(seed: int, n: int, draw: Any, max_attempts: int, workers: int) -> list[Any]:
+    from concurrent.futures import ProcessPoolExecutor
+
+    from . import generate as gen
+
+    label = f"drawing {n} piles at rest ({workers} workers)"
+    with typer.progressbar(length=n, label=label, file=sys.stderr, show_pos=True) as bar:
+        if workers <= 1:
+            piles = []
+            for k in range(n):
+                piles.append(gen.pile_at_rest(seed, k, draw, max_attempts))
+                bar.update(1)
+            return piles
+        import multiprocessing
+
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            futures = [pool.submit(gen.pile_at_rest, seed, k, draw, max_attempts) for k in range(n)]
+            piles = []
+            for f in futures:  # in order: the files come out the same whatever the workers
+                piles.append(f.result())
+                bar.update(1)
+            return piles
+
+
+def _write_piles(out: Path, piles: list[Any], seed: int, draw: Any) -> None:
+    from collections import Counter
+
+    from . import generate as gen
+
+    index = []
+    for g in piles:
+        path = out / f"{g.scene.name}.yaml"
+        tmp = path.with_suffix(".yaml.tmp")
+        tmp.write_text(gen.scene_yaml(g.scene))
+        tmp.replace(path)
+        index.append({"file": path.name, "name": g.scene.name, "style": g.style,
+                      "blocks": len(g.scene.blocks), "attempts": g.attempts,
+                      "features": gen.features(g.scene)})  # fmt: skip
+    meta = {"schema_version": SCHEMA_VERSION, "seed": seed, "blocks": list(draw.blocks),
+            "style": draw.style, "piles": index}  # fmt: skip
+    (out / "index.json").write_text(json.dumps(meta, indent=2) + "\n")
+    styles = Counter(p["style"] for p in index)
+    having = {f: sum(p["features"][f] > 0 for p in index) for f in gen.FEATURES}
+    typer.echo(
+        f"wrote {len(index)} piles to {out}/ ({', '.join(f'{v} {k}' for k, v in styles.items())}; "
+        f"{sum(p['blocks'] for p in index)} blocks; {sum(p['attempts'] for p in index)} draws)"
+    )
+    typer.echo("piles with: " + ", ".join(f"{f} {c}" for f, c in having.items()))
+
+
 @app.command("log")
 def log_command(
     path: Annotated[Path, typer.Argument(help="An .mcap file written by disasm simulate.")],

@@ -29,33 +29,63 @@ class Plan:
     failed: tuple[Sequence_, ...]  # sequences found to collapse the pile, in the order found
     analyzer_calls: int
     solutions: tuple[Sequence_, ...] = ()  # every shortest sequence, when asked for
+    exhausted: bool = False  # the call budget ran out before an answer: sequence None, unknown
 
     @property
     def safe(self) -> bool:
         return not self.falls
 
 
+class BudgetExhausted(Exception):
+    """A planner used up its analyzer calls."""
+
+
 class _Counted:
     """Counts the analyzer calls a planner makes (the paper counts QS calls)."""
 
-    def __init__(self, analyzer: Analyzer):
+    def __init__(self, analyzer: Analyzer, max_calls: int | None = None):
         self.analyzer = analyzer
         self.calls = 0
+        self.max_calls = max_calls
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]:
+        if self.max_calls is not None and self.calls >= self.max_calls:
+            raise BudgetExhausted
         self.calls += 1
         return self.analyzer.falls(pile, block)
 
 
-def pile_dec(b: str, pile: Pile, analyzer: Analyzer, all_solutions: bool = False) -> Plan:
-    """Alg. 4 PILEDEC(b): a shortest safe sequence ending in b, or None when there is none."""
-    qs = _Counted(analyzer)
-    fall = tuple(pile.ordered(qs.falls(pile, b)))  # 1: fall <- QUALSTAB(b, B) \ {b}
+def pile_dec(
+    b: str, pile: Pile, analyzer: Analyzer, all_solutions: bool = False,
+    max_calls: int | None = None,
+) -> Plan:  # fmt: skip
+    """Alg. 4 PILEDEC(b): a shortest safe sequence ending in b, or None when there is none.
+
+    `max_calls` (not in the paper, whose PD always runs to the end) bounds the analyzer calls;
+    when they run out the plan says `exhausted`, with no sequence unless one of the length being
+    searched was already found (then it is a shortest one, and `solutions` may be incomplete).
+    """
+    qs = _Counted(analyzer, max_calls)
+    fall = tuple(pile.ordered(analyzer.falls(pile, b)))  # 1: fall <- QUALSTAB(b, B) \ {b}
+    qs.calls += 1
+    failed: list[Sequence_] = []
+    found: list[Sequence_] = []
+    try:
+        return _search(b, pile, qs, fall, all_solutions, failed, found)
+    except BudgetExhausted:  # a sequence found at this length is still a shortest one
+        first = found[0] if found else None
+        return Plan(b, fall, first, tuple(failed), qs.calls, tuple(found), exhausted=True)
+
+
+def _search(
+    b: str, pile: Pile, qs: _Counted, fall: tuple[str, ...], all_solutions: bool,
+    failed: list[Sequence_], found: list[Sequence_],
+) -> Plan:  # fmt: skip
+    """PILEDEC lines 2-21."""
     if not fall:  # 2
         return Plan(b, fall, (b,), (), qs.calls, ((b,),))  # 3: b may be pulled straight away
-    failed: list[Sequence_] = []  # 5
+    # 5: `failed` is the caller's list, so a run cut short by the budget keeps what it found
     failed_set: set[Sequence_] = set()
-    found: list[Sequence_] = []
     for i in range(1, len(fall) + 1):  # 6
         for s in itertools.permutations(fall, i):  # 7: lexicographic in scene order
             if s[:-1] in failed_set:  # 8: s without its last element already failed

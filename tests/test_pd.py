@@ -9,8 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from disasm.planning import paper_worst_case_calls, pile_dec, worst_case_calls
 from disasm.reasoning import ANALYZERS, QS
 
-from .conftest import dropped_piles, pile_of, scene_of
-from .test_qs import BRIDGE, TOWER
+from .conftest import BRIDGE, TOWER, dropped_piles, pile_of, scene_of
 
 QS_PAPER = QS()
 
@@ -125,3 +124,13 @@ def test_pd_is_deterministic(scene):
     pile = pile_of(scene)
     for target in scene.names:
         assert pile_dec(target, pile, QS_PAPER) == pile_dec(target, pile, QS_PAPER)
+
+
+def test_a_call_budget_stops_pd_and_says_so(bundled):
+    pile = pile_of(bundled["c2"])
+    full = pile_dec("b2", pile, ANALYZERS["qs"])
+    assert full.analyzer_calls == 13 and not full.exhausted
+    cut = pile_dec("b2", pile, ANALYZERS["qs"], max_calls=5)
+    assert cut.exhausted and cut.sequence is None and cut.analyzer_calls == 5
+    assert cut.failed == full.failed[: len(cut.failed)]
+    assert pile_dec("b2", pile, ANALYZERS["qs"], max_calls=13) == full

@@ -233,3 +233,15 @@ def with_thresholds(
     if moved_deg is not None:
         changes["moved_deg"] = moved_deg
     return replace(params, **changes) if changes else params
+
+
+def rest_problem(scene: Scene, params: SimParams = DEFAULT) -> str | None:
+    """Why the intact pile does not stay at rest in simulation, or None when it does."""
+    from ..errors import SimulationError
+
+    world = World.from_xml(scene, to_xml(build_tree(scene, params, arm=False)), params)
+    try:
+        world.check_at_rest()
+    except SimulationError as exc:
+        return str(exc)
+    return None

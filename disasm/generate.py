@@ -1,0 +1,273 @@
+"""Random piles nobody hand-picked: the benchmark's scenes.
+
+Every block is *dropped*: it is given an abscissa and a size and comes to rest on the highest
+top under it (or the ground), so a drawn pile never overlaps or floats. Three styles:
+- `packed`: rows laid like bricks, each row shorter than the one below: walls and towers;
+- `shifted`: rows as in `packed`, each shifted against the one below and with gaps between
+  its cartons: overhangs, bridges over the gaps, counterweights at the row ends;
+- `irregular`: cartons of any size dropped anywhere over a base: towers, bridges, overhangs.
+Whether a drawn pile stays at rest is for the simulation to say: `pile_at_rest` redraws until
+one does (and is the only part of this module that loads MuJoCo).
+
+Pile k of seed s is drawn from its own stream (s, k), so pile k does not depend on how many
+draws the piles before it needed, and the same (seed, k) always gives the same scene.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from .relations import Relations, pivots, projection, relations_of
+from .scene import PALETTE, Block, Scene, scene_problems
+
+STYLES = ("packed", "shifted", "irregular")
+FEATURES = ("tower", "wall", "overhang", "bridge", "counterweight")
+DENSITY = 110.0  # kg/m3, a carton of goods
+# how often a block is put down without looking whether its centre is over support: the source
+# of overhangs, counterweights and of the piles the simulation rejects
+CARELESS = {"packed": 0.05, "shifted": 0.6, "irregular": 0.3}
+_MM = 1000.0
+
+
+@dataclass(frozen=True)
+class Draw:
+    """What to draw: how many blocks and which style."""
+
+    blocks: tuple[int, int] = (8, 30)
+    style: str = "mixed"  # one of STYLES, or "mixed": pile k takes STYLES[k % 3]
+
+    def style_of(self, index: int) -> str:
+        return STYLES[index % len(STYLES)] if self.style == "mixed" else self.style
+
+
+def _mm(value: float) -> float:
+    return round(value * _MM) / _MM
+
+
+class _Dropper:
+    """Drops blocks one by one onto what is already there."""
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self.blocks: list[Block] = []
+
+    def rest_height(self, x: float, w: float) -> float:
+        under = [b.top for b in self.blocks if min(b.right, x + w) - max(b.x, x) > 1e-9]
+        return max(under, default=0.0)
+
+    def support(self, x: float, w: float) -> tuple[float, float]:
+        """The span (within the block) of the blocks it would come to rest on."""
+        z = self.rest_height(x, w)
+        if z == 0.0:
+            return (x, x + w)
+        under = [
+            b for b in self.blocks if abs(b.top - z) < 1e-9 and min(b.right, x + w) > max(b.x, x)
+        ]
+        return max(x, min(b.x for b in under)), min(x + w, max(b.right for b in under))
+
+    def supported(self, x: float, w: float, margin: float = 0.01) -> bool:
+        """Would the block's own centre lie over what it comes to rest on?"""
+        left, right = self.support(x, w)
+        return left + margin < x + w / 2 < right - margin
+
+    def drop(self, x: float, w: float, h: float, careless: float) -> Block | None:
+        """Drop a block; a careful hand (all but `careless` of the time) puts it down only
+        over support, as people stacking cartons mostly do."""
+        x, w, h = _mm(x), _mm(w), _mm(h)
+        over_support = self.supported(x, w)
+        if not over_support:
+            left, right = self.support(x, w)
+            if self.rng.random() >= careless or right - left < 0.35 * w:
+                return None  # careful, or so far out that nothing would hold it
+        mass = DENSITY * w * h * 0.3 * float(self.rng.uniform(0.5, 2.0))
+        block = self._add(x, w, h, mass)
+        if not over_support and self.rng.random() < 0.8:
+            self._counterweight(block)
+        return block
+
+    def _add(self, x: float, w: float, h: float, mass: float) -> Block:
+        k = len(self.blocks)
+        mass = max(round(mass, 2), 0.1)
+        z = _mm(self.rest_height(x, w))
+        block = Block(f"b{k + 1}", x, z, w, h, mass, PALETTE[k % len(PALETTE)])
+        self.blocks.append(block)
+        return block
+
+    def _counterweight(self, block: Block) -> None:
+        """A heavy carton on the inner end of an overhanging one, as if put there to hold it."""
+        under = [
+            b for b in self.blocks[:-1]
+            if abs(b.top - block.z) < 1e-9 and min(b.right, block.right) > max(b.x, block.x)
+        ]  # fmt: skip
+        left = max(block.x, min(b.x for b in under))
+        right = min(block.right, max(b.right for b in under))
+        pivot, inner_right = (left, True) if block.cx <= left else (right, False)
+        w = _mm(block.w * float(self.rng.uniform(0.25, 0.45)))
+        x = block.right - w if inner_right else block.x
+        arm = abs(x + w / 2 - pivot)  # the counterweight's lever, on the inner side
+        if (x + w / 2 > pivot) != inner_right or arm < 0.02:
+            return
+        # heavy enough that the pair's centre comes back over the support, with a margin
+        mass = block.mass * abs(block.cx - pivot) / arm * float(self.rng.uniform(1.3, 2.5))
+        if self.rest_height(x, w) == block.top and mass <= 40.0:
+            self._add(x, w, _mm(float(self.rng.uniform(0.1, 0.25))), mass)
+
+
+def _rows(rng: np.random.Generator, n: int, shift: bool) -> list[tuple[float, float, float]]:
+    """(x, w, h) for n blocks laid row by row, each row over the one below."""
+    out: list[tuple[float, float, float]] = []
+    left, right = 0.0, float(rng.uniform(1.0, 2.4))
+    while len(out) < n and right - left >= 0.15:
+        h = float(rng.choice([0.1, 0.15, 0.2, 0.25, 0.3]))
+        x = left
+        while x < right - 0.1 and len(out) < n:
+            w = min(float(rng.uniform(0.15, 0.6)), right - x)
+            if w < 0.1:
+                break
+            out.append((x, w, h))
+            gap = float(rng.choice([0.0, 0.0, 0.0, rng.uniform(0.01, 0.12)])) if shift else 0.0
+            x += w + gap
+        if shift:
+            left += float(rng.uniform(-0.25, 0.35))
+            right -= float(rng.uniform(-0.25, 0.35))
+        else:
+            left += float(rng.uniform(0.0, 0.2))
+            right -= float(rng.uniform(0.0, 0.2))
+    return out
+
+
+def _scatter(rng: np.random.Generator, n: int) -> list[tuple[float, float, float]]:
+    """(x, w, h) for a base row and then cartons dropped anywhere over it."""
+    span = float(rng.uniform(0.8, 2.0))
+    base = _rows(rng, max(2, n // 4), shift=False)[: max(2, n // 4)]
+    base = [(x * span / 2.4, w * span / 2.4, h) for x, w, h in base]
+    out = list(base)
+    while len(out) < n:
+        w = float(rng.uniform(0.1, 0.7))
+        h = float(rng.uniform(0.08, 0.35))
+        out.append((float(rng.uniform(-0.1, span - w + 0.1)), w, h))
+    return out
+
+
+def draw_scene(seed: int, index: int, draw: Draw = Draw(), attempt: int = 0) -> Scene:
+    """Pile `index` of `seed` (its `attempt`-th redraw): valid geometry, not yet known at rest."""
+    style = draw.style_of(index)
+    rng = np.random.default_rng([seed, index, attempt])
+    lo, hi = draw.blocks
+    while True:
+        n = int(rng.integers(lo, hi + 1))
+        layout = _scatter(rng, n) if style == "irregular" else _rows(rng, n, style == "shifted")
+        if len(layout) < lo:
+            continue
+        dropper = _Dropper(rng)
+        careless = CARELESS[style]
+        for x, w, h in layout:
+            dropper.drop(x, w, h, careless)
+        if len(dropper.blocks) < lo:
+            continue
+        scene = Scene(
+            name=f"s{seed}_{index:03d}", blocks=tuple(dropper.blocks),
+            description=f"random {style} pile {index} of seed {seed} (attempt {attempt})",
+        )  # fmt: skip
+        if not scene_problems(scene):
+            return scene
+
+
+def features(scene: Scene, rel: Relations | None = None) -> dict[str, int]:
+    """How many of each pile feature the scene has (towers and walls count once per pile)."""
+    rel = rel or relations_of(scene)
+    bridge = sum(len([x for x in rel.lies_on[b] if x in rel.mass]) >= 2 for b in rel.names)
+    overhang = counterweight = 0
+    for b in rel.names:
+        support = list(rel.lies_on[b])
+        left, right = projection(rel, support)
+        if rel.extent[b][0] < left - 1e-9 or rel.extent[b][1] > right + 1e-9:
+            overhang += 1
+        span = pivots(rel, [b], support)
+        if span is not None and not span[0] < rel.centre[b] < span[1]:
+            counterweight += 1  # its own centre is outside its pivots: something holds it down
+    return {
+        "tower": int(_tallest_column(rel) >= 3),
+        "wall": int(_widest_row(scene) >= 4),
+        "overhang": overhang,
+        "bridge": bridge,
+        "counterweight": counterweight,
+    }
+
+
+def _tallest_column(rel: Relations) -> int:
+    """Length of the longest chain of blocks each resting on exactly one block."""
+    depth: dict[str, int] = {}
+
+    def chain(b: str) -> int:
+        if b not in depth:
+            below = [x for x in rel.lies_on[b] if x in rel.mass]
+            depth[b] = 1 + chain(below[0]) if len(rel.lies_on[b]) == 1 and below else 1
+        return depth[b]
+
+    return max((chain(b) for b in rel.names), default=0)
+
+
+def _widest_row(scene: Scene) -> int:
+    """Most blocks sharing one bottom height, side by side (a course of a wall)."""
+    rows: dict[float, int] = {}
+    for b in scene.blocks:
+        rows[round(b.z, 3)] = rows.get(round(b.z, 3), 0) + 1
+    return max(rows.values(), default=0)
+
+
+def scene_yaml(scene: Scene) -> str:
+    """The scene as a file `load_scene` reads back to an equal Scene."""
+    lines = [
+        "# written by disasm generate",
+        f"name: {scene.name}",
+        f'description: "{scene.description}"',
+        f"depth: {scene.depth}",
+        f"px_per_m: {scene.px_per_m:g}",
+        f"tolerance_px: {scene.tolerance_px}",
+        f"friction: {scene.friction}",
+        "blocks:",
+    ]
+    for b in scene.blocks:
+        lines.append(
+            f"  - {{name: {b.name}, x: {b.x:.3f}, z: {b.z:.3f}, w: {b.w:.3f}, h: {b.h:.3f}, "
+            f"mass: {b.mass:.2f}, color: '{b.color}'}}"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def attempts(seed: int, index: int, draw: Draw = Draw()) -> Iterator[Scene]:
+    """Pile `index`'s draws in order: the first one the simulation accepts is the pile."""
+    attempt = 0
+    while True:
+        yield draw_scene(seed, index, draw, attempt)
+        attempt += 1
+
+
+@dataclass(frozen=True)
+class Generated:
+    """A pile the simulation accepted, and what it took to draw it."""
+
+    scene: Scene
+    index: int
+    style: str
+    attempts: int  # draws made, the accepted one included
+
+
+class NoPileAtRest(Exception):
+    """No draw of a pile stayed at rest within the allowed attempts."""
+
+
+def pile_at_rest(seed: int, index: int, draw: Draw, max_attempts: int) -> Generated:
+    """The first draw of pile `index` that stays at rest in simulation (imports MuJoCo)."""
+    from .sim.runner import rest_problem
+
+    for k, scene in enumerate(attempts(seed, index, draw)):
+        if k >= max_attempts:
+            raise NoPileAtRest(f"pile {index}: no draw stayed at rest in {max_attempts} attempts")
+        if rest_problem(scene) is None:
+            return Generated(scene, index, draw.style_of(index), k + 1)
+    raise AssertionError("unreachable")
