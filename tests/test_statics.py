@@ -141,3 +141,21 @@ def test_pd_with_lp_gives_a_sequence_safe_at_every_step(bundled):
     assert plan.sequence is not None and plan.sequence[-1] == "b2"
     for k, block in enumerate(plan.sequence):
         assert not LP_ROBUST.falls(pile.without(plan.sequence[:k]), block)
+
+
+def test_a_pile_whose_milp_highs_presolve_calls_infeasible():
+    # found by the PD property test: with presolve, HiGHS reported this MILP infeasible
+    # although z = 0 always is feasible; the tower b1-b2-b3-b4-b5 with b6 beside b3 stands
+    scene = unchecked(
+        [
+            ("b1", 0, 0, 0.1, 0.1, 0.5),
+            ("b2", 0, 0.1, 0.35, 0.15, 0.5),
+            ("b3", 0.3, 0.25, 0.15, 0.1, 0.5),
+            ("b4", 0.2, 0.35, 0.5, 0.1, 0.5),
+            ("b5", 0.4, 0.45, 0.1, 0.1, 0.5),
+            ("b6", 0, 0.25, 0.1, 0.1, 0.5),
+        ]
+    )
+    rel = relations_of(scene)
+    falls = max_stable_falls(rel, frozenset(rel.names), rel.friction)[0]
+    assert falls == {"b2", "b3", "b4", "b5", "b6"}  # b2's centre 0.175 is far beyond b1

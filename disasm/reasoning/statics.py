@@ -189,18 +189,26 @@ def _solve(program: _Program, fixed_stay: bool) -> tuple[frozenset[str] | None, 
     if fixed_stay:
         lower[program.n_force :] = 1.0
     constraints = [program.eq] + ([program.ub] if program.ub is not None else [])
-    res = milp(
-        program.c,
-        constraints=constraints,
-        integrality=np.zeros(n) if fixed_stay else program.integrality,
-        bounds=Bounds(lower, upper),
-    )
-    if res.status == 2 or res.x is None:  # infeasible
+    # HiGHS's presolve has been seen to call a feasible MILP (z = 0 always is) infeasible; the
+    # MILP is then solved again without it. An LP said infeasible goes on to the MILP anyway.
+    for options in ({}, {"presolve": False}):
+        res = milp(
+            program.c,
+            constraints=constraints,
+            integrality=np.zeros(n) if fixed_stay else program.integrality,
+            bounds=Bounds(lower, upper),
+            options=options,
+        )
+        if res.x is not None or fixed_stay:
+            break
+    if res.x is None:  # infeasible
         return None, 0.0, res.message
     x = res.x.copy()
     stay = np.round(x[program.n_force :])
     x[program.n_force :] = stay
     residual = float(np.max(np.abs(program.eq.A @ x), initial=0.0))
+    if program.ub is not None:  # milp has reported success while violating a bound
+        residual = max(residual, float(np.max(program.ub.A @ x, initial=0.0)))
     falls = frozenset(b for b, s in zip(program.blocks, stay, strict=True) if s < 0.5)
     return falls, residual, "stable" if fixed_stay else "solved"
 
