@@ -499,7 +499,16 @@ def evaluate(
         ),
     ],
     mode: ModeOpt = "arm",
-    analyzer: AnalyzerOpt = "qs",
+    analyzer: Annotated[
+        str,
+        typer.Option(
+            help="Analyzer, or a comma list compared on the same simulated trials (the first "
+            "one's predictions fill the matrices): qs, qs-literal, qs+, lp, lp-nominal."
+        ),
+    ] = "qs",
+    pd_budget: Annotated[
+        int, typer.Option(help="Analyzer calls PD may make per target before giving up.", min=1)
+    ] = 10_000,
     geometry: Annotated[
         bool,
         typer.Option(
@@ -528,12 +537,11 @@ def evaluate(
     import time
 
     from . import evaluate as ev
-    from .reasoning import get_analyzer
 
     try:
         _check_mode(mode)
         suite, specs = ev.resolve_suite(scenes)
-        chosen = get_analyzer(analyzer)
+        chosen = _analyzer_list(analyzer)
         from .sim.params import DEFAULT
         from .sim.runner import prepare_out_dir, with_thresholds
 
@@ -542,7 +550,7 @@ def evaluate(
         prepare_out_dir(folder)
         request = ev.Request(
             suite, tuple(specs), mode, chosen, geometry, folder, workers or ev.default_workers(),
-            seed, params, images,
+            seed, params, images, pd_budget,
         )  # fmt: skip
         start = time.perf_counter()
         evaluation, runs = _run_evaluation(request)
@@ -561,6 +569,17 @@ def evaluate(
         typer.echo(json.dumps(evaluation.summary()))
     else:
         _print_evaluation(evaluation, folder)
+
+
+def _analyzer_list(text: str) -> tuple[Any, ...]:
+    """'qs,lp' -> the analyzers, each known and named once."""
+    from .reasoning import get_analyzer
+
+    names = [n.strip() for n in text.split(",")]
+    for n in names:
+        if names.count(n) > 1 or not n:
+            raise InputError([Problem("--analyzer", "", f"'{text}': name each analyzer once")])
+    return tuple(get_analyzer(n) for n in names)
 
 
 def _run_evaluation(request: Any) -> tuple[Any, int]:
@@ -597,10 +616,13 @@ def _print_evaluation(evaluation: Any, folder: Path) -> None:
     rows = evaluation.paper
     if rows:
         typer.echo(f"beside the paper: {sum(r.match for r in rows)} of {len(rows)} verdicts match")
-    clean = sum(1 for r in evaluation.pd if r.sequence and not r.collapsed and not r.error)
-    ran = sum(1 for r in evaluation.pd if r.sequence)
+    own = evaluation.pd_of(evaluation.analyzer)
+    clean = sum(1 for r in own if r.sequence and not r.collapsed and not r.error)
+    ran = sum(1 for r in own if r.sequence)
     if ran:
         typer.echo(f"PD sequences executed: {clean} of {ran} clean")
+    if len(evaluation.analyzers) > 1:
+        _print_comparison(evaluation.comparison())
     typer.echo(f"wrote {folder}/report.md, summary.json, matrix_*.png", err=True)
 
 
@@ -712,6 +734,16 @@ def _write_piles(out: Path, piles: list[Any], seed: int, draw: Any) -> None:
         f"{sum(p['blocks'] for p in index)} blocks; {sum(p['attempts'] for p in index)} draws)"
     )
     typer.echo("piles with: " + ", ".join(f"{f} {c}" for f, c in having.items()))
+
+
+def _print_comparison(comparison: dict[str, dict[str, Any]]) -> None:
+    typer.echo("analyzer     trials  exact  dangerous  over-cautious  us/call  PD clean/run")
+    for name, c in comparison.items():
+        pd = c["pd"]
+        typer.echo(
+            f"{name:<12} {c['trials']:>6}  {c['exact']:>5}  {c['dangerous']:>9}  "
+            f"{c['over_cautious']:>13}  {c['us_per_call']:>7.0f}  {pd['clean']:>5}/{pd['executed']}"
+        )
 
 
 @app.command("log")

@@ -12,7 +12,8 @@ from __future__ import annotations
 import glob
 import multiprocessing
 import os
-from collections.abc import Callable, Sequence
+import time
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,6 +45,7 @@ class Trial:
     arm_contacts: tuple[str, ...] = ()
     run_dir: str = ""  # relative to the evaluation's folder
     error: str | None = None  # the run could not be completed (block out of reach, ...)
+    predicted_by: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # every analyzer's
 
 
 @dataclass(frozen=True)
@@ -59,6 +61,8 @@ class PdRun:
     paper_sequence: bool = False  # the sequence is one the paper names for this case
     run_dir: str = ""
     error: str | None = None
+    analyzer: str = ""  # whose plan this is
+    exhausted: bool = False  # PD ran out of its call budget (then sequence is None)
 
 
 @dataclass(frozen=True)
@@ -73,9 +77,11 @@ class Counts:
     errors: int = 0  # trials that did not complete (left out of the other counts)
 
     @classmethod
-    def of(cls, trials: Sequence[Trial]) -> Counts:
+    def of(cls, trials: Sequence[Trial], analyzer: str | None = None) -> Counts:
+        """Counts of the trials' own predictions, or of `analyzer`'s."""
         done = [t for t in trials if t.error is None]
-        p = [not t.predicted for t in done]
+        predicted = [t.predicted_by[analyzer] if analyzer else t.predicted for t in done]
+        p = [not x for x in predicted]
         o = [not t.observed for t in done]
         return cls(
             trials=len(done),
@@ -84,7 +90,7 @@ class Counts:
             correct_safe=sum(a and b for a, b in zip(p, o, strict=True)),
             dangerous=sum(a and not b for a, b in zip(p, o, strict=True)),
             over_cautious=sum(b and not a for a, b in zip(p, o, strict=True)),
-            exact=sum(set(t.predicted) == set(t.observed) for t in done),
+            exact=sum(set(x) == set(t.observed) for x, t in zip(predicted, done, strict=True)),
             errors=len(trials) - len(done),
         )
 
@@ -112,7 +118,29 @@ class Evaluation:
     seed: int
     moved_cm: float
     configs: dict[str, Config]
-    pd: tuple[PdRun, ...]
+    pd: tuple[PdRun, ...]  # the first analyzer's runs first, then each other's
+    analyzers: tuple[str, ...] = ()  # all compared, the first is `analyzer`
+    us_per_call: Mapping[str, float] = field(default_factory=dict)  # measured, not repeatable
+
+    def pd_of(self, analyzer: str) -> tuple[PdRun, ...]:
+        return tuple(r for r in self.pd if r.analyzer == analyzer)
+
+    def counts_of(self, analyzer: str) -> Counts:
+        """One analyzer's counts over every trial of every configuration."""
+        return Counts.of([t for c in self.configs.values() for t in c.trials], analyzer)
+
+    def comparison(self) -> dict[str, dict[str, Any]]:
+        """Per analyzer: trials, exact, dangerous, over_cautious, us_per_call and PD."""
+        out = {}
+        for name in self.analyzers:
+            c = self.counts_of(name)
+            out[name] = {
+                "trials": c.trials, "exact": c.exact, "dangerous": c.dangerous,
+                "over_cautious": c.over_cautious, "correct_safe": c.correct_safe,
+                "us_per_call": round(self.us_per_call.get(name, 0.0), 1),
+                "pd": pd_counts(self.pd_of(name)),
+            }  # fmt: skip
+        return out
 
     @property
     def paper(self) -> list[Comparison]:
@@ -123,7 +151,8 @@ class Evaluation:
         return compare_all(trials, self.moved_cm, source)
 
     def summary(self) -> dict[str, Any]:
-        """The summary.json object: everything but times, so a rerun gives the same one."""
+        """The summary.json object. A rerun gives the same one but for `us_per_call`, the only
+        measured time in it."""
         return {
             "schema_version": SCHEMA_VERSION,
             "suite": self.suite,
@@ -133,7 +162,8 @@ class Evaluation:
             "seed": self.seed,
             "moved_cm": self.moved_cm,
             "configs": {name: _config_json(c) for name, c in self.configs.items()},
-            "pd": [_pd_json(r) for r in self.pd],
+            "pd": [_pd_json(r) for r in self.pd_of(self.analyzer)],
+            "analyzers": self.comparison(),
             "paper": [
                 {
                     "config": c.verdict.config,
@@ -148,10 +178,28 @@ class Evaluation:
         }
 
 
+def pd_counts(runs: Sequence[PdRun]) -> dict[str, int]:
+    """How one analyzer's PD fared: plans made, and their sequences executed."""
+    executed = [r for r in runs if r.sequence and r.error is None and r.collapsed is not None]
+    return {
+        "targets": len({(r.config, r.target) for r in runs}),
+        "no_sequence": sum(r.sequence is None and not r.exhausted for r in runs),
+        "over_budget": sum(r.exhausted for r in runs),
+        "executed": len(executed),
+        "clean": sum(not r.collapsed for r in executed),
+        "errors": sum(r.error is not None for r in runs),
+    }
+
+
 def _config_json(c: Config) -> dict[str, Any]:
     trials = {
         t.block: {
             "predicted": list(t.predicted),
+            **(
+                {"predicted_by": {k: list(v) for k, v in t.predicted_by.items()}}
+                if len(t.predicted_by) > 1
+                else {}
+            ),
             "observed": list(t.observed),
             "run": t.run_dir,
             **({"error": t.error} if t.error else {}),
@@ -173,6 +221,7 @@ def _pd_json(r: PdRun) -> dict[str, Any]:
         "paper_sequence": r.paper_sequence,
         "run": r.run_dir,
         **({"error": r.error} if r.error else {}),
+        **({"over_budget": True} if r.exhausted else {}),
     }
 
 
@@ -203,21 +252,43 @@ def resolve_suite(args: Sequence[str]) -> tuple[str, list[Scene]]:
                 "the report keys configurations by name",
             )])  # fmt: skip
         seen[scene.name] = name
-    suite = args[0] if len(args) == 1 else "+".join(s.name for s in scenes)
+    if len(args) == 1 and not glob.has_magic(args[0]):
+        suite = args[0]
+    elif len(scenes) <= 4:
+        suite = "+".join(s.name for s in scenes)
+    else:
+        suite = f"{len(scenes)} scenes ({scenes[0].name} ... {scenes[-1].name})"
+
     return suite, scenes
 
 
 # ----------------------------------------------------------------------------- predictions
 
 
-def predict(scene: Scene, analyzer: Analyzer, relations: Relations) -> dict[str, Plan]:
-    """PD's plan (with QS's fall set) for every block; the paper's PD cases get every
-    shortest solution, so both C3/b11 orders can be executed."""
+DEFAULT_PD_BUDGET = 10_000  # analyzer calls per PD target
+
+
+def predict(
+    scene: Scene, analyzer: Analyzer, relations: Relations, budget: int | None = DEFAULT_PD_BUDGET
+) -> dict[str, Plan]:
+    """PD's plan (with the analyzer's fall set) for every block; the paper's PD cases get
+    every shortest solution, so both C3/b11 orders can be executed."""
     pile = Pile.of(relations)
     return {
-        b: pile_dec(b, pile, analyzer, all_solutions=(scene.name, b) in PD_TARGETS)
-        for b in pile.present
+        b: pile_dec(b, pile, analyzer, (scene.name, b) in PD_TARGETS, budget) for b in pile.present
     }
+
+
+def time_per_call(analyzer: Analyzer, relations: Sequence[Relations]) -> float:
+    """Microseconds per call, over one call per block of each intact pile (before any PD
+    search fills a cache)."""
+    start, calls = time.perf_counter(), 0
+    for rel in relations:
+        pile = Pile.of(rel)
+        for b in rel.names:
+            analyzer.falls(pile, b)
+            calls += 1
+    return 1e6 * (time.perf_counter() - start) / max(calls, 1)
 
 
 def perceived_relations_of(scene: Scene, params: SimParams) -> Relations:
@@ -336,22 +407,30 @@ class Request:
     suite: str
     scenes: tuple[Scene, ...]
     mode: str
-    analyzer: Analyzer
+    analyzers: tuple[Analyzer, ...]  # the first one is the evaluation's own
     geometry: bool
     folder: Path
     workers: int
     seed: int
     params: SimParams
     images: bool = False
+    pd_budget: int | None = DEFAULT_PD_BUDGET
+
+    @property
+    def analyzer(self) -> Analyzer:
+        return self.analyzers[0]
 
 
-def plan_jobs(
-    scenes: Sequence[Scene], plans: dict[str, dict[str, Plan]]
-) -> tuple[list[Job], list[Job]]:
-    """The runs to make: a trial per block, and PD's sequences for blocks that cannot be
-    pulled at once (every shortest one for the paper's cases). A PD job with no sequence
-    stands for "no safe sequence" and is not run."""
-    trials = [Job("trial", s, b, (b,), f"trials/{s.name}/{b}") for s in scenes for b in s.names]
+def trial_jobs(scenes: Sequence[Scene]) -> list[Job]:
+    """A trial per block: pulled out of the intact pile."""
+    return [Job("trial", s, b, (b,), f"trials/{s.name}/{b}") for s in scenes for b in s.names]
+
+
+def pd_jobs(
+    scenes: Sequence[Scene], plans: dict[str, dict[str, Plan]], folder: str = "pd"
+) -> list[Job]:
+    """PD's sequences for blocks that cannot be pulled at once (every shortest one for the
+    paper's cases). A job with no sequence stands for "no safe sequence" and is not run."""
     pd: list[Job] = []
     for s in scenes:
         for b in s.names:
@@ -363,8 +442,24 @@ def plan_jobs(
                 continue
             sequences = plan.solutions if (s.name, b) in PD_TARGETS else (plan.sequence,)
             for k, seq in enumerate(sequences):
-                pd.append(Job("pd", s, b, seq, f"pd/{s.name}_{b}" + (f"_{k + 1}" if k else "")))
-    return trials, pd
+                name = f"{folder}/{s.name}_{b}" + (f"_{k + 1}" if k else "")
+                pd.append(Job("pd", s, b, seq, name))
+    return pd
+
+
+def _runs_to_make(trials: list[Job], pd: dict[str, list[Job]]) -> tuple[list[Job], dict[str, str]]:
+    """Each distinct run once: analyzers that plan the same sequence share its run."""
+    jobs = list(trials)
+    first: dict[tuple[str, tuple[str, ...]], str] = {}
+    alias: dict[str, str] = {}  # a PD job's run_dir -> the run that answers it
+    for job in (j for js in pd.values() for j in js if j.sequence):
+        key = (job.scene.name, job.sequence)
+        if key in first:
+            alias[job.run_dir] = first[key]
+        else:
+            first[key] = alias[job.run_dir] = job.run_dir
+            jobs.append(job)
+    return jobs, alias
 
 
 def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
@@ -377,9 +472,20 @@ def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
         rel = geometric if request.geometry else perceived_relations_of(s, request.params)
         relations[s.name] = rel
         matches[s.name] = set(rel.pairs()) == set(geometric.pairs())
-    plans = {s.name: predict(s, request.analyzer, relations[s.name]) for s in request.scenes}
-    trials, pd = plan_jobs(request.scenes, plans)
-    jobs = trials + [j for j in pd if j.sequence]
+    names = [a.name for a in request.analyzers]
+    us = {a.name: time_per_call(a, list(relations.values())) for a in request.analyzers}
+    plans_by = {
+        a.name: {
+            s.name: predict(s, a, relations[s.name], request.pd_budget) for s in request.scenes
+        }
+        for a in request.analyzers
+    }
+    trials = trial_jobs(request.scenes)
+    pd = {
+        n: pd_jobs(request.scenes, plans_by[n], "pd" if k == 0 else f"pd/{n}")
+        for k, n in enumerate(names)
+    }
+    jobs, alias = _runs_to_make(trials, pd)
     if on_jobs:
         on_jobs(len(jobs))
     settings = RunSettings(
@@ -391,7 +497,9 @@ def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
         s.name: Config(
             s,
             tuple(
-                _trial(j, plans[s.name][j.target], results[j.run_dir])
+                _trial(
+                    j, {n: plans_by[n][s.name][j.target].falls for n in names}, results[j.run_dir]
+                )
                 for j in trials
                 if j.scene is s
             ),
@@ -399,34 +507,49 @@ def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
         )
         for s in request.scenes
     }
-    pd_runs = tuple(_pd_run(j, results.get(j.run_dir)) for j in pd)
+    pd_runs = tuple(
+        _pd_run(
+            j,
+            plans_by[n][j.scene.name][j.target],
+            n,
+            results.get(alias.get(j.run_dir, "")),
+            alias.get(j.run_dir, ""),
+        )
+        for n in names
+        for j in pd[n]
+    )
     return Evaluation(
-        request.suite, request.mode, request.analyzer.name,
+        request.suite, request.mode, names[0],
         "geometry" if request.geometry else "perceived", request.seed,
-        100 * request.params.moved_m, configs, pd_runs,
+        100 * request.params.moved_m, configs, pd_runs, tuple(names), us,
     )  # fmt: skip
 
 
-def _trial(job: Job, plan: Plan, result: dict[str, Any]) -> Trial:
+def _trial(job: Job, predicted_by: dict[str, tuple[str, ...]], result: dict[str, Any]) -> Trial:
     config, block = job.scene.name, job.target
+    predicted = next(iter(predicted_by.values()))
     if result["error"] or not result["steps"]:
         error = result["error"] or "no step ran"
-        return Trial(config, block, plan.falls, (), run_dir=job.run_dir, error=error)
+        return Trial(config, block, predicted, (), run_dir=job.run_dir, error=error,
+                     predicted_by=predicted_by)  # fmt: skip
     step = result["steps"][0]
     return Trial(
-        config, block, plan.falls, tuple(step["moved"]), dict(step["displacement_cm"]),
-        tuple(step["arm_contacts"]), job.run_dir,
+        config, block, predicted, tuple(step["moved"]), dict(step["displacement_cm"]),
+        tuple(step["arm_contacts"]), job.run_dir, predicted_by=predicted_by,
     )  # fmt: skip
 
 
-def _pd_run(job: Job, result: dict[str, Any] | None) -> PdRun:
+def _pd_run(
+    job: Job, plan: Plan, analyzer: str, result: dict[str, Any] | None, run_dir: str
+) -> PdRun:
     config, target = job.scene.name, job.target
     case = (config, target) in PD_TARGETS
-    if result is None:  # PD found no safe sequence
-        return PdRun(config, target, None, None, paper_case=case)
+    if result is None:  # PD found no safe sequence (or ran out of calls before one)
+        return PdRun(config, target, None, None, paper_case=case, analyzer=analyzer,
+                     exhausted=plan.exhausted)  # fmt: skip
     moved = tuple(tuple(s["moved"]) for s in result["steps"])
     named = paper_pd(config, target, job.sequence) is not None
     return PdRun(
-        config, target, job.sequence, any(moved), moved, case, named, job.run_dir,
-        result["error"],
+        config, target, job.sequence, any(moved), moved, case, named, run_dir,
+        result["error"], analyzer, plan.exhausted,
     )  # fmt: skip

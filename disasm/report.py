@@ -35,6 +35,8 @@ ERROR = (170, 170, 170)
 GRID = (215, 215, 215)
 INK = (30, 30, 30)
 
+MAX_MATRICES = 12  # beyond this many configurations the report lists trials instead
+
 MD_SYMBOL = {"hit": "+", "miss": "−", "over": "o", "pulled": "■", "": " "}
 
 
@@ -91,6 +93,35 @@ def draw_matrix(config: Config, title: str, path: Path) -> None:
                 _centred(img, symbol, (x + CELL_PX // 2, y + CELL_PX // 2), 0.6, (255, 255, 255), 2)
         _text(img, outcome(trial), (LABEL_PX + n * CELL_PX + 10, y + CELL_PX // 2 + 5), 0.45)
     _legend(img, top + n * CELL_PX + 20)
+    write_png(img, path)
+
+
+def draw_comparison(ev: Evaluation, path: Path) -> None:
+    """One bar per analyzer: its trials split into exact, other hits, over-cautious and
+    dangerous, in the matrices' colours."""
+    rows = ev.comparison()
+    width, bar_h, left = 900, 34, 150
+    img = np.full((TITLE_PX + len(rows) * (bar_h + 14) + LEGEND_PX, width, 3), 255, np.uint8)
+    _text(img, f"{ev.suite}: analyzers vs MuJoCo ({ev.mode})", (12, 28), 0.6, 2)
+    parts = (("exact", HIT), ("fall, other set", GRID), ("over-cautious", OVER), ("dangerous", MISS))
+    for i, (name, c) in enumerate(rows.items()):
+        y = TITLE_PX + i * (bar_h + 14)
+        other = c["trials"] - c["exact"] - c["over_cautious"] - c["dangerous"]
+        values = (c["exact"], other, c["over_cautious"], c["dangerous"])
+        _text(img, name, (12, y + 23), 0.55, 1)
+        x = float(left)
+        for (_, colour), v in zip(parts, values, strict=True):
+            w = (width - left - 20) * v / max(c["trials"], 1)
+            cv2.rectangle(img, (round(x), y), (round(x + w), y + bar_h), colour, -1)
+            x += w
+        note = f"{c['dangerous']} dangerous, {c['exact']} exact of {c['trials']}"
+        _text(img, note, (left + 8, y + 22), 0.45, 1)
+    y = img.shape[0] - LEGEND_PX + 24
+    x = left
+    for label, colour in parts:
+        cv2.rectangle(img, (x, y - 12), (x + 16, y + 4), colour, -1)
+        _text(img, label, (x + 22, y + 2), 0.45, 1)
+        x += 40 + 9 * len(label)
     write_png(img, path)
 
 
@@ -181,11 +212,56 @@ def report_markdown(ev: Evaluation, wall_s: float, runs: int) -> str:
         "(the dangerous kind); blue was predicted to fall and stayed. A row with no colour but "
         "the pulled block is a safe pull that was predicted safe.",
     ]
-    for name, config in ev.configs.items():
-        out += _config_section(name, config)
+    out += _comparison_section(ev)
+    if len(ev.configs) <= MAX_MATRICES:
+        for name, config in ev.configs.items():
+            out += _config_section(name, config)
+    else:
+        out += _dangerous_section(ev)
     out += _paper_section(ev)
-    out += _pd_section(ev.pd)
+    out += _pd_section(ev.pd_of(ev.analyzer))
     return "\n".join(out) + "\n"
+
+
+def _comparison_section(ev: Evaluation) -> list[str]:
+    if len(ev.analyzers) < 2:
+        return []
+    out = [
+        "",
+        "## Analyzers compared",
+        "",
+        "The same simulated trials, every analyzer's prediction against them (all "
+        "configurations together). Time per call: one call per block of each intact pile.",
+        "",
+        "![analyzers compared](analyzers.png)",
+        "",
+        "| analyzer | trials | exact | dangerous | over-cautious | µs per call | "
+        "PD: planned and run | clean | no sequence | over budget |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, c in ev.comparison().items():
+        pd = c["pd"]
+        out.append(
+            f"| {name} | {c['trials']} | {c['exact']} ({_pct(c['exact'], c['trials'])}) | "
+            f"{c['dangerous']} ({_pct(c['dangerous'], c['trials'])}) | "
+            f"{c['over_cautious']} ({_pct(c['over_cautious'], c['trials'])}) | "
+            f"{c['us_per_call']:.0f} | {pd['executed']} | {pd['clean']} | {pd['no_sequence']} | "
+            f"{pd['over_budget']} |"
+        )
+    return out
+
+
+def _pct(k: int, n: int) -> str:
+    return f"{100 * k / n:.1f} %" if n else "-"
+
+
+def _dangerous_section(ev: Evaluation) -> list[str]:
+    """Too many configurations for a matrix each: list the dangerous trials instead."""
+    trials = [t for c in ev.configs.values() for t in c.trials if outcome(t) == "dangerous"]
+    out = ["", f"## Dangerous trials ({ev.analyzer})", ""]
+    out += [f"- **{t.config}/{t.block}**: seen {_seen(t)} ([run]({t.run_dir}/run.mcap))"
+            for t in trials] or ["None."]  # fmt: skip
+    return out
 
 
 def _config_section(name: str, config: Config) -> list[str]:
@@ -298,10 +374,13 @@ def write_report(
     """Write the figures, report.md, summary.json and manifest.json; summary.json last, so its
     presence means the evaluation finished."""
     written = []
-    for name, config in ev.configs.items():
+    for name, config in ev.configs.items() if len(ev.configs) <= MAX_MATRICES else ():
         path = folder / f"matrix_{name}.png"
         draw_matrix(config, title_of(ev, config), path)
         written.append(path)
+    if len(ev.analyzers) > 1:
+        draw_comparison(ev, folder / "analyzers.png")
+        written.append(folder / "analyzers.png")
     (folder / "report.md").write_text(report_markdown(ev, wall_s, runs))
     manifest = {
         "disasm": __version__,

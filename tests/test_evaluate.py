@@ -124,11 +124,21 @@ def test_an_unknown_mode_is_one_line():
 @pytest.fixture(scope="module")
 def c2_vanish(tmp_path_factory):
     out = tmp_path_factory.mktemp("ev") / "c2"
-    result = runner.invoke(
-        app, ["evaluate", "c2", "--mode", "vanish", "--workers", "2", "--out", str(out), "--json"]
-    )
+    result = runner.invoke(app, ["evaluate", "c2", *C2_ARGS, "--workers", "2", "--out", str(out),
+                                 "--json"])  # fmt: skip
     assert result.exit_code == 0, result.output
     return out, json.loads(result.stdout)
+
+
+C2_ARGS = ("--mode", "vanish", "--analyzer", "qs,lp")
+
+
+def without_times(summary: dict) -> dict:
+    """The summary but for the one measured time in it."""
+    out = json.loads(json.dumps(summary))
+    for stats in out["analyzers"].values():
+        stats.pop("us_per_call")
+    return out
 
 
 @pytest.mark.slow
@@ -144,6 +154,7 @@ def test_c2_in_vanish_mode_gives_a_matrix_of_15_trials_and_the_papers_b10_collap
     # the paper's C2 facts, now physical: pulling b10 drops exactly b6 and b7, unpredicted
     assert c2["trials"]["b10"] == {
         "predicted": [], "observed": ["b6", "b7"], "run": "trials/c2/b10",
+        "predicted_by": {"qs": [], "lp": ["b6"]},
     }  # fmt: skip
     assert c2["trials"]["b2"]["predicted"] == ["b5", "b6", "b7"]
     trials = [
@@ -195,12 +206,48 @@ def test_the_report_shows_the_matrix_and_the_paper_comparison(c2_vanish):
 def test_the_same_seed_gives_the_same_summary_with_one_worker(c2_vanish, tmp_path):
     first, summary = c2_vanish
     result = runner.invoke(
-        app,
-        ["evaluate", "c2", "--mode", "vanish", "--workers", "1", "--out", str(tmp_path), "--json"],
+        app, ["evaluate", "c2", *C2_ARGS, "--workers", "1", "--out", str(tmp_path), "--json"]
     )
     assert result.exit_code == 0, result.output
-    assert json.loads(result.stdout) == summary
-    assert json.loads((tmp_path / "summary.json").read_text()) == summary
+    assert without_times(json.loads(result.stdout)) == without_times(summary)
+    assert without_times(json.loads((tmp_path / "summary.json").read_text())) == without_times(
+        summary
+    )
     assert np.array_equal(
         cv2.imread(str(first / "matrix_c2.png")), cv2.imread(str(tmp_path / "matrix_c2.png"))
     )
+
+
+@pytest.mark.slow
+@pytest.mark.render
+def test_analyzers_are_compared_on_the_same_trials(c2_vanish):
+    out, summary = c2_vanish
+    trials = summary["configs"]["c2"]["trials"]
+    stats = summary["analyzers"]
+    assert list(stats) == ["qs", "lp"]
+    for name, s in stats.items():
+        counted = Counts.of(
+            [Trial("c2", b, tuple(t["predicted_by"][name]), tuple(t["observed"]))
+             for b, t in trials.items()]
+        ).to_json()  # fmt: skip
+        assert {k: s[k] for k in ("trials", "exact", "dangerous", "over_cautious")} == {
+            k: counted[k] for k in ("trials", "exact", "dangerous", "over_cautious")
+        }
+        assert s["us_per_call"] > 0
+    # QS misses the b10 collapse the paper reports; statics sees b6 go
+    assert trials["b10"]["predicted_by"] == {"qs": [], "lp": ["b6"]}
+    assert stats["lp"]["dangerous"] < stats["qs"]["dangerous"]
+    # both plan (b6, b7, b5, b2) for b2: one run answers both
+    lp_pd = stats["lp"]["pd"]
+    assert lp_pd["executed"] >= 1 and lp_pd["clean"] == lp_pd["executed"]
+    assert not (out / "pd" / "lp" / "c2_b2").exists()
+    text = (out / "report.md").read_text()
+    assert "## Analyzers compared" in text and (out / "analyzers.png").is_file()
+
+
+def test_an_analyzer_list_names_each_once():
+    result = runner.invoke(app, ["evaluate", "c2", "--analyzer", "qs,lp,qs"])
+    assert result.exit_code == 2
+    assert result.stderr == "--analyzer: 'qs,lp,qs': name each analyzer once\n"
+    result = runner.invoke(app, ["evaluate", "c2", "--analyzer", "qs,lq"])
+    assert result.exit_code == 2 and "unknown analyzer 'lq'" in result.stderr
