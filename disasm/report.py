@@ -103,7 +103,9 @@ def draw_comparison(ev: Evaluation, path: Path) -> None:
     width, bar_h, left = 900, 34, 150
     img = np.full((TITLE_PX + len(rows) * (bar_h + 14) + LEGEND_PX, width, 3), 255, np.uint8)
     _text(img, f"{ev.suite}: analyzers vs MuJoCo ({ev.mode})", (12, 28), 0.6, 2)
-    parts = (("exact", HIT), ("fall, other set", GRID), ("over-cautious", OVER), ("dangerous", MISS))
+    parts = (
+        ("exact", HIT), ("fall, other set", GRID), ("over-cautious", OVER), ("dangerous", MISS),
+    )  # fmt: skip
     for i, (name, c) in enumerate(rows.items()):
         y = TITLE_PX + i * (bar_h + 14)
         other = c["trials"] - c["exact"] - c["over_cautious"] - c["dangerous"]

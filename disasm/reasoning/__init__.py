@@ -12,6 +12,7 @@ from typing import Protocol
 from ..errors import InputError, Problem, did_you_mean
 from ..relations import Pile
 from .qs import LITERAL, PAPER, QSReading, qual_stab
+from .qs_plus import QSPlus
 from .statics import LP
 
 
@@ -35,6 +36,7 @@ class QS:
 ANALYZERS: dict[str, Analyzer] = {
     "qs": QS(),
     "qs-literal": QS(LITERAL, name="qs-literal"),
+    "qs+": QSPlus(),
     "lp": LP(),
     "lp-nominal": LP(name="lp-nominal", robust=False),
 }

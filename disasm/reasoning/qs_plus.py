@@ -1,0 +1,128 @@
+"""`qs+`: the paper's QS, then rules for the failure modes the paper and our simulations show.
+
+QS (reasoning/qs.py, unchanged) gives its fall set first. Then every block whose support or
+load changed is examined again, with the rules below, until nothing more falls; a block found
+to fall is handed to QS's own FALL in the reduced pile, which says what goes with it. So qs+
+only ever adds to QS's answer, and it says nothing QS would not say about a block QS examines
+and nothing changes around.
+
+P1  Examine every block that lost a support or load (C2/b10). QS looks at the blocks lying on
+    the pulled one and those directly under it (FALL lines 11, 18); pulling C2's b10 takes the
+    weight off b7, whose end held the cantilever b6 down two levels below. qs+ examines every
+    alive block lying on a removed one and every block below a removed one (lies_on, downwards).
+P2  The whole load (C3/b14, C3/b6). QS tests a block's own mass centre (CHECK line 6, FALL
+    line 22). qs+ tests the block with its *exclusive load*: the alive blocks resting,
+    transitively, on it and on nothing else, which tip with it. C3/b13's own centre (0.725) is
+    over b11 [0.40, 0.75]; with b15 on its right end the pair's (0.772) is not.
+P3  A counterbalance must press (C2/b10). R6 saves a block whose centre lies beyond its pivots
+    when something on it reaches back over the pivot. qs+ counts only blocks that press there:
+    a block k lying on the overhanging block b, reaching inside b's pivots, whose mass centre
+    taken with what lies directly on k is over k's border with b. C2's b7 presses on b6 only
+    while b10 weighs on b7's right end.
+P4  Sub-groups (C3/b6). QS lets a group A_b stand when its mass centre is between the pivots
+    on U_b, as if it were rigid (FALL line 10). P1 and P2 examine each part on its own
+    supports: C3's b10 with the stair b12-b14 on it, overhanging the post b4. (C1's b4 and b8,
+    where QS drops a whole group, need no rule: the simulation drops the whole group too.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..relations import Pile, Relations, above_star, mass_centre, on, pivots, under
+from ..scene import GROUND
+from .qs import PAPER, QSReading, qual_stab
+
+
+@dataclass(frozen=True)
+class QSPlus:
+    """The `qs+` analyzer (rules P1-P4 in the module docstring)."""
+
+    reading: QSReading = PAPER
+    name: str = "qs+"
+
+    def falls(self, pile: Pile, block: str) -> frozenset[str]:
+        fallen = set(qual_stab(block, pile, self.reading))
+        while True:
+            reduced = pile.without(fallen)
+            toppling = next((c for c in _affected(pile, fallen) if not stands(c, reduced)), None)
+            if toppling is None:
+                return frozenset(fallen - {block})
+            fallen |= set(qual_stab(toppling, reduced, self.reading))
+
+
+def _affected(pile: Pile, removed: set[str]) -> list[str]:
+    """P1: alive blocks that lay on a removed block, or lie below one, in scene order."""
+    rel = pile.relations
+    alive = pile.present - removed
+    found: set[str] = set()
+    stack = list(removed)
+    while stack:  # downwards from every removed block, through alive blocks
+        for low in rel.lies_on[stack.pop()]:
+            if low != GROUND and low in alive and low not in found:
+                found.add(low)
+                stack.append(low)
+    for r in removed:
+        found.update(x for x in rel.lies_under[r] if x in alive)
+    return pile.ordered(found)
+
+
+def exclusive_load(rel: Relations, b: str, alive: frozenset[str]) -> set[str]:
+    """P2: alive blocks resting, transitively, on b and on nothing outside b and themselves."""
+    group = {b}
+    grew = True
+    while grew:
+        grew = False
+        for x in {y for g in group for y in on(rel, g, alive)} - group:
+            if all(s in group for s in under(rel, x, alive)):
+                group.add(x)
+                grew = True
+    return group - {b}
+
+
+def stands(b: str, pile: Pile) -> bool:
+    """Does b, with its exclusive load, stay on its supports in `pile` (P2, P3)?"""
+    rel, alive = pile.relations, pile.present
+    supports = under(rel, b, alive)
+    span = pivots(rel, [b], supports) if supports else None
+    if span is None:
+        return False
+    load = exclusive_load(rel, b, alive)
+    x = mass_centre(rel, [b, *load])
+    if span[0] < x < span[1]:
+        return True
+    pivot = span[1] if x >= span[1] else span[0]
+    tipping = sum(rel.mass[g] for g in (b, *load)) * abs(x - pivot)
+    group = {b, *load}
+    holding = sum(
+        _most_moment(rel, k, g, pivot, x >= pivot, alive)
+        for g in group
+        for k in on(rel, g, alive)
+        if k not in group
+    )  # what rests on the group from outside it may hold it down
+    return holding > tipping
+
+
+def _most_moment(
+    rel: Relations, k: str, b: str, pivot: float, tip_right: bool, alive: frozenset[str]
+) -> float:
+    """P3: the largest moment about `pivot` that k can press on b, away from the tip.
+
+    k's weight, with everything on it, is levered between the point of its border with b
+    farthest inside the pivot and the farthest point of its other supports: an upper bound,
+    so a block this cannot hold certainly tips.
+    """
+    left, right = rel.border[(k, b)]
+    p = left if tip_right else right  # farthest inside the pivot
+    if (p >= pivot) if tip_right else (p <= pivot):
+        return 0.0
+    group = [k, *above_star(rel, k, alive)]
+    weight, x = sum(rel.mass[g] for g in group), mass_centre(rel, group)
+    others = [rel.border[(k, s)] for s in under(rel, k, alive) if s != b]
+    force = weight
+    if others:
+        # the other support's point farthest from p, beyond k's centre
+        q = min(lo for lo, _ in others) if x < p else max(r for _, r in others)
+        if min(p, q) < x < max(p, q):
+            force = weight * abs(x - q) / abs(p - q)
+    return force * abs(pivot - p)
