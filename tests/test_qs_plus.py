@@ -9,7 +9,7 @@ from disasm.reasoning import ANALYZERS
 from disasm.reasoning.qs_plus import exclusive_load, stands
 from disasm.relations import Pile, relations_of
 
-from .conftest import BRIDGE, COUNTERWEIGHT, dropped_piles, pile_of
+from .conftest import BRIDGE, COUNTERWEIGHT, dropped_piles, pile_of, scene_of
 
 QS, QS_PLUS = ANALYZERS["qs"], ANALYZERS["qs+"]
 
@@ -71,3 +71,16 @@ def test_qs_plus_only_adds_to_qs(scene):
 def test_pd_with_qs_plus_finds_the_papers_c2_b2_sequence(bundled):
     plan = pile_dec("b2", pile_of(bundled["c2"]), QS_PLUS)
     assert plan.sequence == ("b6", "b7", "b5", "b2")
+
+
+def test_p5_a_side_neighbour_braces_an_overhanging_brick():
+    # m rests on a and p; with p gone its centre 0.45 is beyond a's edge 0.4. Its neighbour n
+    # touches its right face and keeps it from tipping; without n it tips.
+    rows = [
+        ("a", 0.0, 0.0, 0.4, 0.1, 2), ("p", 0.4, 0.0, 0.2, 0.1, 2), ("c", 0.6, 0.0, 0.4, 0.1, 2),
+        ("m", 0.3, 0.1, 0.3, 0.1, 1), ("n", 0.6, 0.1, 0.4, 0.1, 1),
+    ]  # fmt: skip
+    braced = pile_of(scene_of(rows))
+    assert stands("m", braced.without(["p"]))
+    alone = pile_of(scene_of(rows[:4]))
+    assert not stands("m", alone.without(["p"]))

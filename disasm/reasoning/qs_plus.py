@@ -14,15 +14,24 @@ P2  The whole load (C3/b14, C3/b6). QS tests a block's own mass centre (CHECK li
     line 22). qs+ tests the block with its *exclusive load*: the alive blocks resting,
     transitively, on it and on nothing else, which tip with it. C3/b13's own centre (0.725) is
     over b11 [0.40, 0.75]; with b15 on its right end the pair's (0.772) is not.
-P3  A counterbalance must press (C2/b10). R6 saves a block whose centre lies beyond its pivots
-    when something on it reaches back over the pivot. qs+ counts only blocks that press there:
-    a block k lying on the overhanging block b, reaching inside b's pivots, whose mass centre
-    taken with what lies directly on k is over k's border with b. C2's b7 presses on b6 only
-    while b10 weighs on b7's right end.
+P3  A counterbalance must be heavy enough (C2/b10). R6 saves a block whose centre lies beyond
+    its pivots when something on it reaches back over the pivot. qs+ bounds what such a holder
+    k can do: its weight with everything on it, levered between the point of its border with
+    the overhanging group farthest inside the pivot and its other supports, plus friction on
+    that border (at most mu times what holds k back); if even that moment is less than the
+    group's tipping moment, the group tips. C2's b7 alone holds b6 with at most 0.25 N m
+    against 0.36; with b10 on b7's right end, easily. A holder tied into the pile above it
+    (something on it also rests on other blocks) is *pinned*, which one lever cannot bound:
+    then R6 decides, as in QS (brick walls arch: our random walls stood where levers said no).
 P4  Sub-groups (C3/b6). QS lets a group A_b stand when its mass centre is between the pivots
     on U_b, as if it were rigid (FALL line 10). P1 and P2 examine each part on its own
     supports: C3's b10 with the stair b12-b14 on it, overhanging the post b4. (C1's b4 and b8,
     where QS drops a whole group, need no rule: the simulation drops the whole group too.)
+P5  A neighbour braces (walls). A block that would tip towards a block it touches side by side
+    (`Relations.beside`) leans on it and stands, as long as that neighbour stands.
+
+The rules were worked out on C1-C3 and on 60 random piles of seed 1 (docs/algorithms.md); the
+benchmark (seed 0) was not looked at until they were fixed.
 """
 
 from __future__ import annotations
@@ -92,26 +101,44 @@ def stands(b: str, pile: Pile) -> bool:
     if span[0] < x < span[1]:
         return True
     pivot = span[1] if x >= span[1] else span[0]
+    if _braced(rel, b, x >= span[1], alive):
+        return True
     tipping = sum(rel.mass[g] for g in (b, *load)) * abs(x - pivot)
     group = {b, *load}
-    holding = sum(
-        _most_moment(rel, k, g, pivot, x >= pivot, alive)
-        for g in group
-        for k in on(rel, g, alive)
-        if k not in group
-    )  # what rests on the group from outside it may hold it down
-    return holding > tipping
+    holders = [(k, g) for g in group for k in on(rel, g, alive) if k not in group]
+    moments = [_most_moment(rel, k, g, (pivot, rel.height[b][0]), x >= pivot, alive)
+               for k, g in holders]  # fmt: skip
+    # a holder tied into the pile above it (something on it rests on other blocks too) is
+    # pinned, which one lever cannot bound (walls arch): R6's counterbalance decides, as in QS
+    if any(m > 0 and _pinned(rel, k, alive) for (k, _), m in zip(holders, moments, strict=True)):
+        return True
+    return sum(moments) > tipping
+
+
+def _pinned(rel: Relations, k: str, alive: frozenset[str]) -> bool:
+    return any(len(under(rel, a, alive)) > 1 for a in on(rel, k, alive))
+
+
+def _braced(rel: Relations, b: str, tip_right: bool, alive: frozenset[str]) -> bool:
+    """P5: b touches a standing neighbour side by side on the side it would tip to."""
+    if tip_right:
+        return any(a == b and n in alive for a, n in rel.beside)
+    return any(n == b and a in alive for a, n in rel.beside)
 
 
 def _most_moment(
-    rel: Relations, k: str, b: str, pivot: float, tip_right: bool, alive: frozenset[str]
-) -> float:
-    """P3: the largest moment about `pivot` that k can press on b, away from the tip.
+    rel: Relations, k: str, b: str, pivot_at: tuple[float, float], tip_right: bool,
+    alive: frozenset[str],
+) -> float:  # fmt: skip
+    """P3: the largest moment about the pivot that k can put on b against the tip.
 
     k's weight, with everything on it, is levered between the point of its border with b
-    farthest inside the pivot and the farthest point of its other supports: an upper bound,
-    so a block this cannot hold certainly tips.
+    farthest inside the pivot and the farthest point of its other supports; friction on top of
+    b adds at most mu times the lesser of the force on b and the rest of k's weight (what
+    holds k back), at the height of that border above the pivot. An upper bound, so a block
+    this cannot hold certainly tips.
     """
+    pivot, pivot_z = pivot_at
     left, right = rel.border[(k, b)]
     p = left if tip_right else right  # farthest inside the pivot
     if (p >= pivot) if tip_right else (p <= pivot):
@@ -125,4 +152,8 @@ def _most_moment(
         q = min(lo for lo, _ in others) if x < p else max(r for _, r in others)
         if min(p, q) < x < max(p, q):
             force = weight * abs(x - q) / abs(p - q)
-    return force * abs(pivot - p)
+    lever, height = abs(pivot - p), rel.height[k][0] - pivot_z
+    mu = rel.friction
+    return max(
+        f * lever + mu * min(f, weight - f) * height for f in (force, min(force, weight / 2))
+    )
