@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
-.PHONY: setup demo test test-fast bench lint format clean
+.PHONY: setup demo test test-fast bench benchmark lint format clean
 
 setup: $(STAMP)
 
@@ -30,6 +30,13 @@ bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_sim.py
 	$(BIN)/python bench/bench_vision.py
 	$(BIN)/python bench/bench_evaluate.py
+
+# The analyzers on 200 random piles nobody tuned for (seed 0): about 15 minutes on 2 cores.
+BENCHMARK := runs/benchmark
+benchmark: setup  ## qs, qs+, lp and lp-nominal against simulation on 200 random piles
+	$(BIN)/disasm generate --n 200 --seed 0 --blocks 8..20 --out $(BENCHMARK)/piles
+	$(BIN)/disasm evaluate '$(BENCHMARK)/piles/*.yaml' --analyzer qs,qs+,lp,lp-nominal \
+		--mode vanish --geometry --pd-budget 2000 --out $(BENCHMARK)/evaluation
 
 lint: setup
 	$(BIN)/ruff check disasm tests bench

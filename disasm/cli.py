@@ -223,15 +223,12 @@ def _check_writable(path: Path, option: str) -> None:
 
 def _explain(target: str, pile: object, analyzer: str) -> None:
     from .reasoning import ANALYZERS
-    from .reasoning.qs import qual_stab
 
-    reading = getattr(ANALYZERS[analyzer], "reading", None)
-    if reading is None:
-        typer.echo(f"(--explain traces QS only; analyzer {analyzer} has no trace)", err=True)
-        return
-    trace: list[str] = []
-    qual_stab(target, pile, reading, trace=trace)  # type: ignore[arg-type]
-    typer.echo(f"QS for {target} (paper line numbers):", err=True)
+    trace = ANALYZERS[analyzer].explain(pile, target)  # type: ignore[arg-type]
+    if analyzer in ("qs", "qs-literal"):
+        typer.echo(f"QS for {target} (paper line numbers):", err=True)
+    else:
+        typer.echo(f"{analyzer} for {target}:", err=True)
     for line in trace:
         typer.echo("  " + line, err=True)
 

@@ -275,7 +275,16 @@ def predict(
     every shortest solution, so both C3/b11 orders can be executed."""
     pile = Pile.of(relations)
     return {
-        b: pile_dec(b, pile, analyzer, (scene.name, b) in PD_TARGETS, budget) for b in pile.present
+        b: pile_dec(
+            b,
+            pile,
+            analyzer,
+            (scene.name, b) in PD_TARGETS,
+            max_calls=budget,
+            max_sequences=None if budget is None else 100 * budget,
+            keep_failed=False,
+        )
+        for b in pile.present
     }
 
 

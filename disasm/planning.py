@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from .reasoning import Analyzer
 from .relations import Pile
@@ -47,6 +47,14 @@ class _Counted:
         self.analyzer = analyzer
         self.calls = 0
         self.max_calls = max_calls
+        self.max_sequences: int | None = None
+        self.sequences = 0
+
+    def look_at(self) -> None:
+        """One more sequence examined (line 7)."""
+        self.sequences += 1
+        if self.max_sequences is not None and self.sequences > self.max_sequences:
+            raise BudgetExhausted
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]:
         if self.max_calls is not None and self.calls >= self.max_calls:
@@ -57,24 +65,29 @@ class _Counted:
 
 def pile_dec(
     b: str, pile: Pile, analyzer: Analyzer, all_solutions: bool = False,
-    max_calls: int | None = None,
+    max_calls: int | None = None, max_sequences: int | None = None, keep_failed: bool = True,
 ) -> Plan:  # fmt: skip
     """Alg. 4 PILEDEC(b): a shortest safe sequence ending in b, or None when there is none.
 
-    `max_calls` (not in the paper, whose PD always runs to the end) bounds the analyzer calls;
-    when they run out the plan says `exhausted`, with no sequence unless one of the length being
-    searched was already found (then it is a shortest one, and `solutions` may be incomplete).
+    Budgets (not in the paper, whose PD always runs to the end): `max_calls` bounds the
+    analyzer calls, `max_sequences` the sequences looked at (line 7; most are pruned at line 8
+    without a call, but there are |fall|! of them). When either runs out the plan says
+    `exhausted`, with no sequence unless one of the length being searched was already found
+    (then it is a shortest one, and `solutions` may be incomplete). `keep_failed=False` leaves
+    the failed list out of the plan: it can hold millions of sequences.
     """
     qs = _Counted(analyzer, max_calls)
+    qs.max_sequences = max_sequences
     fall = tuple(pile.ordered(analyzer.falls(pile, b)))  # 1: fall <- QUALSTAB(b, B) \ {b}
     qs.calls += 1
     failed: list[Sequence_] = []
     found: list[Sequence_] = []
     try:
-        return _search(b, pile, qs, fall, all_solutions, failed, found)
+        plan = _search(b, pile, qs, fall, all_solutions, failed, found)
     except BudgetExhausted:  # a sequence found at this length is still a shortest one
         first = found[0] if found else None
-        return Plan(b, fall, first, tuple(failed), qs.calls, tuple(found), exhausted=True)
+        plan = Plan(b, fall, first, tuple(failed), qs.calls, tuple(found), exhausted=True)
+    return plan if keep_failed else replace(plan, failed=())
 
 
 def _search(
@@ -88,6 +101,7 @@ def _search(
     failed_set: set[Sequence_] = set()
     for i in range(1, len(fall) + 1):  # 6
         for s in itertools.permutations(fall, i):  # 7: lexicographic in scene order
+            qs.look_at()
             if s[:-1] in failed_set:  # 8: s without its last element already failed
                 failed.append(s)  # 9
                 failed_set.add(s)

@@ -18,7 +18,7 @@ import numpy as np
 from . import __version__
 from .evaluate import Config, Evaluation, PdRun, Trial
 from .figures import write_png
-from .paper import paper_pd
+from .paper import VERDICTS, paper_pd
 
 CELL_PX = 34
 LABEL_PX = 56
@@ -221,8 +221,61 @@ def report_markdown(ev: Evaluation, wall_s: float, runs: int) -> str:
     else:
         out += _dangerous_section(ev)
     out += _paper_section(ev)
+    out += _mistakes_section(ev)
     out += _pd_section(ev.pd_of(ev.analyzer))
     return "\n".join(out) + "\n"
+
+
+def _mistakes_section(ev: Evaluation) -> list[str]:
+    """The paper's documented QS mistakes, and what each analyzer says there instead."""
+    trials = {(t.config, t.block): t for c in ev.configs.values() for t in c.trials}
+    cases = [v for v in VERDICTS if v.relation != "agree" and (v.config, v.block) in trials]
+    if len(ev.analyzers) < 2 or not cases:
+        return []
+    out = [
+        "",
+        "## The paper's QS mistakes, analyzer by analyzer",
+        "",
+        "Where the paper reports QS wrong (a missed fall or more predicted than fell), each "
+        "analyzer's prediction against this simulation: **exact**, *safe* but something fell "
+        "(dangerous), or the blocks predicted.",
+        "",
+        "| case | the paper | simulation (ours) | " + " | ".join(ev.analyzers) + " |",
+        "|---|---|---|" + "---|" * len(ev.analyzers),
+    ]
+    for v in cases:
+        t = trials[(v.config, v.block)]
+        seen = ", ".join(t.observed) or "nothing"
+        calls = [_call(t.predicted_by[a], t.observed) for a in ev.analyzers]
+        out.append(f"| {v.config}/{v.block} | {v.says} | {seen} | " + " | ".join(calls) + " |")
+    out += _pd_cases_rows(ev)
+    return out
+
+
+def _call(predicted: tuple[str, ...], observed: tuple[str, ...]) -> str:
+    if set(predicted) == set(observed):
+        return "**exact**" if observed else "safe, **exact**"
+    if not predicted:
+        return "*safe* (dangerous)"
+    return ", ".join(predicted)
+
+
+def _pd_cases_rows(ev: Evaluation) -> list[str]:
+    """PD's first sequence for the paper's Table 1 targets, per analyzer, as executed."""
+    out = []
+    for config, target in sorted({(r.config, r.target) for r in ev.pd if r.paper_case}):
+        cells = []
+        for a in ev.analyzers:
+            runs = [r for r in ev.pd_of(a) if (r.config, r.target) == (config, target)]
+            first = runs[0] if runs else None
+            if first is None or first.sequence is None:
+                cells.append("no sequence" if first else "safe at once")
+                continue
+            verdict = "collapses" if first.collapsed else "clean"
+            cells.append(f"{' → '.join(first.sequence)}: {verdict}")
+        out.append(f"| PD {config}/{target} | Table 1 | (first sequence executed) | "
+                   + " | ".join(cells) + " |")  # fmt: skip
+    return out
 
 
 def _comparison_section(ev: Evaluation) -> list[str]:

@@ -89,6 +89,14 @@ def test_explain_prints_the_trace_on_stderr():
     assert "FALL(b10)" not in result.stdout
 
 
+def test_explain_names_the_rule_or_the_statics_that_decided():
+    result = run("c2", "-t", "b10", "--analyzer", "qs+", "--explain")
+    assert "qs+ P2-P5: b6 (with no load) tips" in result.stderr
+    assert "pulled now, it would drop: b6" in result.stdout
+    result = run("c2", "-t", "b10", "--analyzer", "lp", "--explain")
+    assert "falls: b6; marginal" in result.stderr
+
+
 def test_png_draws_target_and_fall_set(tmp_path):
     out = tmp_path / "c2.png"
     result = run("c2", "-t", "b2", "--png", str(out))

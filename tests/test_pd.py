@@ -134,3 +134,13 @@ def test_a_call_budget_stops_pd_and_says_so(bundled):
     assert cut.exhausted and cut.sequence is None and cut.analyzer_calls == 5
     assert cut.failed == full.failed[: len(cut.failed)]
     assert pile_dec("b2", pile, ANALYZERS["qs"], max_calls=13) == full
+
+
+def test_a_sequence_budget_bounds_the_enumeration_and_failed_lists_can_be_left_out(bundled):
+    pile = pile_of(bundled["c2"])
+    full = pile_dec("b2", pile, ANALYZERS["qs"])
+    cut = pile_dec("b2", pile, ANALYZERS["qs"], max_sequences=3)
+    assert cut.exhausted and cut.sequence is None and len(cut.failed) <= 3
+    lean = pile_dec("b2", pile, ANALYZERS["qs"], keep_failed=False)
+    assert lean.failed == () and lean.sequence == full.sequence
+    assert lean.analyzer_calls == full.analyzer_calls

@@ -1,7 +1,8 @@
 """Analyzers: given a pile and a block to pull, which other blocks fall?
 
 Every analyzer has the same small interface, so planners, the CLI and the experiments can use
-any of them: `falls(pile, block) -> frozenset` of the blocks that fall, the pulled one excluded.
+any of them: `falls(pile, block) -> frozenset` of the blocks that fall, the pulled one excluded, and
+`explain(pile, block)`, the reasoning behind it in lines (`disasm plan --explain`).
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ class Analyzer(Protocol):
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]: ...
 
+    def explain(self, pile: Pile, block: str) -> list[str]: ...
+
 
 @dataclass(frozen=True)
 class QS:
@@ -31,6 +34,12 @@ class QS:
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]:
         return frozenset(qual_stab(block, pile, self.reading)) - {block}
+
+    def explain(self, pile: Pile, block: str) -> list[str]:
+        """One line per decision, with the paper's line numbers."""
+        trace: list[str] = []
+        qual_stab(block, pile, self.reading, trace)
+        return trace
 
 
 ANALYZERS: dict[str, Analyzer] = {

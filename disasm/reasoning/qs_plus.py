@@ -51,13 +51,30 @@ class QSPlus:
     name: str = "qs+"
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]:
-        fallen = set(qual_stab(block, pile, self.reading))
+        return self._run(pile, block, None)
+
+    def explain(self, pile: Pile, block: str) -> list[str]:
+        """QS's trace, then each block the rules examined and what they found."""
+        trace: list[str] = []
+        self._run(pile, block, trace)
+        return trace
+
+    def _run(self, pile: Pile, block: str, trace: list[str] | None) -> frozenset[str]:
+        fallen = set(qual_stab(block, pile, self.reading, trace))
         while True:
             reduced = pile.without(fallen)
-            toppling = next((c for c in _affected(pile, fallen) if not stands(c, reduced)), None)
+            affected = _affected(pile, fallen)
+            toppling = next((c for c in affected if not stands(c, reduced)), None)
+            if trace is not None:
+                shown = affected if toppling is None else affected[: affected.index(toppling) + 1]
+                trace.append(f"qs+ P1: examining {', '.join(shown) or 'nothing'}")
             if toppling is None:
                 return frozenset(fallen - {block})
-            fallen |= set(qual_stab(toppling, reduced, self.reading))
+            if trace is not None:
+                load = exclusive_load(pile.relations, toppling, reduced.present)
+                trace.append(f"qs+ P2-P5: {toppling} (with {', '.join(sorted(load)) or 'no load'})"
+                             " tips; QS's FALL says what goes with it:")  # fmt: skip
+            fallen |= set(qual_stab(toppling, reduced, self.reading, trace))
 
 
 def _affected(pile: Pile, removed: set[str]) -> list[str]:

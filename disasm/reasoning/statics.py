@@ -274,6 +274,18 @@ class LP:
         others = {self._falls(rel, alive, rel.friction, d)[0] for d in (0.0, self._delta(rel))}
         return StaticsResult(falls, others != {falls}, residual, status)
 
+    def explain(self, pile: Pile, block: str) -> list[str]:
+        r = self.analyze(pile, block)
+        falls = ", ".join(pile.ordered(r.falls)) or "nothing"
+        how = ("interfaces 1 px shorter, half the friction" if self.robust
+               else "the exact bitmap and friction")  # fmt: skip
+        return [
+            f"{self.name}: the largest set of blocks that can stand without {block} ({how})",
+            f"falls: {falls}; {'marginal' if r.marginal else 'not marginal'} "
+            f"(exact reading or 1 px longer interfaces {'differ' if r.marginal else 'agree'}); "
+            f"residual {r.residual:.1e} of the weight",
+        ]
+
     def _delta(self, rel: Relations) -> float:
         return self.delta_px / rel.px_per_m if rel.px_per_m else 0.0
 
