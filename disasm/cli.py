@@ -587,16 +587,25 @@ def _run_evaluation(request: Any) -> tuple[Any, int]:
         err=True,
     )
     state: dict[str, Any] = {"runs": 0}
-    with contextlib.ExitStack() as stack:
+    with contextlib.ExitStack() as stack, contextlib.ExitStack() as planning_stack:
+        n = len(request.scenes)
+        names = ", ".join(a.name for a in request.analyzers)
+        planning = planning_stack.enter_context(typer.progressbar(
+            length=n, label=f"planning {n} scenes ({names})", file=sys.stderr, show_pos=True,
+        ))  # fmt: skip
 
         def start(n: int) -> None:
+            planning_stack.close()  # planning is over: its bar ends before the next one starts
             state["runs"] = n
             state["bar"] = stack.enter_context(typer.progressbar(
                 length=n, label=f"simulating {n} runs ({request.mode}, {request.workers} workers)",
                 file=sys.stderr, show_pos=True, show_eta=True,
             ))  # fmt: skip
 
-        evaluation = ev.evaluate(request, on_done=lambda _: state["bar"].update(1), on_jobs=start)
+        evaluation = ev.evaluate(
+            request, on_done=lambda _: state["bar"].update(1), on_jobs=start,
+            on_planned=lambda _: planning.update(1),
+        )  # fmt: skip
     return evaluation, state["runs"]
 
 

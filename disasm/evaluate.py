@@ -10,17 +10,17 @@ on how many workers ran: the same scenes and seed give the same summary.
 from __future__ import annotations
 
 import glob
-import multiprocessing
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .errors import InputError, Problem
 from .paper import PD_TARGETS, Comparison, compare_all, paper_pd
+from .parallel import parallel_map
 from .planning import Plan, pile_dec
 from .reasoning import Analyzer
 from .relations import Pile, Relations, relations_of
@@ -139,6 +139,7 @@ class Evaluation:
                 "over_cautious": c.over_cautious, "correct_safe": c.correct_safe,
                 "us_per_call": round(self.us_per_call.get(name, 0.0), 1),
                 "pd": pd_counts(self.pd_of(name)),
+                "pd_collapses": [_collapse(r) for r in self.pd_of(name) if r.collapsed],
             }  # fmt: skip
         return out
 
@@ -189,6 +190,12 @@ def pd_counts(runs: Sequence[PdRun]) -> dict[str, int]:
         "clean": sum(not r.collapsed for r in executed),
         "errors": sum(r.error is not None for r in runs),
     }
+
+
+def _collapse(r: PdRun) -> dict[str, Any]:
+    step = next(i for i, m in enumerate(r.moved_at_step) if m)
+    return {"config": r.config, "target": r.target, "sequence": list(r.sequence or ()),
+            "step": step + 1, "moved": list(r.moved_at_step[step]), "run": r.run_dir}  # fmt: skip
 
 
 def _config_json(c: Config) -> dict[str, Any]:
@@ -376,29 +383,29 @@ def run_all(
     on_done: Callable[[Job], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Every job's result, in the order of `jobs`, whatever order they finish in."""
-    results: list[dict[str, Any] | None] = [None] * len(jobs)
-    if workers <= 1:
-        for i, job in enumerate(jobs):
-            results[i] = run_job(job, settings)
-            if on_done:
-                on_done(job)
-        return [r for r in results if r is not None]
-    # spawn, not fork: this process may hold an EGL context (perception), which a forked child
-    # must not inherit
-    ctx = multiprocessing.get_context("spawn")
-    order = sorted(range(len(jobs)), key=lambda i: -jobs[i].weight)  # long runs first
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        futures = {pool.submit(run_job, jobs[i], settings): i for i in order}
-        try:
-            for future in as_completed(futures):
-                results[futures[future]] = future.result()
-                if on_done:
-                    on_done(jobs[futures[future]])
-        except BaseException:
-            for future in futures:
-                future.cancel()
-            raise
-    return [r for r in results if r is not None]
+    return parallel_map(partial(run_job, settings=settings), jobs, workers, on_done,
+                        weight=lambda j: j.weight)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PredictTask:
+    """Every analyzer's plans for one scene: a unit of work for a worker process."""
+
+    scene: Scene
+    relations: Relations
+    analyzers: tuple[str, ...]
+    budget: int | None
+
+    @property
+    def weight(self) -> int:
+        return len(self.scene.blocks)
+
+
+def predict_task(task: PredictTask) -> dict[str, dict[str, Plan]]:
+    from .reasoning import ANALYZERS
+
+    return {a: predict(task.scene, ANALYZERS[a], task.relations, task.budget)
+            for a in task.analyzers}  # fmt: skip
 
 
 def default_workers() -> int:
@@ -472,8 +479,10 @@ def _runs_to_make(trials: list[Job], pd: dict[str, list[Job]]) -> tuple[list[Job
 
 
 def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
-             on_jobs: Callable[[int], None] | None = None) -> Evaluation:  # fmt: skip
-    """Predict, simulate every trial and PD sequence, and collect the evaluation."""
+             on_jobs: Callable[[int], None] | None = None,
+             on_planned: Callable[[PredictTask], None] | None = None) -> Evaluation:  # fmt: skip
+    """Predict (PD for every block, every analyzer, scenes in parallel), simulate every trial
+    and PD sequence, and collect the evaluation."""
     relations = {}
     matches = {}
     for s in request.scenes:
@@ -483,12 +492,10 @@ def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
         matches[s.name] = set(rel.pairs()) == set(geometric.pairs())
     names = [a.name for a in request.analyzers]
     us = {a.name: time_per_call(a, list(relations.values())) for a in request.analyzers}
-    plans_by = {
-        a.name: {
-            s.name: predict(s, a, relations[s.name], request.pd_budget) for s in request.scenes
-        }
-        for a in request.analyzers
-    }
+    tasks = [PredictTask(s, relations[s.name], tuple(names), request.pd_budget)
+             for s in request.scenes]  # fmt: skip
+    planned = parallel_map(predict_task, tasks, request.workers, on_planned, lambda t: t.weight)
+    plans_by = {n: {t.scene.name: p[n] for t, p in zip(tasks, planned, strict=True)} for n in names}
     trials = trial_jobs(request.scenes)
     pd = {
         n: pd_jobs(request.scenes, plans_by[n], "pd" if k == 0 else f"pd/{n}")

@@ -30,6 +30,7 @@ class Plan:
     analyzer_calls: int
     solutions: tuple[Sequence_, ...] = ()  # every shortest sequence, when asked for
     exhausted: bool = False  # the call budget ran out before an answer: sequence None, unknown
+    note: str = ""  # what the planner wants said (which budget ran out)
 
     @property
     def safe(self) -> bool:

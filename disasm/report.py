@@ -303,6 +303,12 @@ def _comparison_section(ev: Evaluation) -> list[str]:
             f"{c['us_per_call']:.0f} | {pd['executed']} | {pd['clean']} | {pd['no_sequence']} | "
             f"{pd['over_budget']} |"
         )
+    for name, c in ev.comparison().items():
+        if c["pd_collapses"]:
+            out += ["", f"PD sequences of **{name}** that collapsed:", ""]
+            out += [f"- {x['config']}/{x['target']}: {' → '.join(x['sequence'])}, at step "
+                    f"{x['step']} ({x['sequence'][x['step'] - 1]}): {', '.join(x['moved'])} "
+                    f"moved ([run]({x['run']}/run.mcap))" for x in c["pd_collapses"]]  # fmt: skip
     return out
 
 
