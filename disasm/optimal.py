@@ -1,16 +1,16 @@
 """`optimal`: PD's question answered by searching over *sets* of removed blocks.
 
 What remains of the pile after some safe removals does not depend on the order they were made
-in, and neither does anything that can follow. So the states are sets: breadth-first from the
-intact pile, one safe removal per step, until the target can be pulled cleanly. Level k holds
-every state k safe removals can reach; the first level with a goal state gives the shortest
-length, which is PD's whenever PD finishes, since both take their candidates from
-fall(b, B) \\ {b} (Prop. 1, the paper's Alg. 4 line 7).
+in, and neither does anything that can follow. So the states are sets. The search goes length
+by length, as PD does (breadth-first in the length: the first length with a solution is the
+shortest, PD's whenever PD finishes, since both take their candidates from fall(b, B) \\ {b},
+Prop. 1 and Alg. 4 line 7), and depth-first within a length, in PD's order. Two memos make it
+a search over sets rather than orderings: the analyzer's answer per (set removed, block), and
+the (set removed, steps left) pairs from which no goal was found. Every ordering of a dead set
+is pruned at once, where PD would try each of them.
 
-The sequence returned is PD's own: among shortest sequences, the first in PD's enumeration
-order (lexicographic in scene order), built greedily from the levels: at each step the first
-candidate that is safe and still leads to a goal in the remaining steps. Analyzer answers are
-memoised per (state, block); `analyzer_calls` counts the calls actually made.
+The sequence returned is PD's own: the first in PD's enumeration order (lexicographic in scene
+order), and every call it needs PD needs too, so `analyzer_calls` is never more than PD's.
 """
 
 from __future__ import annotations
@@ -64,63 +64,44 @@ def optimal(
     oracle.memo[(frozenset(), b)] = not fall
     if not fall:
         return Plan(b, fall, (b,), (), oracle.calls, ((b,),))
+    search = _Search(b, fall, oracle)
     try:
-        found = _search(b, fall, oracle)
+        for length in range(len(fall) + 1):
+            found = search.sequences(frozenset(), (), length)
+            first = next(found, None)
+            if first is not None:
+                solutions = (first, *found) if all_solutions else (first,)
+                return Plan(b, fall, first, (), oracle.calls, solutions)
     except BudgetExhausted as exc:
         return Plan(b, fall, None, (), oracle.calls, exhausted=True, note=f"budget: {exc}")
-    if found is None:
-        return Plan(b, fall, None, (), oracle.calls)
-    good, children = found
-    sequences = _sequences(b, frozenset(), good, children, ())
-    first = next(sequences)
-    solutions = (first, *sequences) if all_solutions else (first,)
-    return Plan(b, fall, first, (), oracle.calls, solutions)
+    return Plan(b, fall, None, (), oracle.calls)
 
 
-Children = dict[State, list[tuple[str, State]]]
+@dataclass
+class _Search:
+    """Sequences of one length, depth-first in PD's order, over memoised sets."""
 
+    b: str
+    fall: tuple[str, ...]
+    oracle: _Oracle
 
-def _search(b: str, fall: tuple[str, ...], oracle: _Oracle) -> tuple[set[State], Children] | None:
-    """Breadth-first to the first level with a goal. Returns the states that lie on a
-    shortest path (goals included) and each expanded state's safe moves; None: no goal."""
-    level: list[State] = [frozenset()]
-    seen: set[State] = {frozenset()}
-    children: Children = {}
-    while level:
-        goals = {s for s in level if oracle.safe(s, b)}
-        if goals:
-            return _on_shortest_paths(goals, children), children
-        nxt: list[State] = []
-        for state in level:
-            moves = children.setdefault(state, [])
-            for x in fall:
-                if x not in state and oracle.safe(state, x):
-                    new = state | {x}
-                    moves.append((x, new))
-                    if new not in seen:
-                        seen.add(new)
-                        nxt.append(new)
-        level = nxt
-    return None
+    def __post_init__(self) -> None:
+        self.dead: set[tuple[State, int]] = set()  # (removed, steps left): no goal that way
 
-
-def _on_shortest_paths(goals: set[State], children: Children) -> set[State]:
-    """Goals and every state from which a goal is reached in the remaining levels (a state's
-    depth is its size: one removal per level)."""
-    good = set(goals)
-    for state in sorted(children, key=len, reverse=True):  # deepest first
-        if any(child in good for _, child in children[state]):
-            good.add(state)
-    return good
-
-
-def _sequences(
-    b: str, state: State, good: set[State], children: Children, prefix: tuple[str, ...]
-) -> Iterator[tuple[str, ...]]:
-    """Shortest sequences from `state`, in PD's order (candidates in scene order)."""
-    moves = [(x, c) for x, c in children.get(state, []) if c in good]
-    if not moves:  # a goal
-        yield (*prefix, b)
-        return
-    for x, child in moves:
-        yield from _sequences(b, child, good, children, (*prefix, x))
+    def sequences(
+        self, state: State, prefix: tuple[str, ...], left: int
+    ) -> Iterator[tuple[str, ...]]:
+        if left == 0:
+            if self.oracle.safe(state, self.b):
+                yield (*prefix, self.b)
+            return
+        if (state, left) in self.dead:
+            return
+        found = False
+        for x in self.fall:
+            if x not in state and self.oracle.safe(state, x):
+                for sequence in self.sequences(state | {x}, (*prefix, x), left - 1):
+                    found = True
+                    yield sequence
+        if not found:  # reached only when the search below was exhausted
+            self.dead.add((state, left))

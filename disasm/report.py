@@ -97,10 +97,11 @@ def draw_matrix(config: Config, title: str, path: Path) -> None:
 
 
 def draw_comparison(ev: Evaluation, path: Path) -> None:
-    """One bar per analyzer: its trials split into exact, other hits, over-cautious and
-    dangerous, in the matrices' colours."""
+    """Left, one bar per analyzer: its trials split into exact, other hits, over-cautious and
+    dangerous, in the matrices' colours. Right, the errors alone on their own scale: the
+    dangerous sliver is what matters and is too thin to see on the left."""
     rows = ev.comparison()
-    width, bar_h, left = 900, 34, 150
+    width, bar_h, left, panel = 1180, 34, 150, 880
     img = np.full((TITLE_PX + len(rows) * (bar_h + 14) + LEGEND_PX, width, 3), 255, np.uint8)
     _text(img, f"{ev.suite}: analyzers vs MuJoCo ({ev.mode})", (12, 28), 0.6, 2)
     parts = (
@@ -113,11 +114,13 @@ def draw_comparison(ev: Evaluation, path: Path) -> None:
         _text(img, name, (12, y + 23), 0.55, 1)
         x = float(left)
         for (_, colour), v in zip(parts, values, strict=True):
-            w = (width - left - 20) * v / max(c["trials"], 1)
+            w = (panel - left - 20) * v / max(c["trials"], 1)
             cv2.rectangle(img, (round(x), y), (round(x + w), y + bar_h), colour, -1)
             x += w
-        note = f"{c['dangerous']} dangerous, {c['exact']} exact of {c['trials']}"
+        note = f"{c['exact']} exact of {c['trials']}"
         _text(img, note, (left + 8, y + 22), 0.45, 1)
+        _error_bars(img, c, y, bar_h, panel, width, rows)
+    _text(img, "errors (count)", (panel, TITLE_PX - 4), 0.45, 1)
     y = img.shape[0] - LEGEND_PX + 24
     x = left
     for label, colour in parts:
@@ -125,6 +128,20 @@ def draw_comparison(ev: Evaluation, path: Path) -> None:
         _text(img, label, (x + 22, y + 2), 0.45, 1)
         x += 40 + 9 * len(label)
     write_png(img, path)
+
+
+def _error_bars(
+    img: np.ndarray, c: dict[str, Any], y: int, bar_h: int, x0: int, width: int,
+    rows: dict[str, dict[str, Any]],
+) -> None:  # fmt: skip
+    """Dangerous and over-cautious counts of one analyzer, scaled to the largest of all."""
+    top = max(max(r["dangerous"], r["over_cautious"]) for r in rows.values()) or 1
+    span = width - x0 - 60
+    for k, (key, colour) in enumerate((("dangerous", MISS), ("over_cautious", OVER))):
+        yy = y + k * (bar_h // 2)
+        w = round(span * c[key] / top)
+        cv2.rectangle(img, (x0, yy + 1), (x0 + w, yy + bar_h // 2 - 1), colour, -1)
+        _text(img, str(c[key]), (x0 + w + 6, yy + bar_h // 2 - 3), 0.45, 1)
 
 
 def _legend(img: np.ndarray, y: int) -> None:
