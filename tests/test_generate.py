@@ -1,0 +1,81 @@
+"""Random piles: valid, deterministic, described, and at rest in the real simulation."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from disasm.cli import app
+from disasm.generate import STYLES, Draw, draw_scene, features, scene_yaml
+from disasm.scene import load_scene, parse_scene, scene_problems
+
+from .conftest import BRIDGE, COUNTERWEIGHT, TOWER
+
+runner = CliRunner()
+
+
+@pytest.mark.parametrize("style", STYLES)
+def test_draws_are_valid_and_the_same_for_the_same_seed(style):
+    draw = Draw((8, 20), style)
+    for index in range(6):
+        scene = draw_scene(3, index, draw)
+        assert not scene_problems(scene)
+        assert 8 <= len(scene.blocks) <= 20
+        assert scene == draw_scene(3, index, draw)
+    assert draw_scene(3, 0, draw) != draw_scene(3, 1, draw)
+    assert draw_scene(3, 0, draw) != draw_scene(3, 0, draw, attempt=1)
+
+
+def test_a_scene_file_reads_back_to_the_same_scene():
+    scene = draw_scene(0, 4)
+    again = parse_scene(scene_yaml(scene), "x.yaml")
+    assert again == scene
+    assert again.description == scene.description
+
+
+def test_features_of_hand_worked_piles():
+    assert features(TOWER)["tower"] == 1
+    assert features(BRIDGE)["bridge"] == 1  # the plank on both posts
+    cw = features(COUNTERWEIGHT)
+    assert cw["counterweight"] == 1 and cw["overhang"] == 1  # the beam, held by w
+
+
+def test_bad_options_are_one_line_each(tmp_path):
+    cases = [
+        (["--blocks", "1..5"], "--blocks: expected N..M with 2 <= N <= M <= 200, got '1..5'"),
+        (["--blocks", "9..x"], "--blocks: expected N..M with 2 <= N <= M <= 200, got '9..x'"),
+        (["--style", "pyramid"], "--style: unknown style 'pyramid'; use packed, shifted, "
+         "irregular or mixed"),
+    ]  # fmt: skip
+    for args, message in cases:
+        result = runner.invoke(app, ["generate", "--out", str(tmp_path / "x"), *args])
+        assert result.exit_code == 2 and result.stderr == message + "\n"
+    a_file = tmp_path / "file"
+    a_file.write_text("")
+    result = runner.invoke(app, ["generate", "--out", str(a_file)])
+    assert result.exit_code == 2 and result.stderr == f"{a_file}: exists and is not a folder\n"
+
+
+@pytest.mark.slow
+def test_generated_piles_stay_at_rest_and_do_not_depend_on_the_workers(tmp_path):
+    from disasm.sim.runner import rest_problem
+
+    outs = []
+    for workers in ("1", "2"):
+        out = tmp_path / workers
+        args = ["generate", "--n", "4", "--seed", "7", "--blocks", "8..12", "--out", str(out),
+                "--workers", workers]  # fmt: skip
+        result = runner.invoke(app, args)
+        assert result.exit_code == 0, result.output
+        assert "wrote 4 piles" in result.stdout
+        outs.append(out)
+    index = json.loads((outs[0] / "index.json").read_text())
+    assert [p["style"] for p in index["piles"]] == ["packed", "shifted", "irregular", "packed"]
+    for pile in index["piles"]:
+        first, second = ((o / pile["file"]).read_text() for o in outs)
+        assert first == second
+        scene = load_scene(outs[0] / pile["file"])
+        assert rest_problem(scene) is None  # MuJoCo itself: the pile stays put
+        assert pile["features"] == features(scene)
