@@ -45,6 +45,16 @@ AnalyzerOpt = Annotated[
         "lp (exact statics with a margin) or lp-nominal (exact statics, no margin)."
     ),
 ]
+PlannerOpt = Annotated[
+    str,
+    typer.Option(
+        help="pd (the paper's brute force over orderings) or optimal (a search over sets: the "
+        "same answer, far fewer calls)."
+    ),
+]
+MaxCallsOpt = Annotated[
+    int | None, typer.Option(help="Stop planning after this many analyzer calls.", min=1)
+]
 ModeOpt = Annotated[
     str,
     typer.Option(help="arm: the arm pulls each block out; vanish: it leaves the world at once."),
@@ -116,9 +126,16 @@ def plan(
         ),
     ] = False,
     resolution: ResolutionOpt = None,
+    planner: PlannerOpt = "pd",
+    max_calls: MaxCallsOpt = None,
+    max_seconds: Annotated[
+        float | None,
+        typer.Option(help="Stop planning after this many seconds (no answer, exit 1).", min=0),
+    ] = None,
 ) -> None:
-    """What falls if each block is pulled; with --target, PD's shortest safe sequence."""
-    from .planning import pile_dec, survey
+    """What falls if each block is pulled; with --target, a shortest safe sequence (PD's)."""
+    from .planners import get_planner
+    from .planning import survey
     from .reasoning import get_analyzer
     from .relations import Pile, relations_of
     from .scene import check_block_names, load_scene
@@ -128,6 +145,7 @@ def plan(
         if target is not None:
             check_block_names(spec, "--target", [target])
         chosen = get_analyzer(analyzer)
+        search = get_planner(planner)
         if resolution is not None and not from_render:
             raise InputError([Problem("--resolution", "", "only with --from-render")])
         rel = _perceived(spec, _camera(resolution, spec)) if from_render else relations_of(spec)
@@ -139,10 +157,11 @@ def plan(
             _print_survey(spec.name, chosen.name, table, as_json)
             falls = ()
         else:
-            result = pile_dec(target, pile, chosen, all_solutions=all_solutions)
+            result = search(target, pile, chosen, all_solutions, max_calls=max_calls,
+                            max_seconds=max_seconds)  # fmt: skip
             if explain:
                 _explain(target, pile, analyzer)
-            _print_plan(spec.name, chosen.name, result, as_json, all_solutions)
+            _print_plan(spec.name, chosen.name, planner, result, as_json, all_solutions)
             falls = result.falls
         if png is not None:
             from .figures import draw_pile
@@ -152,6 +171,9 @@ def plan(
     except DisasmError as exc:
         raise _fail(exc) from None
     if target is not None and result.sequence is None:
+        if result.exhausted:
+            typer.echo(f"{planner} gave up: {result.note.removeprefix('budget: ')} used, no "
+                       "answer (raise --max-calls or --max-seconds)", err=True)  # fmt: skip
         raise typer.Exit(EXIT_NO)
 
 
@@ -258,7 +280,7 @@ def _print_survey(
 
 
 def _print_plan(
-    scene: str, analyzer: str, result: object, as_json: bool, all_solutions: bool
+    scene: str, analyzer: str, planner: str, result: object, as_json: bool, all_solutions: bool
 ) -> None:
     from .planning import Plan
 
@@ -268,34 +290,38 @@ def _print_plan(
             "schema_version": SCHEMA_VERSION,
             "scene": scene,
             "analyzer": analyzer,
-            "planner": "pd",
+            "planner": planner,
             "target": result.target,
             "safe": result.safe,
             "falls": list(result.falls),
             "sequence": list(result.sequence) if result.sequence is not None else None,
             "failed": [list(s) for s in result.failed],
             "analyzer_calls": result.analyzer_calls,
+            "exhausted": result.exhausted,
         }
         if all_solutions:
             doc["solutions"] = [list(s) for s in result.solutions]
         typer.echo(json.dumps(doc))
         return
-    typer.echo(f"{scene}: pull out {result.target} ({analyzer}, planner pd)")
+    typer.echo(f"{scene}: pull out {result.target} ({analyzer}, planner {planner})")
     if result.safe:
         typer.echo(f"{result.target} can be pulled out at once: nothing falls.")
     else:
         typer.echo(f"pulled now, it would drop: {', '.join(result.falls)}")
-        if result.sequence is None:
+        if result.sequence is None and not result.exhausted:
             typer.echo(
                 "no safe sequence: every order of taking off those blocks collapses something."
             )
+        elif result.sequence is None:
+            typer.echo("no answer within the budget.")
         else:
             typer.echo(f"sequence: {' -> '.join(result.sequence)}")
         if all_solutions and len(result.solutions) > 1:
             typer.echo("all shortest sequences:")
             for s in result.solutions:
                 typer.echo(f"  {' -> '.join(s)}")
-    typer.echo(f"failed sequences: {len(result.failed)}; {analyzer} calls: {result.analyzer_calls}")
+    failed = f"failed sequences: {len(result.failed)}; " if planner == "pd" else ""
+    typer.echo(f"{failed}{analyzer} calls: {result.analyzer_calls}")
 
 
 @app.command()
@@ -504,8 +530,12 @@ def evaluate(
         ),
     ] = "qs",
     pd_budget: Annotated[
-        int, typer.Option(help="Analyzer calls PD may make per target before giving up.", min=1)
+        int,
+        typer.Option(
+            help="Analyzer calls the planner may make per target before giving up.", min=1
+        ),
     ] = 10_000,
+    planner: PlannerOpt = "pd",
     geometry: Annotated[
         bool,
         typer.Option(
@@ -539,6 +569,9 @@ def evaluate(
         _check_mode(mode)
         suite, specs = ev.resolve_suite(scenes)
         chosen = _analyzer_list(analyzer)
+        from .planners import get_planner
+
+        get_planner(planner)
         from .sim.params import DEFAULT
         from .sim.runner import prepare_out_dir, with_thresholds
 
@@ -547,7 +580,7 @@ def evaluate(
         prepare_out_dir(folder)
         request = ev.Request(
             suite, tuple(specs), mode, chosen, geometry, folder, workers or ev.default_workers(),
-            seed, params, images, pd_budget,
+            seed, params, images, pd_budget, planner,
         )  # fmt: skip
         start = time.perf_counter()
         evaluation, runs = _run_evaluation(request)

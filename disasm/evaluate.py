@@ -121,6 +121,7 @@ class Evaluation:
     pd: tuple[PdRun, ...]  # the first analyzer's runs first, then each other's
     analyzers: tuple[str, ...] = ()  # all compared, the first is `analyzer`
     us_per_call: Mapping[str, float] = field(default_factory=dict)  # measured, not repeatable
+    planner: str = "pd"
 
     def pd_of(self, analyzer: str) -> tuple[PdRun, ...]:
         return tuple(r for r in self.pd if r.analyzer == analyzer)
@@ -159,6 +160,7 @@ class Evaluation:
             "suite": self.suite,
             "mode": self.mode,
             "analyzer": self.analyzer,
+            "planner": self.planner,
             "prediction": self.prediction,
             "seed": self.seed,
             "moved_cm": self.moved_cm,
@@ -276,11 +278,17 @@ DEFAULT_PD_BUDGET = 10_000  # analyzer calls per PD target
 
 
 def predict(
-    scene: Scene, analyzer: Analyzer, relations: Relations, budget: int | None = DEFAULT_PD_BUDGET
-) -> dict[str, Plan]:
-    """PD's plan (with the analyzer's fall set) for every block; the paper's PD cases get
-    every shortest solution, so both C3/b11 orders can be executed."""
+    scene: Scene, analyzer: Analyzer, relations: Relations, budget: int | None = DEFAULT_PD_BUDGET,
+    planner: str = "pd",
+) -> dict[str, Plan]:  # fmt: skip
+    """The planner's plan (with the analyzer's fall set) for every block; the paper's PD
+    cases get every shortest solution, so both C3/b11 orders can be executed."""
     pile = Pile.of(relations)
+    if planner == "optimal":
+        from .optimal import optimal
+
+        return {b: optimal(b, pile, analyzer, (scene.name, b) in PD_TARGETS, max_calls=budget)
+                for b in pile.present}  # fmt: skip
     return {
         b: pile_dec(
             b,
@@ -395,6 +403,7 @@ class PredictTask:
     relations: Relations
     analyzers: tuple[str, ...]
     budget: int | None
+    planner: str = "pd"
 
     @property
     def weight(self) -> int:
@@ -404,7 +413,7 @@ class PredictTask:
 def predict_task(task: PredictTask) -> dict[str, dict[str, Plan]]:
     from .reasoning import ANALYZERS
 
-    return {a: predict(task.scene, ANALYZERS[a], task.relations, task.budget)
+    return {a: predict(task.scene, ANALYZERS[a], task.relations, task.budget, task.planner)
             for a in task.analyzers}  # fmt: skip
 
 
@@ -431,6 +440,7 @@ class Request:
     params: SimParams
     images: bool = False
     pd_budget: int | None = DEFAULT_PD_BUDGET
+    planner: str = "pd"
 
     @property
     def analyzer(self) -> Analyzer:
@@ -492,7 +502,7 @@ def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
         matches[s.name] = set(rel.pairs()) == set(geometric.pairs())
     names = [a.name for a in request.analyzers]
     us = {a.name: time_per_call(a, list(relations.values())) for a in request.analyzers}
-    tasks = [PredictTask(s, relations[s.name], tuple(names), request.pd_budget)
+    tasks = [PredictTask(s, relations[s.name], tuple(names), request.pd_budget, request.planner)
              for s in request.scenes]  # fmt: skip
     planned = parallel_map(predict_task, tasks, request.workers, on_planned, lambda t: t.weight)
     plans_by = {n: {t.scene.name: p[n] for t, p in zip(tasks, planned, strict=True)} for n in names}
@@ -537,7 +547,7 @@ def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
     return Evaluation(
         request.suite, request.mode, names[0],
         "geometry" if request.geometry else "perceived", request.seed,
-        100 * request.params.moved_m, configs, pd_runs, tuple(names), us,
+        100 * request.params.moved_m, configs, pd_runs, tuple(names), us, request.planner,
     )  # fmt: skip
 
 

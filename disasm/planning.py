@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from dataclasses import dataclass, replace
 
 from .reasoning import Analyzer
@@ -49,17 +50,25 @@ class _Counted:
         self.calls = 0
         self.max_calls = max_calls
         self.max_sequences: int | None = None
+        self.deadline: float | None = None
         self.sequences = 0
 
     def look_at(self) -> None:
         """One more sequence examined (line 7)."""
         self.sequences += 1
         if self.max_sequences is not None and self.sequences > self.max_sequences:
-            raise BudgetExhausted
+            raise BudgetExhausted(f"{self.max_sequences} sequences")
+        if self.sequences % 256 == 0:
+            self.check_time()
+
+    def check_time(self) -> None:
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise BudgetExhausted("the time budget")
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]:
         if self.max_calls is not None and self.calls >= self.max_calls:
-            raise BudgetExhausted
+            raise BudgetExhausted(f"{self.calls} analyzer calls")
+        self.check_time()
         self.calls += 1
         return self.analyzer.falls(pile, block)
 
@@ -67,6 +76,7 @@ class _Counted:
 def pile_dec(
     b: str, pile: Pile, analyzer: Analyzer, all_solutions: bool = False,
     max_calls: int | None = None, max_sequences: int | None = None, keep_failed: bool = True,
+    max_seconds: float | None = None,
 ) -> Plan:  # fmt: skip
     """Alg. 4 PILEDEC(b): a shortest safe sequence ending in b, or None when there is none.
 
@@ -79,15 +89,17 @@ def pile_dec(
     """
     qs = _Counted(analyzer, max_calls)
     qs.max_sequences = max_sequences
+    qs.deadline = None if max_seconds is None else time.perf_counter() + max_seconds
     fall = tuple(pile.ordered(analyzer.falls(pile, b)))  # 1: fall <- QUALSTAB(b, B) \ {b}
     qs.calls += 1
     failed: list[Sequence_] = []
     found: list[Sequence_] = []
     try:
         plan = _search(b, pile, qs, fall, all_solutions, failed, found)
-    except BudgetExhausted:  # a sequence found at this length is still a shortest one
+    except BudgetExhausted as exc:  # a sequence found at this length is still a shortest one
         first = found[0] if found else None
-        plan = Plan(b, fall, first, tuple(failed), qs.calls, tuple(found), exhausted=True)
+        plan = Plan(b, fall, first, tuple(failed), qs.calls, tuple(found), exhausted=True,
+                    note=f"budget: {exc}")  # fmt: skip
     return plan if keep_failed else replace(plan, failed=())
 
 

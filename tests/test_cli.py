@@ -36,7 +36,7 @@ def test_plan_c2_b2_json_is_the_papers_answer():
     assert doc["analyzer_calls"] == 13
     assert set(doc) == {
         "schema_version", "scene", "analyzer", "planner", "target", "safe", "falls",
-        "sequence", "failed", "analyzer_calls",
+        "sequence", "failed", "analyzer_calls", "exhausted",
     }  # fmt: skip
 
 
@@ -158,3 +158,26 @@ def test_bundled_scenes_ship_inside_the_wheel(tmp_path):
     wheel = next(tmp_path.glob("disasm-*.whl"))
     contents = set(zipfile.ZipFile(wheel).namelist())
     assert {"disasm/scenes/c1.yaml", "disasm/scenes/c2.yaml", "disasm/scenes/c3.yaml"} <= contents
+
+
+def test_the_optimal_planner_answers_with_pds_json_shape_and_sequence(bundled):
+    for name in ("c1", "c2", "c3"):
+        for b in ("b1", "b5", "b10", "b11"):
+            pd = json.loads(run(name, "-t", b, "--json").stdout)
+            opt = json.loads(run(name, "-t", b, "--json", "--planner", "optimal").stdout)
+            assert set(opt) == set(pd) and opt["planner"] == "optimal"
+            for key in ("falls", "sequence", "safe", "exhausted"):
+                assert opt[key] == pd[key], (name, b, key)
+            assert opt["analyzer_calls"] <= pd["analyzer_calls"]
+
+
+def test_a_planning_budget_gives_up_with_one_line_and_exit_1():
+    result = run("c3", "-t", "b5", "--planner", "optimal", "--max-calls", "10")
+    assert result.exit_code == 1
+    assert result.stderr == (
+        "optimal gave up: 10 analyzer calls used, no answer (raise --max-calls or --max-seconds)\n"
+    )
+    assert "no answer within the budget." in result.stdout
+    result = run("c3", "-t", "b5", "--planner", "bfs")
+    assert result.exit_code == 2
+    assert result.stderr == "--planner: unknown planner 'bfs'; known: pd, optimal\n"

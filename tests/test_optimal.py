@@ -61,9 +61,11 @@ def test_a_budget_stops_the_search_and_says_which():
 @given(dropped_piles(max_blocks=7))
 def test_optimal_and_pd_agree_on_random_piles(scene):
     pile = pile_of(scene)
-    for b in scene.names:
-        pd, opt = pile_dec(b, pile, QS), optimal(b, pile, QS)
-        assert (pd.sequence is None) == (opt.sequence is None), b
-        if opt.sequence is not None:
-            assert opt.sequence == pd.sequence  # the same length, and PD's own order
-            assert safe_step_by_step(pile, opt.sequence, QS)
+    for analyzer in (QS, ANALYZERS["qs+"]):
+        for b in scene.names:
+            pd, opt = pile_dec(b, pile, analyzer), optimal(b, pile, analyzer)
+            assert (pd.sequence is None) == (opt.sequence is None), b
+            assert opt.analyzer_calls <= pd.analyzer_calls
+            if opt.sequence is not None:
+                assert opt.sequence == pd.sequence  # the same length, and PD's own order
+                assert safe_step_by_step(pile, opt.sequence, analyzer)
