@@ -119,7 +119,7 @@ class _Dropper:
 def _rows(rng: np.random.Generator, n: int, shift: bool) -> list[tuple[float, float, float]]:
     """(x, w, h) for n blocks laid row by row, each row over the one below."""
     out: list[tuple[float, float, float]] = []
-    left, right = 0.0, float(rng.uniform(1.0, 2.4))
+    left, right = 0.0, float(rng.uniform(1.0, 2.4)) * max(1.0, n / 20)  # wider for big piles
     while len(out) < n and right - left >= 0.15:
         h = float(rng.choice([0.1, 0.15, 0.2, 0.25, 0.3]))
         x = left
@@ -141,7 +141,7 @@ def _rows(rng: np.random.Generator, n: int, shift: bool) -> list[tuple[float, fl
 
 def _scatter(rng: np.random.Generator, n: int) -> list[tuple[float, float, float]]:
     """(x, w, h) for a base row and then cartons dropped anywhere over it."""
-    span = float(rng.uniform(0.8, 2.0))
+    span = float(rng.uniform(0.8, 2.0)) * max(1.0, n / 20)
     base = _rows(rng, max(2, n // 4), shift=False)[: max(2, n // 4)]
     base = [(x * span / 2.4, w * span / 2.4, h) for x, w, h in base]
     out = list(base)
