@@ -536,6 +536,13 @@ def evaluate(
         ),
     ] = 10_000,
     planner: PlannerOpt = "pd",
+    cluster: Annotated[
+        str | None,
+        typer.Option(
+            help="Run on an existing Dask distributed cluster (its scheduler's address, e.g. "
+            "tcp://host:8786) instead of local processes; needs pip install 'disasm[cluster]'."
+        ),
+    ] = None,
     geometry: Annotated[
         bool,
         typer.Option(
@@ -580,7 +587,7 @@ def evaluate(
         prepare_out_dir(folder)
         request = ev.Request(
             suite, tuple(specs), mode, chosen, geometry, folder, workers or ev.default_workers(),
-            seed, params, images, pd_budget, planner,
+            seed, params, images, pd_budget, planner, cluster,
         )  # fmt: skip
         start = time.perf_counter()
         evaluation, runs = _run_evaluation(request)
@@ -630,8 +637,11 @@ def _run_evaluation(request: Any) -> tuple[Any, int]:
         def start(n: int) -> None:
             planning_stack.close()  # planning is over: its bar ends before the next one starts
             state["runs"] = n
+            where = (
+                f"cluster {request.cluster}" if request.cluster else f"{request.workers} workers"
+            )
             state["bar"] = stack.enter_context(typer.progressbar(
-                length=n, label=f"simulating {n} runs ({request.mode}, {request.workers} workers)",
+                length=n, label=f"simulating {n} runs ({request.mode}, {where})",
                 file=sys.stderr, show_pos=True, show_eta=True,
             ))  # fmt: skip
 

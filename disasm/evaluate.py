@@ -389,10 +389,15 @@ def run_all(
     settings: RunSettings,
     workers: int,
     on_done: Callable[[Job], None] | None = None,
+    cluster: str | None = None,
 ) -> list[dict[str, Any]]:
     """Every job's result, in the order of `jobs`, whatever order they finish in."""
     return parallel_map(partial(run_job, settings=settings), jobs, workers, on_done,
-                        weight=lambda j: j.weight)  # fmt: skip
+                        weight=_job_weight, cluster=cluster)  # fmt: skip
+
+
+def _job_weight(job: Job) -> int:
+    return job.weight
 
 
 @dataclass(frozen=True)
@@ -408,6 +413,10 @@ class PredictTask:
     @property
     def weight(self) -> int:
         return len(self.scene.blocks)
+
+
+def _task_weight(task: PredictTask) -> int:
+    return task.weight
 
 
 def predict_task(task: PredictTask) -> dict[str, dict[str, Plan]]:
@@ -441,6 +450,7 @@ class Request:
     images: bool = False
     pd_budget: int | None = DEFAULT_PD_BUDGET
     planner: str = "pd"
+    cluster: str | None = None  # a Dask scheduler's address: run there, not in local processes
 
     @property
     def analyzer(self) -> Analyzer:
@@ -504,7 +514,8 @@ def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
     us = {a.name: time_per_call(a, list(relations.values())) for a in request.analyzers}
     tasks = [PredictTask(s, relations[s.name], tuple(names), request.pd_budget, request.planner)
              for s in request.scenes]  # fmt: skip
-    planned = parallel_map(predict_task, tasks, request.workers, on_planned, lambda t: t.weight)
+    planned = parallel_map(predict_task, tasks, request.workers, on_planned, _task_weight,
+                           request.cluster)  # fmt: skip
     plans_by = {n: {t.scene.name: p[n] for t, p in zip(tasks, planned, strict=True)} for n in names}
     trials = trial_jobs(request.scenes)
     pd = {
@@ -517,7 +528,7 @@ def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
     settings = RunSettings(
         request.mode, request.folder, request.params, request.seed, request.images
     )
-    done = run_all(jobs, settings, request.workers, on_done)
+    done = run_all(jobs, settings, request.workers, on_done, request.cluster)
     results = {j.run_dir: r for j, r in zip(jobs, done, strict=True)}
     configs = {
         s.name: Config(

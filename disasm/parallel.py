@@ -1,7 +1,10 @@
-"""Independent, deterministic tasks run in worker processes; results come back in task order.
+"""Independent, deterministic tasks run in worker processes, here or on a Dask cluster;
+results come back in task order.
 
-Processes are spawned, not forked: the calling process may hold an EGL context (perception)
-that a forked child must not inherit. A failure or Ctrl-C cancels what has not started.
+Local processes are spawned, not forked: the calling process may hold an EGL context
+(perception) that a forked child must not inherit. A failure or Ctrl-C cancels what has not
+started. On a cluster (`cluster="tcp://host:8786"`, the `cluster` extra) every task may be
+retried: tasks are deterministic, so a task whose worker was lost is simply run again.
 """
 
 from __future__ import annotations
@@ -10,6 +13,8 @@ import multiprocessing
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, TypeVar
+
+from .errors import EnvironmentProblem
 
 T = TypeVar("T")
 
@@ -20,12 +25,15 @@ def parallel_map(
     workers: int,
     on_done: Callable[[T], None] | None = None,
     weight: Callable[[T], float] | None = None,
+    cluster: str | None = None,
 ) -> list[Any]:
     """fn(item) for every item, in the order of `items`, whatever order they finish in.
 
     `fn` must be picklable (a module-level function or a partial of one). Heavier items, by
     `weight`, start first, so a long task does not finish alone at the end.
     """
+    if cluster is not None:
+        return _on_cluster(fn, items, cluster, on_done, weight)
     results: list[Any] = [None] * len(items)
     if workers <= 1 or len(items) <= 1:
         for i, item in enumerate(items):
@@ -45,5 +53,44 @@ def parallel_map(
         except BaseException:
             for future in futures:
                 future.cancel()
+            raise
+    return results
+
+
+RETRIES = 3  # a task whose worker died is run again, up to this many times
+
+
+def _on_cluster(
+    fn: Callable[[T], Any], items: Sequence[T], address: str,
+    on_done: Callable[[T], None] | None, weight: Callable[[T], float] | None,
+) -> list[Any]:  # fmt: skip
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise EnvironmentProblem(
+            "--cluster needs Dask distributed: pip install 'disasm[cluster]'"
+        ) from None
+    try:
+        client = Client(address, timeout="10s")
+    except (OSError, TimeoutError) as exc:
+        raise EnvironmentProblem(
+            f"--cluster {address}: cannot reach the scheduler ({exc})"
+        ) from None
+    with client:
+        futures = [
+            client.submit(fn, item, pure=False, retries=RETRIES,
+                          priority=int(weight(item)) if weight else 0)
+            for item in items
+        ]  # fmt: skip
+        index = {f.key: i for i, f in enumerate(futures)}
+        results: list[Any] = [None] * len(items)
+        try:
+            for future in as_completed(futures):
+                i = index[future.key]
+                results[i] = future.result()
+                if on_done:
+                    on_done(items[i])
+        except BaseException:
+            client.cancel(futures)
             raise
     return results
