@@ -69,3 +69,17 @@ def test_optimal_and_pd_agree_on_random_piles(scene):
             if opt.sequence is not None:
                 assert opt.sequence == pd.sequence  # the same length, and PD's own order
                 assert safe_step_by_step(pile, opt.sequence, analyzer)
+
+
+def test_evaluate_plans_with_either_planner_alike(bundled):
+    from disasm.evaluate import predict
+    from disasm.relations import relations_of
+
+    for scene in bundled.values():
+        rel = relations_of(scene)
+        pd, opt = predict(scene, QS, rel), predict(scene, QS, rel, planner="optimal")
+        assert {b: p.sequence for b, p in pd.items()} == {b: p.sequence for b, p in opt.items()}
+        # the paper's PD cases keep every shortest solution, for both orders of C3/b11
+        assert {b: set(p.solutions) for b, p in pd.items()} == {
+            b: set(p.solutions) for b, p in opt.items()
+        }
