@@ -7,8 +7,11 @@ Exit codes: 0 success, 1 the experiment ran and said no (a collapse, no safe seq
 from __future__ import annotations
 
 import difflib
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TypeVar
+
+T = TypeVar("T")
 
 EXIT_OK = 0
 EXIT_NO = 1
@@ -74,6 +77,15 @@ def did_you_mean(word: str, choices: Iterable[str]) -> str:
     """' (did you mean 'x'?)' for the closest choice, or '' when nothing is close."""
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.5)  # 0.5: 'qz' -> 'qs'
     return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def pick(registry: Mapping[str, T], name: str, kind: str, option: str) -> T:
+    """registry[name], or the one-line error naming the option and the known names."""
+    if name in registry:
+        return registry[name]
+    known = ", ".join(registry)
+    message = f"unknown {kind} '{name}'{did_you_mean(name, registry)}; known: {known}"
+    raise InputError([Problem(option, "", message)])
 
 
 def unknown_block(option: str, name: str, valid: Sequence[str], scene: str) -> InputError:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from .errors import InputError, Problem, did_you_mean
+from .errors import pick
 from .optimal import optimal
 from .planning import Plan, pile_dec
 from .reasoning import Analyzer
@@ -17,18 +17,7 @@ PLANNERS: dict[str, Planner] = {"pd": pile_dec, "optimal": optimal}
 
 def get_planner(name: str, option: str = "--planner") -> Planner:
     """The planner called `name`, or a clear error listing the known ones."""
-    if name in PLANNERS:
-        return PLANNERS[name]
-    known = ", ".join(PLANNERS)
-    raise InputError(
-        [
-            Problem(
-                option,
-                "",
-                f"unknown planner '{name}'{did_you_mean(name, PLANNERS)}; known: {known}",
-            )
-        ]
-    )
+    return pick(PLANNERS, name, "planner", option)
 
 
 def plan(

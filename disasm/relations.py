@@ -163,31 +163,33 @@ def _scene_order(names: tuple[str, ...]) -> dict[str, int]:
     return {**{n: i for i, n in enumerate(names)}, GROUND: len(names)}
 
 
-def _block_columns(bitmap: LabelBitmap) -> tuple[dict[str, float], dict[str, Span]]:
-    """Per block: centroid abscissa and horizontal extent of its pixels."""
-    centre: dict[str, float] = {}
-    extent: dict[str, Span] = {}
-    j = np.arange(bitmap.labels.shape[1])
+def _pixel_spread(bitmap: LabelBitmap, axis: int) -> dict[str, tuple[float, int, int]]:
+    """Per block: the centroid (in pixels) and first and last index of its pixels along an
+    axis (0: rows, from the top; 1: columns)."""
+    out: dict[str, tuple[float, int, int]] = {}
+    index = np.arange(bitmap.labels.shape[axis])
     for k, name in enumerate(bitmap.names):
-        count = (bitmap.labels == k + 1).sum(axis=0)
+        count = (bitmap.labels == k + 1).sum(axis=1 - axis)
         present = np.flatnonzero(count)
         if present.size == 0:
             raise ValueError(f"block '{name}' has no pixels in the bitmap")
-        centre[name] = bitmap.col_to_x(float((count * j).sum() / count.sum()) + 0.5)
-        extent[name] = (bitmap.col_to_x(present[0]), bitmap.col_to_x(present[-1] + 1))
+        out[name] = (float((count * index).sum() / count.sum()), present[0], present[-1])
+    return out
+
+
+def _block_columns(bitmap: LabelBitmap) -> tuple[dict[str, float], dict[str, Span]]:
+    """Per block: centroid abscissa and horizontal extent of its pixels."""
+    spread = _pixel_spread(bitmap, 1)
+    centre = {n: bitmap.col_to_x(c + 0.5) for n, (c, _, _) in spread.items()}
+    extent = {n: (bitmap.col_to_x(a), bitmap.col_to_x(b + 1)) for n, (_, a, b) in spread.items()}
     return centre, extent
 
 
 def _block_rows(bitmap: LabelBitmap) -> tuple[dict[str, float], dict[str, Span]]:
     """Per block: centroid height and vertical extent (bottom, top) of its pixels."""
-    centre: dict[str, float] = {}
-    height: dict[str, Span] = {}
-    i = np.arange(bitmap.labels.shape[0])
-    for k, name in enumerate(bitmap.names):
-        count = (bitmap.labels == k + 1).sum(axis=1)
-        present = np.flatnonzero(count)
-        centre[name] = bitmap.row_to_z(float((count * i).sum() / count.sum()) + 0.5)
-        height[name] = (bitmap.row_to_z(present[-1] + 1), bitmap.row_to_z(present[0]))
+    spread = _pixel_spread(bitmap, 0)
+    centre = {n: bitmap.row_to_z(c + 0.5) for n, (c, _, _) in spread.items()}
+    height = {n: (bitmap.row_to_z(b + 1), bitmap.row_to_z(a)) for n, (_, a, b) in spread.items()}
     return centre, height
 
 

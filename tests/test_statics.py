@@ -145,7 +145,8 @@ def test_pd_with_lp_gives_a_sequence_safe_at_every_step(bundled):
 
 def test_a_pile_whose_milp_highs_presolve_calls_infeasible():
     # found by the PD property test: with presolve, HiGHS reported this MILP infeasible
-    # although z = 0 always is feasible; the tower b1-b2-b3-b4-b5 with b6 beside b3 stands
+    # although z = 0 always is feasible. b2 (0-0.35) rests on the narrow b1 (0-0.1) with b3,
+    # b4 and b5 stacked on its right end: only b1 stands
     scene = unchecked(
         [
             ("b1", 0, 0, 0.1, 0.1, 0.5),

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
-from ..errors import InputError, Problem, did_you_mean
+from ..errors import pick
 from ..relations import Pile
 from .qs import LITERAL, PAPER, QSReading, qual_stab
 from .qs_plus import QSPlus
@@ -53,18 +53,7 @@ ANALYZERS: dict[str, Analyzer] = {
 
 def get_analyzer(name: str, option: str = "--analyzer") -> Analyzer:
     """The analyzer called `name`, or a clear error listing the known ones."""
-    if name in ANALYZERS:
-        return ANALYZERS[name]
-    known = ", ".join(ANALYZERS)
-    raise InputError(
-        [
-            Problem(
-                option,
-                "",
-                f"unknown analyzer '{name}'{did_you_mean(name, ANALYZERS)}; known: {known}",
-            )
-        ]
-    )
+    return pick(ANALYZERS, name, "analyzer", option)
 
 
 __all__ = ["ANALYZERS", "LP", "QS", "Analyzer", "QSReading", "get_analyzer", "qual_stab"]
