@@ -42,3 +42,34 @@ def test_an_unreachable_scheduler_is_one_line_and_exit_3(tmp_path):
     assert result.stderr.splitlines()[-1].startswith(
         "--cluster tcp://127.0.0.1:9: cannot reach the scheduler"
     )
+
+
+def _square_once_dying(item: tuple[int, str]) -> int:
+    """Squares; but the first worker to meet item 3 dies on it, as a lost machine would."""
+    import os
+    from pathlib import Path
+
+    value, marker = item
+    if value == 3 and not Path(marker).exists():
+        Path(marker).write_text("died once")
+        os._exit(1)
+    return value * value
+
+
+@pytest.mark.slow
+def test_a_task_whose_worker_dies_is_simply_run_again(tmp_path):
+    import cloudpickle
+
+    from disasm.parallel import parallel_map
+
+    from . import test_cluster
+
+    cloudpickle.register_pickle_by_value(test_cluster)  # the workers cannot import tests/
+    marker = str(tmp_path / "died")
+    items = [(i, marker) for i in range(8)]
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        results = parallel_map(_square_once_dying, items, 1, cluster=cluster.scheduler_address)
+    assert results == [i * i for i in range(8)]
+    assert (tmp_path / "died").read_text() == "died once"  # a worker really was lost
