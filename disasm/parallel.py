@@ -57,7 +57,9 @@ def parallel_map(
     return results
 
 
-RETRIES = 3  # a task whose worker died is run again, up to this many times
+# a task that raised is tried again this many times; one whose worker died is rescheduled by
+# the scheduler itself (its `allowed-failures`, 3 by default)
+RETRIES = 3
 
 
 def _on_cluster(
