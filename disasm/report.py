@@ -417,6 +417,8 @@ def _pd_section(runs: tuple[PdRun, ...]) -> list[str]:
 
 
 def _pd_outcome(r: PdRun) -> str:
+    if r.sequence is None and r.exhausted:
+        return "not run: PD ran out of its call budget (--pd-budget) before an answer"
     if r.sequence is None:
         return "not run"
     if r.error:

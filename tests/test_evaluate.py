@@ -243,6 +243,11 @@ def test_analyzers_are_compared_on_the_same_trials(c2_vanish):
     assert not (out / "pd" / "lp" / "c2_b2").exists()
     text = (out / "report.md").read_text()
     assert "## Analyzers compared" in text and (out / "analyzers.png").is_file()
+    # the paper's documented QS mistake, and what lp says there instead
+    assert (
+        "| c2/b10 | QS: safe; simulation: b6 and b7 fall | b6, b7 | *safe* (dangerous) | b6 |"
+        in text
+    )
 
 
 def test_an_analyzer_list_names_each_once():
