@@ -776,6 +776,10 @@ def _write_piles(out: Path, piles: list[Any], seed: int, draw: Any) -> None:
     meta = {"schema_version": SCHEMA_VERSION, "seed": seed, "blocks": list(draw.blocks),
             "style": draw.style, "piles": index}  # fmt: skip
     (out / "index.json").write_text(json.dumps(meta, indent=2) + "\n")
+    others = sorted({p.name for p in out.glob("*.yaml")} - {p["file"] for p in index})
+    if others:
+        typer.echo(f"note: {out} also holds {len(others)} other scene files ({others[0]}, ...); "
+                   f"'{out}/*.yaml' would take them too", err=True)  # fmt: skip
     styles = Counter(p["style"] for p in index)
     having = {f: sum(p["features"][f] > 0 for p in index) for f in gen.FEATURES}
     typer.echo(
