@@ -540,7 +540,7 @@ def evaluate(
         str | None,
         typer.Option(
             help="Run on an existing Dask distributed cluster (its scheduler's address, e.g. "
-            "tcp://host:8786) instead of local processes; needs pip install 'disasm[cluster]'."
+            "tcp://host:8786) instead of local processes; needs disasm's cluster extra."
         ),
     ] = None,
     geometry: Annotated[
@@ -566,8 +566,9 @@ def evaluate(
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print summary.json on stdout.")] = False,
 ) -> None:
-    """The paper's experiment: QS's predictions against simulation for every block, PD's
-    sequences executed, classification matrices and a report beside the paper's results."""
+    """The paper's experiment, on its configurations or any scenes: predictions (of one
+    analyzer or several) against simulation for every block, PD's sequences executed,
+    classification matrices and a report beside the paper's results."""
     import time
 
     from . import evaluate as ev
