@@ -154,7 +154,9 @@ def plan(
             _check_writable(png, "--png")
         if target is None:
             table = survey(pile, chosen)
-            _print_survey(spec.name, chosen.name, table, as_json)
+            analyze = getattr(chosen, "analyze", None)  # statics flags its knife edges
+            marginal = {b for b in table if analyze(pile, b).marginal} if analyze else None
+            _print_survey(spec.name, chosen.name, table, as_json, marginal)
             falls = ()
         else:
             result = search(target, pile, chosen, all_solutions, max_calls=max_calls,
@@ -256,10 +258,13 @@ def _explain(target: str, pile: object, analyzer: str) -> None:
 
 
 def _print_survey(
-    scene: str, analyzer: str, table: dict[str, tuple[str, ...]], as_json: bool
-) -> None:
+    scene: str, analyzer: str, table: dict[str, tuple[str, ...]], as_json: bool,
+    marginal: set[str] | None = None,
+) -> None:  # fmt: skip
+    marginal = marginal or set()
     if as_json:
-        blocks = {b: {"safe": not f, "falls": list(f)} for b, f in table.items()}
+        blocks = {b: {"safe": not f, "falls": list(f), **({"marginal": True} if b in marginal
+                  else {})} for b, f in table.items()}  # fmt: skip
         doc = {
             "schema_version": SCHEMA_VERSION,
             "scene": scene,
@@ -272,11 +277,15 @@ def _print_survey(
     typer.echo(f"{scene}: what falls if a block is pulled out now ({analyzer})")
     typer.echo(f"{'block':<{max(width, 5)}}  safe  falls")
     for b, f in table.items():
+        note = "  (marginal)" if b in marginal else ""
         typer.echo(
             f"{b:<{max(width, 5)}}  {'yes' if not f else 'no ':<4}  {', '.join(f) if f else '-'}"
+            + note
         )
     safe = sum(1 for f in table.values() if not f)
     typer.echo(f"{safe} of {len(table)} blocks can be pulled out at once.")
+    if marginal:
+        typer.echo("marginal: the exact reading, or contacts a pixel longer, would say otherwise.")
 
 
 def _print_plan(

@@ -181,3 +181,10 @@ def test_a_planning_budget_gives_up_with_one_line_and_exit_1():
     result = run("c3", "-t", "b5", "--planner", "bfs")
     assert result.exit_code == 2
     assert result.stderr == "--planner: unknown planner 'bfs'; known: pd, optimal\n"
+
+
+def test_the_statics_table_flags_marginal_verdicts():
+    doc = json.loads(run("c2", "--analyzer", "lp", "--json").stdout)
+    assert doc["blocks"]["b10"] == {"safe": False, "falls": ["b6"], "marginal": True}
+    assert doc["blocks"]["b11"] == {"safe": False, "falls": ["b13", "b14", "b15"]}
+    assert "b10    no    b6  (marginal)" in run("c2", "--analyzer", "lp").stdout
