@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -108,74 +108,107 @@ class _Program:
     n_force: int
 
 
+class _Sparse:
+    """Entries of a sparse matrix, row by row."""
+
+    def __init__(self) -> None:
+        self.rows: list[int] = []
+        self.cols: list[int] = []
+        self.vals: list[float] = []
+        self.n_rows = 0
+
+    def add(self, row: int, col: int, value: float) -> None:
+        self.rows.append(row)
+        self.cols.append(col)
+        self.vals.append(value)
+
+    def new_row(self, entries: list[tuple[int, float]]) -> None:
+        for col, value in entries:
+            self.add(self.n_rows, col, value)
+        self.n_rows += 1
+
+    def matrix(self, n_rows: int, n_cols: int) -> Any:  # a scipy sparse array
+        from scipy.sparse import coo_array
+
+        return coo_array((self.vals, (self.rows, self.cols)), shape=(n_rows, n_cols)).tocsr()
+
+
+_End = tuple[Interface, tuple[float, float], int, int]  # face, end point, lam column, phi column
+
+
+def _layout(faces: list[Interface]) -> tuple[list[_End], int]:
+    """A column for lam at each segment end, and two (phi+, phi-) after it where mu > 0."""
+    ends: list[_End] = []
+    col = 0
+    for f in faces:
+        for end in f.ends:
+            ends.append((f, end, col, col + 1 if f.mu > 0 else -1))
+            col += 3 if f.mu > 0 else 1
+    return ends, col
+
+
+def _scale(rel: Relations, blocks: tuple[str, ...], faces: list[Interface]) -> float:
+    """The pile's size, so that lengths are nondimensional."""
+    xs = [x for f in faces for x, _ in f.ends] + [rel.extent[b][k] for b in blocks for k in (0, 1)]
+    zs = [z for f in faces for _, z in f.ends] + [rel.height[b][k] for b in blocks for k in (0, 1)]
+    return max(max(xs) - min(xs), max(zs) - min(zs), 1e-9)
+
+
+def _balance(rel: Relations, blocks: tuple[str, ...], ends: list[_End], scale: float,
+             n_force: int) -> _Sparse:  # fmt: skip
+    """Three rows per block: Fx = 0, Fz - z m = 0, torque about its mass centre = 0."""
+    index = {b: i for i, b in enumerate(blocks)}
+    eq = _Sparse()
+    for f, (px, pz), lam, phi in ends:
+        (nx, nz), (tx, tz) = f.normal, (-f.normal[1], f.normal[0])
+        forces = [(lam, (nx, nz))] + ([(phi, (tx, tz)), (phi + 1, (-tx, -tz))] if phi >= 0 else [])
+        for body, sign in ((f.b, 1.0), (f.a, -1.0)):  # the force on b, its reaction on a
+            if body == GROUND:
+                continue
+            dx = (px - rel.centre[body]) / scale
+            dz = (pz - rel.centre_z[body]) / scale
+            for col, (fx, fz) in forces:
+                for k, v in enumerate((fx, fz, dx * fz - dz * fx)):  # (p - c) x F
+                    if v:
+                        eq.add(3 * index[body] + k, col, sign * v)
+    total = sum(rel.mass[b] for b in blocks)
+    for i, b in enumerate(blocks):  # the supports carry z_b m_b g
+        eq.add(3 * i + 1, n_force + i, -rel.mass[b] / total)
+    return eq
+
+
+def _limits(blocks: tuple[str, ...], ends: list[_End], big_m: float, n_force: int) -> _Sparse:
+    """phi+ + phi- <= mu lam (Coulomb), and lam <= M z on both sides (fallen blocks carry
+    nothing)."""
+    z_col = {b: n_force + i for i, b in enumerate(blocks)}
+    ub = _Sparse()
+    for f, _, lam, phi in ends:
+        if phi >= 0:
+            ub.new_row([(phi, 1.0), (phi + 1, 1.0), (lam, -f.mu)])
+        for body in (f.a, f.b):
+            if body != GROUND:
+                ub.new_row([(lam, 1.0), (z_col[body], -big_m)])
+    return ub
+
+
 def _program(
     rel: Relations, blocks: tuple[str, ...], faces: list[Interface], big_m: float
 ) -> _Program:
     from scipy.optimize import LinearConstraint
-    from scipy.sparse import coo_array
 
-    index = {b: i for i, b in enumerate(blocks)}
-    total = sum(rel.mass[b] for b in blocks)
-    xs = [x for f in faces for x, _ in f.ends] + [rel.extent[b][k] for b in blocks for k in (0, 1)]
-    zs = [z for f in faces for _, z in f.ends] + [rel.height[b][k] for b in blocks for k in (0, 1)]
-    scale = max(max(xs) - min(xs), max(zs) - min(zs), 1e-9)
-    rows, cols, vals = [], [], []  # equality matrix entries
-    ub_rows, ub_cols, ub_vals = [], [], []
-    col = 0
-    n_ub = 0
-    columns: list[tuple[Interface, tuple[float, float], int, int]] = []  # face, end, lam, phi
-    for f in faces:
-        for end in f.ends:
-            phi = col + 1 if f.mu > 0 else -1
-            columns.append((f, end, col, phi))
-            col += 3 if f.mu > 0 else 1
-    n_force = col
-    z_col = {b: n_force + i for i, b in enumerate(blocks)}
-    for f, (px, pz), lam, phi in columns:
-        nx, nz = f.normal
-        tx, tz = -nz, nx
-        for body, sign in ((f.b, 1.0), (f.a, -1.0)):
-            if body == GROUND:
-                continue
-            r = 3 * index[body]
-            dx = (px - rel.centre[body]) / scale
-            dz = (pz - rel.centre_z[body]) / scale
-            # force (nx, nz) lam + (tx, tz) (phi+ - phi-), torque (p - c) x F about the centre
-            for var, (fx, fz) in [(lam, (nx, nz))] + (
-                [(phi, (tx, tz)), (phi + 1, (-tx, -tz))] if phi >= 0 else []
-            ):
-                for k, v in enumerate((fx, fz, dx * fz - dz * fx)):
-                    if v:
-                        rows.append(r + k)
-                        cols.append(var)
-                        vals.append(sign * v)
-        if phi >= 0:  # phi+ + phi- <= mu lam
-            ub_rows += [n_ub] * 3
-            ub_cols += [phi, phi + 1, lam]
-            ub_vals += [1.0, 1.0, -f.mu]
-            n_ub += 1
-        for body in (f.a, f.b):  # lam <= M z: fallen blocks carry nothing
-            if body != GROUND:
-                ub_rows += [n_ub, n_ub]
-                ub_cols += [lam, z_col[body]]
-                ub_vals += [1.0, -big_m]
-                n_ub += 1
-    for b in blocks:  # the supports carry z_b m_b g (upwards): sum F_z - z m = 0
-        rows.append(3 * index[b] + 1)
-        cols.append(z_col[b])
-        vals.append(-rel.mass[b] / total)
+    ends, n_force = _layout(faces)
     n = n_force + len(blocks)
-    a_eq = coo_array((vals, (rows, cols)), shape=(3 * len(blocks), n)).tocsr()
-    eq = LinearConstraint(a_eq, 0.0, 0.0)
-    ub = None
-    if n_ub:
-        a_ub = coo_array((ub_vals, (ub_rows, ub_cols)), shape=(n_ub, n)).tocsr()
-        ub = LinearConstraint(a_ub, -np.inf, 0.0)
+    eq = _balance(rel, blocks, ends, _scale(rel, blocks, faces), n_force)
+    ub = _limits(blocks, ends, big_m, n_force)
     c = np.zeros(n)
     c[n_force:] = -1.0  # maximise the blocks that stay
     integrality = np.zeros(n)
     integrality[n_force:] = 1
-    return _Program(c, eq, ub, integrality, blocks, n_force)
+    return _Program(
+        c, LinearConstraint(eq.matrix(3 * len(blocks), n), 0.0, 0.0),
+        LinearConstraint(ub.matrix(ub.n_rows, n), -np.inf, 0.0) if ub.n_rows else None,
+        integrality, blocks, n_force,
+    )  # fmt: skip
 
 
 def _solve(program: _Program, fixed_stay: bool) -> tuple[frozenset[str] | None, float, str]:
