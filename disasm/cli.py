@@ -45,6 +45,14 @@ AnalyzerOpt = Annotated[
         "lp (exact statics with a margin) or lp-nominal (exact statics, no margin)."
     ),
 ]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
+SceneOutOpt = Annotated[
+    Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
+]
+WorkersOpt = Annotated[
+    int | None,
+    typer.Option(help="Parallel simulation processes (default: the number of cores).", min=1),
+]
 PlannerOpt = Annotated[
     str,
     typer.Option(
@@ -100,9 +108,7 @@ def plan(
         ),
     ] = None,
     analyzer: AnalyzerOpt = "qs",
-    as_json: Annotated[
-        bool, typer.Option("--json", help="Print one JSON object on stdout.")
-    ] = False,
+    as_json: JsonOpt = False,
     all_solutions: Annotated[
         bool,
         typer.Option(
@@ -345,12 +351,8 @@ def simulate(
         str | None, typer.Option(help="Blocks to take off in order, comma-separated: b6,b7,b5,b2.")
     ] = None,
     mode: ModeOpt = "arm",
-    out: Annotated[
-        Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
-    ] = None,
-    as_json: Annotated[
-        bool, typer.Option("--json", help="Print one JSON object on stdout.")
-    ] = False,
+    out: SceneOutOpt = None,
+    as_json: JsonOpt = False,
     seed: Annotated[
         int, typer.Option(help="Recorded in the manifest; the simulation is deterministic.")
     ] = 0,
@@ -453,12 +455,8 @@ def perceive(
     scenes: Annotated[
         list[str], typer.Argument(help="A scene file or bundled scene; several with --sweep.")
     ],
-    out: Annotated[
-        Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
-    ] = None,
-    as_json: Annotated[
-        bool, typer.Option("--json", help="Print one JSON object on stdout.")
-    ] = False,
+    out: SceneOutOpt = None,
+    as_json: JsonOpt = False,
     noise: Annotated[
         float, typer.Option(help="Gaussian pixel noise (sigma, 0-255) added to the render.")
     ] = 0.0,
@@ -561,10 +559,7 @@ def evaluate(
     out: Annotated[
         Path | None, typer.Option(help="Output folder (default runs/<time>_evaluate/).")
     ] = None,
-    workers: Annotated[
-        int | None,
-        typer.Option(help="Parallel simulation processes (default: the number of cores).", min=1),
-    ] = None,
+    workers: WorkersOpt = None,
     seed: Annotated[
         int, typer.Option(help="Recorded with every run; the simulation is deterministic.")
     ] = 0,
@@ -712,10 +707,7 @@ def generate(
             "irregular, or mixed (the three in turn)."
         ),
     ] = "mixed",
-    workers: Annotated[
-        int | None,
-        typer.Option(help="Parallel simulation processes (default: the number of cores).", min=1),
-    ] = None,
+    workers: WorkersOpt = None,
     max_attempts: Annotated[
         int, typer.Option(help="Draws per pile before giving up.", min=1)
     ] = 200,
@@ -812,9 +804,7 @@ def _print_comparison(comparison: dict[str, dict[str, Any]]) -> None:
 @app.command("log")
 def log_command(
     path: Annotated[Path, typer.Argument(help="An .mcap file written by disasm simulate.")],
-    as_json: Annotated[
-        bool, typer.Option("--json", help="Print one JSON object on stdout.")
-    ] = False,
+    as_json: JsonOpt = False,
 ) -> None:
     """Channels, message counts, events and the outcome of a run's MCAP log."""
     from .log_reader import read_log

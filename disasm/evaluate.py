@@ -15,12 +15,14 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
+from operator import attrgetter
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .errors import InputError, Problem
 from .paper import PD_TARGETS, Comparison, compare_all, paper_pd
 from .parallel import parallel_map
+from .planners import get_planner
 from .planning import Plan, pile_dec
 from .reasoning import Analyzer
 from .relations import Pile, Relations, relations_of
@@ -284,35 +286,23 @@ def predict(
     """The planner's plan (with the analyzer's fall set) for every block; the paper's PD
     cases get every shortest solution, so both C3/b11 orders can be executed."""
     pile = Pile.of(relations)
-    if planner == "optimal":
-        from .optimal import optimal
-
-        return {b: optimal(b, pile, analyzer, (scene.name, b) in PD_TARGETS, max_calls=budget)
-                for b in pile.present}  # fmt: skip
-    return {
-        b: pile_dec(
-            b,
-            pile,
-            analyzer,
-            (scene.name, b) in PD_TARGETS,
-            max_calls=budget,
-            max_sequences=None if budget is None else 100 * budget,
-            keep_failed=False,
-        )
-        for b in pile.present
-    }
+    search = get_planner(planner)
+    # PD also needs a bound on the orderings it enumerates, and its failed lists (up to
+    # millions of sequences) are not kept: nothing here reads them
+    extra = {"max_sequences": None if budget is None else 100 * budget, "keep_failed": False}
+    options = {"max_calls": budget, **(extra if search is pile_dec else {})}
+    return {b: search(b, pile, analyzer, (scene.name, b) in PD_TARGETS, **options)
+            for b in pile.present}  # fmt: skip
 
 
-def time_per_call(analyzer: Analyzer, relations: Sequence[Relations]) -> float:
-    """Microseconds per call, over one call per block of each intact pile (before any PD
-    search fills a cache)."""
-    start, calls = time.perf_counter(), 0
-    for rel in relations:
-        pile = Pile.of(rel)
-        for b in rel.names:
-            analyzer.falls(pile, b)
-            calls += 1
-    return 1e6 * (time.perf_counter() - start) / max(calls, 1)
+def time_calls(analyzer: Analyzer, rel: Relations) -> tuple[float, int]:
+    """Seconds for one call per block of an intact pile, and the calls made. Run before
+    planning, so no cache answers for the analyzer (and planning then reuses the answers)."""
+    pile = Pile.of(rel)
+    start = time.perf_counter()
+    for b in rel.names:
+        analyzer.falls(pile, b)
+    return time.perf_counter() - start, len(rel.names)
 
 
 def perceived_relations_of(scene: Scene, params: SimParams) -> Relations:
@@ -393,11 +383,7 @@ def run_all(
 ) -> list[dict[str, Any]]:
     """Every job's result, in the order of `jobs`, whatever order they finish in."""
     return parallel_map(partial(run_job, settings=settings), jobs, workers, on_done,
-                        weight=_job_weight, cluster=cluster)  # fmt: skip
-
-
-def _job_weight(job: Job) -> int:
-    return job.weight
+                        weight=attrgetter("weight"), cluster=cluster)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -415,15 +401,23 @@ class PredictTask:
         return len(self.scene.blocks)
 
 
-def _task_weight(task: PredictTask) -> int:
-    return task.weight
+@dataclass(frozen=True)
+class Predicted:
+    """One scene's plans per analyzer, and what the timed calls took."""
+
+    plans: dict[str, dict[str, Plan]]
+    seconds: dict[str, float]
+    calls: dict[str, int]
 
 
-def predict_task(task: PredictTask) -> dict[str, dict[str, Plan]]:
+def predict_task(task: PredictTask) -> Predicted:
     from .reasoning import ANALYZERS
 
-    return {a: predict(task.scene, ANALYZERS[a], task.relations, task.budget, task.planner)
-            for a in task.analyzers}  # fmt: skip
+    plans, seconds, calls = {}, {}, {}
+    for a in task.analyzers:
+        seconds[a], calls[a] = time_calls(ANALYZERS[a], task.relations)
+        plans[a] = predict(task.scene, ANALYZERS[a], task.relations, task.budget, task.planner)
+    return Predicted(plans, seconds, calls)
 
 
 def default_workers() -> int:
@@ -511,12 +505,14 @@ def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
         relations[s.name] = rel
         matches[s.name] = set(rel.pairs()) == set(geometric.pairs())
     names = [a.name for a in request.analyzers]
-    us = {a.name: time_per_call(a, list(relations.values())) for a in request.analyzers}
     tasks = [PredictTask(s, relations[s.name], tuple(names), request.pd_budget, request.planner)
              for s in request.scenes]  # fmt: skip
-    planned = parallel_map(predict_task, tasks, request.workers, on_planned, _task_weight,
-                           request.cluster)  # fmt: skip
-    plans_by = {n: {t.scene.name: p[n] for t, p in zip(tasks, planned, strict=True)} for n in names}
+    planned = parallel_map(predict_task, tasks, request.workers, on_planned,
+                           attrgetter("weight"), request.cluster)  # fmt: skip
+    plans_by = {n: {t.scene.name: p.plans[n] for t, p in zip(tasks, planned, strict=True)}
+                for n in names}  # fmt: skip
+    us = {n: 1e6 * sum(p.seconds[n] for p in planned) / max(sum(p.calls[n] for p in planned), 1)
+          for n in names}  # fmt: skip
     trials = trial_jobs(request.scenes)
     pd = {
         n: pd_jobs(request.scenes, plans_by[n], "pd" if k == 0 else f"pd/{n}")

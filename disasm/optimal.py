@@ -15,11 +15,10 @@ order), and every call it needs PD needs too, so `analyzer_calls` is never more 
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from .planning import BudgetExhausted, Plan
+from .planning import BudgetExhausted, Counted, Plan
 from .reasoning import Analyzer
 from .relations import Pile
 
@@ -28,27 +27,21 @@ State = frozenset[str]
 
 @dataclass
 class _Oracle:
-    """The analyzer, memoised and counted, with the budgets."""
+    """The analyzer memoised per (set removed, block), counted and budgeted as PD's is."""
 
     pile: Pile
-    analyzer: Analyzer
-    max_calls: int | None
-    deadline: float | None
-    calls: int = 0
+    counted: Counted
+    memo: dict[tuple[State, str], bool] = field(default_factory=dict)
 
-    def __post_init__(self) -> None:
-        self.memo: dict[tuple[State, str], bool] = {}
+    @property
+    def calls(self) -> int:
+        return self.counted.calls
 
     def safe(self, removed: State, block: str) -> bool:
         """Can `block` come out of the pile minus `removed` with nothing falling?"""
         key = (removed, block)
         if key not in self.memo:
-            if self.max_calls is not None and self.calls >= self.max_calls:
-                raise BudgetExhausted(f"{self.calls} analyzer calls")
-            if self.deadline is not None and time.perf_counter() > self.deadline:
-                raise BudgetExhausted("the time budget")
-            self.calls += 1
-            self.memo[key] = not self.analyzer.falls(self.pile.without(removed), block)
+            self.memo[key] = not self.counted.falls(self.pile.without(removed), block)
         return self.memo[key]
 
 
@@ -57,10 +50,9 @@ def optimal(
     max_calls: int | None = None, max_seconds: float | None = None,
 ) -> Plan:  # fmt: skip
     """A shortest safe sequence ending in b (PD's, when there are several), or None."""
-    deadline = None if max_seconds is None else time.perf_counter() + max_seconds
-    oracle = _Oracle(pile, analyzer, max_calls, deadline)
+    oracle = _Oracle(pile, Counted(analyzer, max_calls, max_seconds=max_seconds))
     fall = tuple(pile.ordered(analyzer.falls(pile, b)))
-    oracle.calls += 1
+    oracle.counted.calls += 1
     oracle.memo[(frozenset(), b)] = not fall
     if not fall:
         return Plan(b, fall, (b,), (), oracle.calls, ((b,),))

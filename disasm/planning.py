@@ -42,15 +42,19 @@ class BudgetExhausted(Exception):
     """A planner used up its analyzer calls."""
 
 
-class _Counted:
-    """Counts the analyzer calls a planner makes (the paper counts QS calls)."""
+class Counted:
+    """The analyzer calls a planner makes (the paper counts QS calls), within its budgets:
+    calls, sequences looked at, and seconds."""
 
-    def __init__(self, analyzer: Analyzer, max_calls: int | None = None):
+    def __init__(
+        self, analyzer: Analyzer, max_calls: int | None = None,
+        max_sequences: int | None = None, max_seconds: float | None = None,
+    ):  # fmt: skip
         self.analyzer = analyzer
         self.calls = 0
         self.max_calls = max_calls
-        self.max_sequences: int | None = None
-        self.deadline: float | None = None
+        self.max_sequences = max_sequences
+        self.deadline = None if max_seconds is None else time.perf_counter() + max_seconds
         self.sequences = 0
 
     def look_at(self) -> None:
@@ -87,9 +91,7 @@ def pile_dec(
     (then it is a shortest one, and `solutions` may be incomplete). `keep_failed=False` leaves
     the failed list out of the plan: it can hold millions of sequences.
     """
-    qs = _Counted(analyzer, max_calls)
-    qs.max_sequences = max_sequences
-    qs.deadline = None if max_seconds is None else time.perf_counter() + max_seconds
+    qs = Counted(analyzer, max_calls, max_sequences, max_seconds)
     fall = tuple(pile.ordered(analyzer.falls(pile, b)))  # 1: fall <- QUALSTAB(b, B) \ {b}
     qs.calls += 1
     failed: list[Sequence_] = []
@@ -104,7 +106,7 @@ def pile_dec(
 
 
 def _search(
-    b: str, pile: Pile, qs: _Counted, fall: tuple[str, ...], all_solutions: bool,
+    b: str, pile: Pile, qs: Counted, fall: tuple[str, ...], all_solutions: bool,
     failed: list[Sequence_], found: list[Sequence_],
 ) -> Plan:  # fmt: skip
     """PILEDEC lines 2-21."""

@@ -303,9 +303,9 @@ class LP:
         interface) says otherwise."""
         rel, alive = pile.relations, pile.present - {block}
         falls = self.falls(pile, block)
-        _, residual, status = self._falls(rel, alive, rel.friction, 0.0)
-        others = {self._falls(rel, alive, rel.friction, d)[0] for d in (0.0, self._delta(rel))}
-        return StaticsResult(falls, others != {falls}, residual, status)
+        exact, residual, status = self._falls(rel, alive, rel.friction, 0.0)
+        longer = self._falls(rel, alive, rel.friction, self._delta(rel))[0]
+        return StaticsResult(falls, {exact, longer} != {falls}, residual, status)
 
     def explain(self, pile: Pile, block: str) -> list[str]:
         r = self.analyze(pile, block)
