@@ -5,25 +5,42 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
-.PHONY: setup demo test test-fast bench benchmark lint format clean
+.PHONY: setup lock demo test test-fast test-matrix bench benchmark lint format clean
 
 setup: $(STAMP)
 
-$(STAMP): pyproject.toml
+# Exactly the versions of requirements.lock, every one hash-checked, then disasm itself without
+# dependencies (and without build isolation, so that its build tools are the locked ones too).
+$(STAMP): requirements.lock pyproject.toml
+	rm -rf $(VENV)
 	$(PY) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e '.[dev]'
+	$(BIN)/python -m pip install -q --require-hashes --no-deps -r requirements.lock
+	$(BIN)/python -m pip install -q --no-deps --no-build-isolation -e .
+	$(BIN)/python -m pip check
 	touch $(STAMP)
 
-demo: setup  ## plan the paper's running example, C2, and draw it
+# Refresh the lock: the newest versions pyproject's ranges allow (dev tools and build tools too),
+# for every platform, with hashes. Re-measure the README's numbers after this.
+lock: setup
+	printf 'setuptools>=68\nwheel>=0.42\n' | $(BIN)/uv pip compile pyproject.toml - --extra dev \
+		--universal --python-version 3.11 --generate-hashes --upgrade \
+		--custom-compile-command "make lock" -o requirements.lock
+
+demo: setup  ## plan the paper's running example, C2, draw it, and prove one verdict wrong in MuJoCo
 	$(BIN)/disasm plan c2
 	$(BIN)/disasm plan c2 --target b2 --png runs/c2_b2.png
+	@echo "# QS calls b10 safe; in MuJoCo pulling it drops b6 and b7 (so simulate exits 1: blocks moved)"
+	$(BIN)/disasm simulate c2 --block b10 --mode vanish; test $$? -eq 1
 
 test: setup  ## every test, the slow ones included
-	$(BIN)/pytest
+	DISASM_REQUIRE_LOCK=1 $(BIN)/pytest
 
 test-fast: setup  ## the quick tier only
 	$(BIN)/pytest -m "not slow"
+
+# The quick tier at both ends of pyproject's ranges, each in a venv of its own (not the lock).
+test-matrix: setup  ## the fast tests with the lowest and the newest versions pyproject allows
+	tools/test-matrix lowest-direct highest
 
 bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_core.py
@@ -48,4 +65,4 @@ format: setup
 	$(BIN)/ruff check --fix disasm tests bench
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) .venv-matrix-* build dist *.egg-info .pytest_cache .ruff_cache .hypothesis

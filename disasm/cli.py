@@ -17,22 +17,40 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from .errors import EXIT_INTERRUPTED, EXIT_NO, DisasmError, InputError, Problem
+from .provenance import SCHEMA_VERSION, version_text
 
 if TYPE_CHECKING:  # annotations only: the modules load lazily, where they are needed
     from .relations import Relations
     from .scene import Scene
     from .sim.params import SimParams
 
-SCHEMA_VERSION = 1
 MIN_IMAGE_PX, MAX_IMAGE_PX = 64, 4096  # the upper bound keeps one frame under 50 MB
 
 app = typer.Typer(
     help="Which blocks of a pile can a robot pull out without a collapse? "
     "QS and PD as published (Walega et al.), plus simulation.",
     no_args_is_help=True,
-    add_completion=False,
     pretty_exceptions_enable=False,
 )
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        typer.echo(version_text())
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_print_version, is_eager=True,
+                     help="Print the versions of disasm, Python and its libraries, and exit."),
+    ] = False,
+) -> None:  # fmt: skip
+    """Which blocks of a pile can a robot pull out without a collapse? QS and PD as published
+    (Walega et al.), plus simulation."""
+
 
 SceneArg = Annotated[
     str,
@@ -91,11 +109,6 @@ def _fail(exc: DisasmError) -> typer.Exit:
     for line in exc.lines():
         typer.echo(line, err=True)
     return typer.Exit(exc.exit_code)
-
-
-@app.callback()
-def _root() -> None:
-    """disasm: plan safe disassembly of block piles."""
 
 
 @app.command()
@@ -448,6 +461,8 @@ def _print_run(result: object) -> None:
     )
     if result.mcap:
         typer.echo(f"log: {result.mcap} (open in Foxglove, or: disasm log {result.mcap})")
+    xml = result.out_dir / "scene.xml"
+    typer.echo(f"scene: {xml} (at its start state: python -m mujoco.viewer --mjcf={xml})")
 
 
 @app.command()
@@ -813,11 +828,14 @@ def log_command(
         summary = read_log(path)
     except DisasmError as exc:
         raise _fail(exc) from None
+    for line in summary.unreadable:
+        typer.echo(f"{path}: cannot decode {line}", err=True)
     if as_json:
         typer.echo(json.dumps({
             "schema_version": SCHEMA_VERSION, "path": str(summary.path),
             "channels": [vars(c) for c in summary.channels], "start_s": summary.start_s,
             "end_s": summary.end_s, "outcome": summary.outcome,
+            "unreadable": list(summary.unreadable),
         }))  # fmt: skip
         return
     typer.echo(f"{summary.path}: {summary.end_s - summary.start_s:.1f} s of simulation")
@@ -844,15 +862,16 @@ def view(scene: SceneArg) -> None:
     except DisasmError as exc:
         raise _fail(exc) from None
     try:
-        from .sim.mjcf import build_tree, to_xml
-        from .sim.runner import default_out_dir
+        from .sim.runner import default_out_dir, start_world
+
+        world, xml = start_world(spec)
     except DisasmError as exc:
         raise _fail(exc) from None
 
     folder = default_out_dir(spec)
     folder.mkdir(parents=True, exist_ok=True)
     xml_path = folder / "scene.xml"
-    xml_path.write_text(to_xml(build_tree(spec)))
+    xml_path.write_text(xml)
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         typer.echo(
             f"no display here, so no viewer. The scene is in {xml_path}: on a machine with a "
@@ -864,7 +883,8 @@ def view(scene: SceneArg) -> None:
         raise typer.Exit(EXIT_ENVIRONMENT)
     import mujoco.viewer
 
-    mujoco.viewer.launch_from_path(str(xml_path))
+    # the run's start state (the arm stowed on its platform), as `disasm simulate` begins
+    mujoco.viewer.launch(world.model, world.data)
 
 
 def main() -> None:

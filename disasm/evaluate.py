@@ -24,6 +24,7 @@ from .paper import PD_TARGETS, Comparison, compare_all, paper_pd
 from .parallel import parallel_map
 from .planners import get_planner
 from .planning import Plan, pile_dec
+from .provenance import SCHEMA_VERSION, versions
 from .reasoning import Analyzer
 from .relations import Pile, Relations, relations_of
 from .scene import Scene, bundled_scene_names, load_scene
@@ -31,7 +32,6 @@ from .scene import Scene, bundled_scene_names, load_scene
 if TYPE_CHECKING:  # the simulation loads only where runs happen
     from .sim.params import SimParams
 
-SCHEMA_VERSION = 1
 SUITES = {"all-configs": ("c1", "c2", "c3")}
 
 
@@ -159,6 +159,7 @@ class Evaluation:
         measured time in it."""
         return {
             "schema_version": SCHEMA_VERSION,
+            "versions": versions(),
             "suite": self.suite,
             "mode": self.mode,
             "analyzer": self.analyzer,

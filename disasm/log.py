@@ -2,19 +2,24 @@
 
 Topics: `/scene` (foxglove.SceneUpdate: blocks as cubes, arm links as cylinders, all frame-locked),
 `/tf` (foxglove.FrameTransforms, every body per tick), `/camera/front` (foxglove.CompressedImage,
-JPEG), `/events` (foxglove.Log), `/disasm/outcome` (the run's result). A metadata record
-`manifest` holds versions, seed, command and parameters. Sim time is the log time, so playback
-is deterministic. Reading is in log_reader.py.
+JPEG), `/events` (foxglove.Log), `/disasm/outcome` (the run's result). The schema records are
+Foxglove's official JSON schemas (vendored in sim/foxglove/). The header's library field and a
+metadata record `manifest` name the versions that made the log; the manifest also holds seed,
+command and parameters. Sim time is the log time, so playback is deterministic. Reading is in
+log_reader.py.
 """
 
 from __future__ import annotations
 
 import base64
 import json
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from mcap.writer import CompressionType, Writer
+
+from .provenance import version_text
 
 TOPICS = {
     "/scene": "foxglove.SceneUpdate",
@@ -25,67 +30,33 @@ TOPICS = {
 }
 LEVELS = {"debug": 1, "info": 2, "warning": 3, "error": 4, "fatal": 5}
 
-_TIME = {
-    "type": "object", "title": "time",
-    "properties": {"sec": {"type": "integer", "minimum": 0},
-                   "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999}},
+FOXGLOVE_SCHEMAS = "sim/foxglove"  # Foxglove's official JSON schemas, vendored (SOURCE.md there)
+
+# disasm's own channel: the run's outcome.json, so that a log alone tells what happened
+_OUTCOME = {
+    "type": "object", "title": "disasm.Outcome",
+    "description": "A run's result, as in its outcome.json",
+    "required": ["schema_version", "scene", "mode", "steps", "moved", "collapsed", "interrupted",
+                 "completed"],
+    "properties": {
+        "schema_version": {"type": "integer"}, "scene": {"type": "string"},
+        "mode": {"enum": ["arm", "vanish"]}, "steps": {"type": "array"},
+        "moved": {"type": "array", "items": {"type": "string"}},
+        "collapsed": {"type": "boolean"}, "interrupted": {"type": "boolean"},
+        "completed": {"type": "boolean"},
+    },
 }  # fmt: skip
-_VEC3 = {"type": "object", "properties": {k: {"type": "number"} for k in "xyz"}}
-_QUAT = {"type": "object", "properties": {k: {"type": "number"} for k in "xyzw"}}
-_COLOR = {"type": "object", "properties": {k: {"type": "number"} for k in "rgba"}}
-_POSE = {"type": "object", "properties": {"position": _VEC3, "orientation": _QUAT}}
-_PRIMITIVE = {
-    "cube": {"pose": _POSE, "size": _VEC3, "color": _COLOR},
-    "cylinder": {"pose": _POSE, "size": _VEC3, "bottom_scale": {"type": "number"},
-                 "top_scale": {"type": "number"}, "color": _COLOR},
-}  # fmt: skip
 
 
-def _obj(title: str, props: dict[str, Any]) -> dict[str, Any]:
-    return {"type": "object", "title": title, "properties": props}
+def _foxglove_schema(name: str) -> dict[str, Any]:
+    path = resources.files("disasm").joinpath(FOXGLOVE_SCHEMAS, f"{name}.json")
+    return json.loads(path.read_text(encoding="utf-8"))
 
 
-def _array(item: dict[str, Any]) -> dict[str, Any]:
-    return {"type": "array", "items": item}
-
-
-_TRANSFORM = _obj("foxglove.FrameTransform", {
-    "timestamp": _TIME, "parent_frame_id": {"type": "string"}, "child_frame_id": {"type": "string"},
-    "translation": _VEC3, "rotation": _QUAT,
-})  # fmt: skip
-_ENTITY = _obj("foxglove.SceneEntity", {
-    "timestamp": _TIME, "frame_id": {"type": "string"}, "id": {"type": "string"},
-    "lifetime": _TIME, "frame_locked": {"type": "boolean"},
-    "metadata": _array(_obj("foxglove.KeyValuePair",
-                            {"key": {"type": "string"}, "value": {"type": "string"}})),
-    "arrows": _array({"type": "object"}),
-    "cubes": _array(_obj("foxglove.CubePrimitive", _PRIMITIVE["cube"])),
-    "spheres": _array({"type": "object"}),
-    "cylinders": _array(_obj("foxglove.CylinderPrimitive", _PRIMITIVE["cylinder"])),
-    "lines": _array({"type": "object"}), "triangles": _array({"type": "object"}),
-    "texts": _array({"type": "object"}), "models": _array({"type": "object"}),
-})  # fmt: skip
 SCHEMAS: dict[str, dict[str, Any]] = {
-    "foxglove.SceneUpdate": _obj("foxglove.SceneUpdate", {
-        "deletions": _array(_obj("foxglove.SceneEntityDeletion", {
-            "timestamp": _TIME, "type": {"type": "integer"}, "id": {"type": "string"}})),
-        "entities": _array(_ENTITY),
-    }),
-    "foxglove.FrameTransforms": _obj("foxglove.FrameTransforms",
-                                     {"transforms": _array(_TRANSFORM)}),
-    "foxglove.CompressedImage": _obj("foxglove.CompressedImage", {
-        "timestamp": _TIME, "frame_id": {"type": "string"},
-        "data": {"type": "string", "contentEncoding": "base64"}, "format": {"type": "string"},
-    }),
-    "foxglove.Log": _obj("foxglove.Log", {
-        "timestamp": _TIME, "level": {"type": "integer"}, "message": {"type": "string"},
-        "name": {"type": "string"}, "file": {"type": "string"}, "line": {"type": "integer"},
-    }),
-    "disasm.Outcome": _obj("disasm.Outcome", {
-        "scene": {"type": "string"}, "mode": {"type": "string"}, "collapsed": {"type": "boolean"},
-        "interrupted": {"type": "boolean"}, "steps": {"type": "array"}, "moved": {"type": "array"},
-    }),
-}  # fmt: skip
+    **{name: _foxglove_schema(name) for name in TOPICS.values() if name.startswith("foxglove.")},
+    "disasm.Outcome": _OUTCOME,
+}
 
 
 def stamp(seconds: float) -> dict[str, int]:
@@ -100,7 +71,7 @@ class McapLog:
         self.path = Path(path)
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
         self._writer = Writer(self._file, compression=CompressionType.ZSTD)
-        self._writer.start(profile="", library="disasm")
+        self._writer.start(profile="", library=version_text())
         self._channels: dict[str, int] = {}
         for topic, schema in TOPICS.items():
             sid = self._writer.register_schema(

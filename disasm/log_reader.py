@@ -30,10 +30,17 @@ class LogSummary:
     manifest: dict[str, Any]
     outcome: dict[str, Any] | None
     events: tuple[tuple[float, str], ...]
+    # what could not be decoded: one line each, e.g. "/events: protobuf messages (disasm log
+    # reads JSON)"; channels and counts are still listed for any MCAP
+    unreadable: tuple[str, ...] = ()
+
+
+READ_TOPICS = ("/disasm/outcome", "/events")  # the topics whose messages the summary decodes
 
 
 def read_log(path: Path) -> LogSummary:
-    """Summarise an MCAP file written by disasm (or any MCAP with JSON messages)."""
+    """Summarise an MCAP file: channels and counts of any MCAP; the outcome and the events where
+    they are JSON-encoded, as disasm writes them."""
     try:
         with open(path, "rb") as f:
             reader = make_reader(f)
@@ -55,8 +62,15 @@ def read_log(path: Path) -> LogSummary:
             for record in reader.iter_metadata():
                 if record.name == "manifest":
                     manifest = {k: json.loads(v) for k, v in record.metadata.items()}
+            readable = [
+                c.topic for c in channels if c.topic in READ_TOPICS and c.encoding == "json"
+            ]
+            unreadable = tuple(
+                f"{c.topic}: {c.encoding or 'unnamed'}-encoded messages (disasm log reads JSON)"
+                for c in channels if c.topic in READ_TOPICS and c.encoding != "json"
+            )  # fmt: skip
             outcome, events = None, []
-            for _, channel, message in reader.iter_messages(topics=["/disasm/outcome", "/events"]):
+            for _, channel, message in reader.iter_messages(topics=readable):
                 doc = json.loads(message.data)
                 if channel.topic == "/disasm/outcome":
                     outcome = doc
@@ -68,5 +82,5 @@ def read_log(path: Path) -> LogSummary:
         Path(path), channels,
         (stats.message_start_time / 1e9) if stats else 0.0,
         (stats.message_end_time / 1e9) if stats else 0.0,
-        manifest, outcome, tuple(events),
+        manifest, outcome, tuple(events), unreadable,
     )  # fmt: skip

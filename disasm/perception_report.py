@@ -13,12 +13,11 @@ import numpy as np
 
 from .errors import InputError, Problem
 from .figures import _bgr, draw_bitmap, write_png
+from .provenance import SCHEMA_VERSION
 from .relations import Relations, relations_of
 from .scene import Scene
 from .sim.params import DEFAULT, SimParams
 from .vision import Perception, oracle_iou, perceive, perceived_relations
-
-SCHEMA_VERSION = 1
 
 
 @dataclass(frozen=True, eq=False)

@@ -7,7 +7,6 @@ predicted but not seen.
 from __future__ import annotations
 
 import json
-import platform
 import time
 from pathlib import Path
 from typing import Any
@@ -15,10 +14,10 @@ from typing import Any
 import cv2
 import numpy as np
 
-from . import __version__
 from .evaluate import Config, Evaluation, PdRun, Trial
 from .figures import write_png
 from .paper import VERDICTS, paper_pd
+from .provenance import SCHEMA_VERSION, version_text, versions
 
 CELL_PX = 34
 LABEL_PX = 56
@@ -204,8 +203,8 @@ def report_markdown(ev: Evaluation, wall_s: float, runs: int) -> str:
         "",
         f"Mode **{ev.mode}**, analyzer **{ev.analyzer}** on {source}, seed {ev.seed}; a block "
         f"*moved* if displaced more than {ev.moved_cm:g} cm (or turned more than the "
-        f"threshold in `manifest.json`). {runs} simulated runs in {wall_s:.0f} s, disasm "
-        f"{__version__}.",
+        f"threshold in `manifest.json`). {runs} simulated runs in {wall_s:.0f} s with "
+        f"{version_text()}.",
         "",
         "## Headline",
         "",
@@ -463,8 +462,8 @@ def write_report(
         written.append(folder / "analyzers.png")
     (folder / "report.md").write_text(report_markdown(ev, wall_s, runs))
     manifest = {
-        "disasm": __version__,
-        "python": platform.python_version(),
+        "schema_version": SCHEMA_VERSION,
+        "versions": versions(),
         "command": command,
         "workers": workers,
         "runs": runs,

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import re
+from importlib import metadata
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before any test module imports mujoco
@@ -13,7 +15,42 @@ from hypothesis import strategies as st
 from disasm.relations import Pile, relations_of
 from disasm.scene import Block, Scene, load_scene, parse_scene
 
-SCENES = Path(__file__).resolve().parent.parent / "scenes"
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = ROOT / "scenes"
+# the libraries whose versions change numbers the README and docs publish
+NUMBER_MAKERS = ("mujoco", "numpy", "opencv-python-headless", "scipy")
+
+
+def _lock_mismatch() -> list[str]:
+    """How the installed versions differ from requirements.lock's (for this Python)."""
+    from packaging.markers import Marker
+
+    locked: dict[str, str] = {}
+    pin = re.compile(r"^([A-Za-z0-9_.-]+)==([^\s;\\]+)\s*(?:;\s*([^\\]+?))?\s*\\?$")
+    for line in (ROOT / "requirements.lock").read_text().splitlines():
+        m = pin.match(line)
+        if m and m[1] in NUMBER_MAKERS and (m[3] is None or Marker(m[3]).evaluate()):
+            locked[m[1]] = m[2]
+    out = []
+    for name in NUMBER_MAKERS:
+        installed = metadata.version(name)
+        if locked.get(name) != installed:
+            out.append(f"{name} {installed} (the lock has {locked.get(name)})")
+    return out
+
+
+def pytest_runtest_setup(item):
+    """Tests marked `locked` compare with numbers published in the README and docs, which hold
+    for requirements.lock's versions: elsewhere (make test-matrix) they skip, and say why. CI sets
+    DISASM_REQUIRE_LOCK=1, which makes a mismatch a failure instead of a skip."""
+    if item.get_closest_marker("locked") is None:
+        return
+    mismatch = _lock_mismatch()
+    if mismatch:
+        why = "published numbers hold for the locked versions; installed: " + ", ".join(mismatch)
+        if os.environ.get("DISASM_REQUIRE_LOCK") == "1":
+            pytest.fail(why)
+        pytest.skip(why)
 
 
 def scene_of(rows, name="t", px_per_m=1000.0, tolerance_px=3) -> Scene:

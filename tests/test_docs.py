@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from disasm.cli import app
@@ -22,6 +23,7 @@ def test_readme_opens_with_the_two_commands():
     assert [line.split("#")[0].strip() for line in first] == ["make demo", "make test"]
 
 
+@pytest.mark.locked
 def test_readme_console_transcripts_are_real_output(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # `disasm simulate` writes its run folder here
     for block in fenced(ROOT / "README.md", "console"):

@@ -9,7 +9,6 @@ import re
 import signal
 import subprocess
 import sys
-import time
 
 import cv2
 import numpy as np
@@ -39,7 +38,7 @@ def test_vanish_json_shape(tmp_path):
     assert doc["moved"] == ["b6", "b7"] and doc["collapsed"] is True
     assert doc["completed"] is True and doc["error"] is None
     assert doc["thresholds"] == {"moved_m": 0.01, "moved_deg": 5.0}
-    assert doc["mcap"] == str(tmp_path / "run.mcap")
+    assert doc["mcap"] == "run.mcap"  # relative to the run folder
     assert doc["sim_seconds"] > 2 and doc["wall_seconds"] > 0
     for name in ("scene.xml", "manifest.json", "run.mcap", "outcome.json"):
         assert (tmp_path / name).is_file()
@@ -210,10 +209,13 @@ def test_interrupt_closes_the_log_and_exits_130(tmp_path):
     cmd = [sys.executable, "-m", "disasm", "simulate", "c2", "--sequence", "b13,b14,b15,b12",
            "--out", str(tmp_path)]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 60
-    while not (tmp_path / "run.mcap").exists() and time.time() < deadline:
-        time.sleep(0.1)
-    time.sleep(2.0)  # well into the first pull
+    # the process says when the first pull starts (the log is open by then); a pull takes
+    # seconds, so the signal lands inside it however loaded the machine is
+    seen = []
+    while not seen or seen[-1] != "[1/4] b13: pulling\n":
+        line = proc.stderr.readline()
+        assert line, f"the run ended before its first pull: {''.join(seen)}"
+        seen.append(line)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -244,3 +246,23 @@ def test_arm_mode_a_paper_unsafe_block_makes_others_move(tmp_path):
     result = simulate("c2", "-b", "b10", "--out", str(tmp_path), "--json", "--no-images")
     assert result.exit_code == 1
     assert json.loads(result.stdout)["moved"] == ["b6", "b7"]
+
+
+def test_log_lists_a_protobuf_mcap_and_says_what_it_cannot_decode(tmp_path):
+    from mcap.writer import Writer
+
+    path = tmp_path / "other.mcap"
+    with open(path, "wb") as f:
+        writer = Writer(f)
+        writer.start(profile="", library="a protobuf writer")
+        # foxglove.Log as protobuf: level = INFO (field 2, varint), message = "hi" (field 3)
+        schema = writer.register_schema("foxglove.Log", "protobuf", b"\x0a\x00")
+        channel = writer.register_channel("/events", "protobuf", schema)
+        writer.add_message(channel, log_time=1, publish_time=1, data=b"\x10\x02\x1a\x02hi")
+        writer.finish()
+    result = runner.invoke(app, ["log", str(path)])
+    assert result.exit_code == 0, result.output
+    assert result.stderr == (
+        f"{path}: cannot decode /events: protobuf-encoded messages (disasm log reads JSON)\n"
+    )
+    assert re.search(r"/events\s+foxglove.Log\s+1 messages", result.stdout)

@@ -11,6 +11,9 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from importlib import resources
 
+import mujoco
+import numpy as np
+
 from ..scene import Scene
 from .params import DEFAULT, SimParams
 
@@ -28,6 +31,8 @@ OVERVIEW_CAMERA = "overview"
 PX_PER_M_STEP = 100  # the front camera's scale is a whole multiple of this (1 cm = whole pixels)
 CAMERA_DISTANCE_M = 6.0  # the orthographic front camera stands this far in front of the pile
 FLOOR_HALF_SIZE_M = 6.0
+ARM_PARK_M = (0.6, 1.2)  # the arm waits this far left of the front view and in front of the pile
+START_KEY = "start"  # the keyframe that holds a run's start state (scene.xml opens in it)
 
 
 def block_body(name: str) -> str:
@@ -71,6 +76,13 @@ def front_view(scene: Scene, params: SimParams = DEFAULT) -> FrontView:
     x_left = round((cx - w_px / px_per_m / 2) * 100) / 100
     z_top = round((cz + h_px / px_per_m / 2) * 100) / 100
     return FrontView(w_px, h_px, float(px_per_m), x_left, z_top)
+
+
+def arm_park_position(scene: Scene, params: SimParams = DEFAULT) -> tuple[float, float, float]:
+    """Where the arm's platform waits: beyond the left edge of the front camera's frame (so
+    perception never sees it) and in front of the pile."""
+    left = front_view(scene, params).x_left
+    return (left - ARM_PARK_M[0], -ARM_PARK_M[1], 0.0)
 
 
 def _f(*values: float) -> str:
@@ -131,7 +143,7 @@ def build_tree(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> E
                       size=_f(b.w / 2 - inset, scene.depth / 2, b.h / 2 - inset), mass="0",
                       contype="0", conaffinity="0", rgba=_rgba(b.color))  # fmt: skip
     if arm:
-        _add_arm(root, scene)
+        _add_arm(root, scene, arm_park_position(scene, params))
     return root
 
 
@@ -141,8 +153,11 @@ def arm_tree() -> ET.Element:
     return ET.fromstring(text)
 
 
-def _add_arm(root: ET.Element, scene: Scene) -> None:
+def _add_arm(root: ET.Element, scene: Scene, park: tuple[float, float, float]) -> None:
     arm = arm_tree()
+    # the mocap base's own position is where the model starts, so a plain load of scene.xml
+    # (arm upright at zero joints) stands clear of the pile instead of inside b1
+    arm.find("worldbody/body[@name='arm/base']").set("pos", _f(*park))  # type: ignore[union-attr]
     root.find("default").extend(arm.find("default"))  # type: ignore[union-attr]
     root.find("worldbody").extend(arm.find("worldbody"))  # type: ignore[union-attr]
     root.append(arm.find("actuator"))  # type: ignore[arg-type]
@@ -162,6 +177,21 @@ def _cameras(world: ET.Element, scene: Scene, params: SimParams) -> None:
     ET.SubElement(world, "camera", name=OVERVIEW_CAMERA, fovy="45",
                   pos=_f(cx - 0.6 * span, -1.6 * span, cz + 0.9 * span),
                   xyaxes=_f(0.94, -0.34, 0, 0.17, 0.47, 0.87))  # fmt: skip
+
+
+def add_start_keyframe(root: ET.Element, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """Record `data` (a run's start state: blocks, arm base, joints, servo targets) as the
+    model's first keyframe, so that `mj_resetDataKeyframe(model, data, 0)` restores it."""
+
+    def values(a: np.ndarray) -> str:
+        return " ".join(f"{v:.10g}" for v in np.ravel(a))
+
+    key = {"name": START_KEY, "time": "0", "qpos": values(data.qpos), "qvel": values(data.qvel)}
+    if model.nu:
+        key["ctrl"] = values(data.ctrl)
+    if model.nmocap:
+        key["mpos"], key["mquat"] = values(data.mocap_pos), values(data.mocap_quat)
+    ET.SubElement(ET.SubElement(root, "keyframe"), "key", **key)
 
 
 def to_xml(root: ET.Element) -> str:

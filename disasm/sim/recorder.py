@@ -8,6 +8,7 @@ transforms alone animate them in Foxglove.
 from __future__ import annotations
 
 import os
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -42,6 +43,25 @@ def _xyzw(wxyz: np.ndarray) -> dict[str, float]:
 
 def _xyz(v: np.ndarray) -> dict[str, float]:
     return {"x": float(v[0]), "y": float(v[1]), "z": float(v[2])}
+
+
+def _primitive(
+    kind: mujoco.mjtGeom, size: np.ndarray, pos: np.ndarray, quat: np.ndarray, rgba: np.ndarray
+) -> tuple[str, dict[str, Any]] | None:
+    """A geom as a Foxglove primitive ("cubes" or "cylinders"), or None for other shapes."""
+    pose = {"position": _xyz(pos), "orientation": _xyzw(quat)}
+    color = {"r": float(rgba[0]), "g": float(rgba[1]), "b": float(rgba[2]), "a": float(rgba[3])}
+    if kind == mujoco.mjtGeom.mjGEOM_BOX:
+        return "cubes", {"pose": pose, "size": _xyz(2 * size), "color": color}
+    if kind in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
+        # a capsule is drawn as the cylinder that holds it, caps included
+        caps = 2 * size[0] if kind == mujoco.mjtGeom.mjGEOM_CAPSULE else 0.0
+        cylinder = {
+            "pose": pose, "size": _xyz(np.array([2 * size[0], 2 * size[0], 2 * size[1] + caps])),
+            "bottom_scale": 1.0, "top_scale": 1.0, "color": color,
+        }  # fmt: skip
+        return "cylinders", cylinder
+    return None
 
 
 class Recorder:
@@ -98,26 +118,12 @@ class Recorder:
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
                 if m.geom(g).name.startswith(VISUAL_PREFIX):
                     continue  # Foxglove shows the true box, not the camera's inset one
-                kind = m.geom_type[g]
-                size = m.geom_size[g]
-                pose = {"position": _xyz(m.geom_pos[g]), "orientation": _xyzw(m.geom_quat[g])}
-                rgba = m.geom_rgba[g]
-                color = {
-                    "r": float(rgba[0]),
-                    "g": float(rgba[1]),
-                    "b": float(rgba[2]),
-                    "a": float(rgba[3]),
-                }
-                if kind == mujoco.mjtGeom.mjGEOM_BOX:
-                    prims["cubes"].append({"pose": pose, "size": _xyz(2 * size), "color": color})
-                elif kind in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
-                    length = 2 * size[1] + (
-                        2 * size[0] if kind == mujoco.mjtGeom.mjGEOM_CAPSULE else 0
-                    )
-                    prims["cylinders"].append({
-                        "pose": pose, "size": _xyz(np.array([2 * size[0], 2 * size[0], length])),
-                        "bottom_scale": 1.0, "top_scale": 1.0, "color": color,
-                    })  # fmt: skip
+                # by value: under MuJoCo 4 a NumPy integer is never `in` a tuple of enums
+                kind = mujoco.mjtGeom(int(m.geom_type[g]))
+                prim = _primitive(kind, m.geom_size[g], m.geom_pos[g], m.geom_quat[g],
+                                  m.geom_rgba[g])  # fmt: skip
+                if prim is not None:
+                    prims[prim[0]].append(prim[1])
             name = m.body(b).name
             entities.append({
                 "timestamp": stamp(t), "frame_id": name, "id": name, "lifetime": stamp(0.0),

@@ -7,7 +7,6 @@ A run writes a self-describing folder: `scene.xml` (open it with MuJoCo's viewer
 from __future__ import annotations
 
 import json
-import platform
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -15,21 +14,17 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
-import mujoco
-import numpy as np
-
-from .. import __version__
 from ..errors import DisasmError, InputError, Problem
 from ..log import McapLog
+from ..provenance import SCHEMA_VERSION, versions
 from ..scene import Scene
 from .arm import PullPlan
-from .mjcf import build_tree, to_xml
+from .mjcf import add_start_keyframe, build_tree, to_xml
 from .params import DEFAULT, SimParams
 from .recorder import Recorder
 from .world import World
 
 Mode = Literal["arm", "vanish"]
-SCHEMA_VERSION = 1
 
 
 @dataclass(frozen=True)
@@ -76,7 +71,8 @@ class RunOutcome:
             "completed": self.error is None and not self.interrupted,
             "error": self.error,
             "thresholds": {"moved_m": self.params.moved_m, "moved_deg": self.params.moved_deg},
-            "mcap": str(self.mcap) if self.mcap else None,
+            # relative to the run folder, so that a moved or copied folder still points at its log
+            "mcap": self.mcap.name if self.mcap else None,
             "sim_seconds": round(self.sim_seconds, 3),
             "wall_seconds": round(self.wall_seconds, 3),
         }
@@ -113,14 +109,12 @@ def simulate(
     """Take `sequence` off `scene` in order and report which blocks moved at each step."""
     out = out_dir or default_out_dir(scene)
     prepare_out_dir(out)
-    xml = to_xml(build_tree(scene, params, arm=mode == "arm"))
+    world, xml = start_world(scene, params, arm=mode == "arm")
     (out / "scene.xml").write_text(xml)
     manifest = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
-    world = World.from_xml(scene, xml, params)
     plans = {}
     if mode == "arm":
-        world.park_arm()
         # every pull is planned before anything moves: a block out of reach fails at once
         # (plans read only the scene's geometry, and removals only free space)
         plans = {b: world.arm.plan_pull(scene, scene.block(b)) for b in sequence}
@@ -176,6 +170,17 @@ def simulate(
     return result
 
 
+def start_world(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> tuple[World, str]:
+    """The world at a run's start (blocks where the scene puts them, the arm parked in its stowed
+    pose), and its MJCF with that state as the first keyframe: the `scene.xml` users open."""
+    tree = build_tree(scene, params, arm=arm)
+    world = World.from_xml(scene, to_xml(tree), params)
+    if arm:
+        world.park_arm()
+    add_start_keyframe(tree, world.model, world.data)
+    return world, to_xml(tree)
+
+
 def _remove(
     world: World, block: str, mode: Mode, pull_friction: float, plan: PullPlan | None
 ) -> StepOutcome:
@@ -216,8 +221,8 @@ def _manifest(
     pull_friction: float,
 ) -> dict[str, Any]:  # fmt: skip
     return {
-        "disasm": __version__, "mujoco": mujoco.__version__, "numpy": np.__version__,
-        "python": platform.python_version(), "command": command or " ".join(sys.argv),
+        "schema_version": SCHEMA_VERSION, "versions": versions(),
+        "command": command or " ".join(sys.argv),
         "seed": seed, "scene": scene.name, "scene_file": scene.source, "mode": mode,
         "sequence": list(sequence), "pull_friction": pull_friction, "params": params.manifest(),
         "created": time.strftime("%Y-%m-%dT%H:%M:%S"),

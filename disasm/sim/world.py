@@ -15,11 +15,10 @@ import numpy as np
 from ..errors import SimulationError
 from ..scene import Block, Scene
 from .arm import HOLD_FORCE_N, STOW_Q, SUCTION_TOLERANCE_M, Arm, PullPlan
-from .mjcf import block_body, front_view
+from .mjcf import arm_park_position, block_body
 from .params import DEFAULT, SimParams
 
 PARK_Z_M = -50.0  # where removed blocks wait, far below the floor, out of every camera's view
-ARM_PARK_M = (0.6, 1.2)  # the arm waits this far left of the front view and in front of the pile
 PULL_PRIORITY = 1  # the pulled block's contact parameters win over its neighbours' (geom priority)
 
 
@@ -186,9 +185,7 @@ class World:
 
     def park_arm(self) -> None:
         """Stow the arm on its platform, left of and in front of the pile."""
-        # beyond the left edge of the front camera's frame, so perception never sees it
-        left = front_view(self.scene, self.params).x_left
-        self.data.mocap_pos[self.arm.mocap] = (left - ARM_PARK_M[0], -ARM_PARK_M[1], 0.0)
+        self.data.mocap_pos[self.arm.mocap] = arm_park_position(self.scene, self.params)
         self.data.qpos[self.arm.qadr] = STOW_Q
         self.data.ctrl[self.arm.actuators] = STOW_Q
         mujoco.mj_forward(self.model, self.data)

@@ -1,0 +1,66 @@
+"""The scene.xml a run writes opens at rest in plain MuJoCo, in a fresh process: from its start
+keyframe (the run's own start state) and from the model's default state alike."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from disasm.cli import app
+
+# Loads scene.xml with MuJoCo alone, steps 2 s, prints how far each body went (metres).
+PROBE = """
+import json, sys
+import mujoco, numpy as np
+m = mujoco.MjModel.from_xml_path(sys.argv[1])
+d = mujoco.MjData(m)
+if sys.argv[2] == "key":
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+mujoco.mj_forward(m, d)
+start = d.xpos.copy()
+for _ in range(round(2.0 / m.opt.timestep)):
+    mujoco.mj_step(m, d)
+moved = np.linalg.norm(d.xpos - start, axis=1)
+print(json.dumps({"nkey": int(m.nkey), "key": m.key(0).name if m.nkey else None,
+                  "moved": {m.body(b).name: float(moved[b]) for b in range(1, m.nbody)}}))
+"""
+
+
+def probe(xml: Path, start: str) -> dict:
+    out = subprocess.run([sys.executable, "-c", PROBE, str(xml), start], capture_output=True,
+                         text=True, check=True)  # fmt: skip
+    return json.loads(out.stdout)
+
+
+@pytest.fixture(scope="module")
+def arm_scene_xml(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("view")
+    no_display = {"PATH": "", "MUJOCO_GL": "egl"}
+    result = subprocess.run([sys.executable, "-m", "disasm", "view", "c2"], cwd=folder,
+                            capture_output=True, text=True, env=no_display)  # fmt: skip
+    assert result.returncode == 3, result.stderr  # no display: it says where scene.xml is
+    return folder / result.stderr.split("The scene is in ")[1].split(":")[0]
+
+
+@pytest.mark.parametrize("start", ["key", "default"])
+def test_the_arm_scene_opens_at_rest(arm_scene_xml, start):
+    doc = probe(arm_scene_xml, start)
+    assert doc["nkey"] == 1 and doc["key"] == "start"
+    blocks = {n: v for n, v in doc["moved"].items() if n.startswith("block/")}
+    arm = {n: v for n, v in doc["moved"].items() if n.startswith("arm/")}
+    assert len(blocks) == 15 and len(arm) == 9
+    worst = max(doc["moved"], key=doc["moved"].get)
+    assert doc["moved"][worst] < 1e-3, f"{worst} moved {doc['moved'][worst] * 1000:.1f} mm"
+
+
+def test_a_vanish_run_s_scene_xml_opens_at_rest(tmp_path):
+    result = CliRunner().invoke(app, ["simulate", "c3", "-b", "b15", "--mode", "vanish",
+                                      "--no-log", "--out", str(tmp_path)])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    doc = probe(tmp_path / "scene.xml", "key")
+    assert len(doc["moved"]) == 15 and max(doc["moved"].values()) < 1e-3
