@@ -22,7 +22,7 @@ $(STAMP): requirements.lock pyproject.toml
 # Refresh the lock: the newest versions pyproject's ranges allow (dev tools and build tools too),
 # for every platform, with hashes. Re-measure the README's numbers after this.
 lock: setup
-	printf 'setuptools>=68\nwheel>=0.42\n' | $(BIN)/uv pip compile pyproject.toml - --extra dev \
+	tools/build-requires | $(BIN)/uv pip compile pyproject.toml - --extra dev \
 		--universal --python-version 3.11 --generate-hashes --upgrade \
 		--custom-compile-command "make lock" -o requirements.lock
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import platform
 from functools import cache
-from importlib import metadata
 
 from . import __version__
 
@@ -27,6 +26,8 @@ LIBRARIES = {
 
 
 def _installed(distribution: str) -> str | None:
+    from importlib import metadata  # here, not at the top: it costs the CLI's start 30 ms
+
     try:
         return metadata.version(distribution)
     except metadata.PackageNotFoundError:

@@ -9,6 +9,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from mujoco import __version__ as mujoco_version
 from typer.testing import CliRunner
 
 from disasm import paper, report
@@ -16,6 +17,7 @@ from disasm.cli import app
 from disasm.errors import InputError, SceneError
 from disasm.evaluate import Counts, Trial, resolve_suite
 from disasm.log_reader import read_log
+from disasm.provenance import versions
 
 SCENES = Path(__file__).resolve().parent.parent / "scenes"
 runner = CliRunner()
@@ -144,8 +146,12 @@ def without_times(summary: dict) -> dict:
 @pytest.mark.slow
 @pytest.mark.render
 def test_c2_in_vanish_mode_gives_a_matrix_of_15_trials_and_the_papers_b10_collapse(c2_vanish):
-    _, summary = c2_vanish
+    out, summary = c2_vanish
     assert summary["schema_version"] == 1 and summary["suite"] == "c2"
+    # what made it: the installed versions, in the summary and the manifest alike
+    assert summary["versions"] == versions() and summary["versions"]["mujoco"] == mujoco_version
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["schema_version"] == 1 and manifest["versions"] == versions()
     assert (summary["mode"], summary["analyzer"], summary["prediction"]) == (
         "vanish", "qs", "perceived",
     )  # fmt: skip

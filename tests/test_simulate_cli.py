@@ -11,8 +11,10 @@ import subprocess
 import sys
 
 import cv2
+import mujoco
 import numpy as np
 import pytest
+import scipy
 from mcap.reader import make_reader
 from typer.testing import CliRunner
 
@@ -43,6 +45,24 @@ def test_vanish_json_shape(tmp_path):
     for name in ("scene.xml", "manifest.json", "run.mcap", "outcome.json"):
         assert (tmp_path / name).is_file()
     assert json.loads((tmp_path / "outcome.json").read_text())["moved"] == ["b6", "b7"]
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert manifest["schema_version"] == 1
+    # the versions the run really used
+    assert (manifest["versions"]["mujoco"], manifest["versions"]["numpy"]) == (
+        mujoco.__version__, np.__version__,
+    )  # fmt: skip
+    assert manifest["versions"]["opencv"].startswith(cv2.__version__)
+    assert manifest["versions"]["scipy"] == scipy.__version__
+
+
+def test_version_names_disasm_and_its_libraries():
+    result = runner.invoke(app, ["--version"])
+    assert result.exit_code == 0
+    assert re.fullmatch(
+        rf"disasm 0\.1\.0 \(Python [\d.]+, MuJoCo {re.escape(mujoco.__version__)}, NumPy "
+        rf"{re.escape(np.__version__)}, OpenCV [\d.]+, SciPy [\d.]+, mcap [\d.]+; \S+\)\n",
+        result.stdout,
+    )
 
 
 def test_the_mcap_log_reads_back_with_the_foxglove_schemas(tmp_path):

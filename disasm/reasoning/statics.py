@@ -130,7 +130,12 @@ class _Sparse:
     def matrix(self, n_rows: int, n_cols: int) -> Any:  # a scipy sparse array
         from scipy.sparse import coo_array
 
-        return coo_array((self.vals, (self.rows, self.cols)), shape=(n_rows, n_cols)).tocsr()
+        # 32-bit indices, even for a matrix with no entries (a block alone on the ground): SciPy
+        # 1.11-1.12 gave those 64-bit ones, which their HiGHS wrapper rejects (make test-matrix)
+        index = np.int32
+        rows, cols = np.asarray(self.rows, index), np.asarray(self.cols, index)
+        matrix = coo_array((np.asarray(self.vals, float), (rows, cols)), shape=(n_rows, n_cols))
+        return matrix.tocsr()
 
 
 _End = tuple[Interface, tuple[float, float], int, int]  # face, end point, lam column, phi column
