@@ -52,6 +52,18 @@ def _main(
     (Walega et al.), plus simulation."""
 
 
+def _within(low: float, high: float, unit: str) -> Any:
+    """An option callback: the value must be a finite number from `low` to `high` (NaN and the
+    infinities pass click's own range checks, and each of them hung or silenced a run)."""
+
+    def check(value: float | None) -> float | None:
+        if value is not None and not (low <= value <= high):  # NaN fails this too
+            raise typer.BadParameter(f"{value:g} is not a number from {low:g} to {high:g} ({unit})")
+        return value
+
+    return check
+
+
 SceneArg = Annotated[
     str,
     typer.Argument(help="A scene file (.yaml) or a bundled scene: c1, c2, c3.", show_default=False),
@@ -69,7 +81,7 @@ SceneOutOpt = Annotated[
 ]
 WorkersOpt = Annotated[
     int | None,
-    typer.Option(help="Parallel simulation processes (default: the number of cores).", min=1),
+    typer.Option(help="Parallel processes (default and at most: the number of cores).", min=1),
 ]
 PlannerOpt = Annotated[
     str,
@@ -86,11 +98,15 @@ ModeOpt = Annotated[
     typer.Option(help="arm: the arm pulls each block out; vanish: it leaves the world at once."),
 ]
 MovedCmOpt = Annotated[
-    float | None, typer.Option(help="A block moved if displaced more than this (default 1 cm).")
-]
+    float | None,
+    typer.Option(help="A block moved if displaced more than this (default 1 cm; 0.01-100).",
+                 callback=_within(0.01, 100.0, "cm")),
+]  # fmt: skip
 MovedDegOpt = Annotated[
-    float | None, typer.Option(help="... or turned more than this (default 5 degrees).")
-]
+    float | None,
+    typer.Option(help="... or turned more than this (default 5 degrees; 0.01-180).",
+                 callback=_within(0.01, 180.0, "degrees")),
+]  # fmt: skip
 ResolutionOpt = Annotated[
     str | None,
     typer.Option(
@@ -373,7 +389,11 @@ def simulate(
         bool, typer.Option("--keep-going", help="Go on after a step that made blocks move.")
     ] = False,
     pull_friction: Annotated[
-        float, typer.Option(help="Friction of the pulled block against its neighbours (paper: 0).")
+        float,
+        typer.Option(
+            help="Friction of the pulled block against its neighbours (paper: 0; 0-10).",
+            callback=_within(0.0, 10.0, "Coulomb coefficient"),
+        ),
     ] = 0.0,
     moved_cm: MovedCmOpt = None,
     moved_deg: MovedDegOpt = None,
@@ -473,9 +493,19 @@ def perceive(
     out: SceneOutOpt = None,
     as_json: JsonOpt = False,
     noise: Annotated[
-        float, typer.Option(help="Gaussian pixel noise (sigma, 0-255) added to the render.")
+        float,
+        typer.Option(
+            help="Gaussian pixel noise (sigma, 0-255) added to the render.",
+            callback=_within(0.0, 255.0, "grey levels"),
+        ),
     ] = 0.0,
-    blur: Annotated[int, typer.Option(help="Gaussian blur kernel (pixels) applied first.")] = 0,
+    blur: Annotated[
+        int,
+        typer.Option(
+            help="Gaussian blur kernel (pixels, 0-99) applied first.",
+            callback=_within(0, 99, "pixels"),
+        ),
+    ] = 0,
     seed: Annotated[int, typer.Option(help="Seed of the noise.")] = 0,
     sweep: Annotated[
         bool, typer.Option("--sweep", help="Measure relation accuracy over noise, blur and c.")
@@ -888,9 +918,17 @@ def view(scene: SceneArg) -> None:
 
 
 def main() -> None:
-    """Console entry point: `disasm`."""
+    """Console entry point: `disasm`. A usage error is one line, like every other error."""
+    # typer raises click's exceptions, or those of its own copy of click (typer 0.29)
+    usage_error = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
     try:
-        app()
-    except KeyboardInterrupt:
+        code = app(standalone_mode=False)
+    except usage_error as exc:  # a bad or missing option or argument
+        ctx = getattr(exc, "ctx", None)
+        where = ctx.command_path if ctx is not None else "disasm"
+        typer.echo(f"{where}: {exc.format_message()} (see {where} --help)", err=True)
+        sys.exit(exc.exit_code)
+    except (KeyboardInterrupt, typer.Abort):
         typer.echo("interrupted", err=True)
         sys.exit(EXIT_INTERRUPTED)
+    sys.exit(code if isinstance(code, int) else 0)

@@ -10,7 +10,6 @@ on how many workers ran: the same scenes and seed give the same summary.
 from __future__ import annotations
 
 import glob
-import os
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -21,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 from .errors import InputError, Problem
 from .paper import PD_TARGETS, Comparison, compare_all, paper_pd
-from .parallel import parallel_map
+from .parallel import parallel_map, usable_cores
 from .planners import get_planner
 from .planning import Plan, pile_dec
 from .provenance import SCHEMA_VERSION, versions
@@ -423,9 +422,7 @@ def predict_task(task: PredictTask) -> Predicted:
 
 def default_workers() -> int:
     """The cores this process may use."""
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return os.cpu_count() or 1
+    return usable_cores()
 
 
 # ----------------------------------------------------------------------------- the experiment

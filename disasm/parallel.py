@@ -10,6 +10,7 @@ retried: tasks are deterministic, so a task whose worker was lost is simply run 
 from __future__ import annotations
 
 import multiprocessing
+import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, TypeVar
@@ -17,6 +18,13 @@ from typing import Any, TypeVar
 from .errors import EnvironmentProblem
 
 T = TypeVar("T")
+
+
+def usable_cores() -> int:
+    """The cores this process may use."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1
 
 
 def parallel_map(
@@ -34,6 +42,8 @@ def parallel_map(
     """
     if cluster is not None:
         return _on_cluster(fn, items, cluster, on_done, weight)
+    # more processes than cores only slow the runs down (and `--workers 1000` started 20)
+    workers = min(workers, usable_cores())
     results: list[Any] = [None] * len(items)
     if workers <= 1 or len(items) <= 1:
         for i, item in enumerate(items):

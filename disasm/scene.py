@@ -27,6 +27,22 @@ DEFAULT_TOLERANCE_PX = 3
 DEFAULT_FRICTION = 0.5
 CONTACT_EPS_M = 1e-6  # faces closer than this touch; overlaps thinner than this are not overlaps
 MAX_BITMAP_PIXELS = 40_000_000  # beyond this the bitmap would not fit comfortably in memory
+MAX_FILE_BYTES = 5_000_000  # a scene of 10 000 blocks is 1 MB; more is not a pile but a mistake
+MAX_NAME_CHARS = 64  # names become folder names (runs/.../trials/c1/b3)
+
+# Physical ranges, (low, high, unit): beyond them MuJoCo stalls (mass 1e308), fails (1e-300)
+# or the pile is no carton pile at all. The message quotes the range.
+RANGES = {
+    "mass": (1e-3, 1e4, "kg"),
+    "size": (1e-3, 100.0, "m"),
+    "position": (-1000.0, 1000.0, "m"),
+    "depth": (1e-3, 100.0, "m"),
+    "px_per_m": (10.0, 1e6, "pixels per metre"),
+    "friction": (0.0, 10.0, "Coulomb coefficient"),
+}
+MAX_TOLERANCE_PX = 1000
+# YAML 1.1 reads `1e-3` (no dot) as text; a number is what the user meant
+_NUMBER_TEXT = re.compile(r"[-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?")
 
 # Carton-like colours, distinct enough for a segmenter that relies on colour.
 PALETTE = (
@@ -35,8 +51,9 @@ PALETTE = (
 )  # fmt: skip
 
 _COMPOSER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when present: 3x faster
-_NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
-_COLOR_RE = re.compile(r"^#[0-9a-fA-F]{6}$")
+# \Z, not $: `$` also matches before a final newline, and "ground\n" must not pass
+_NAME_RE = re.compile(rf"[A-Za-z][A-Za-z0-9_\-]{{0,{MAX_NAME_CHARS - 1}}}\Z")
+_COLOR_RE = re.compile(r"#[0-9a-fA-F]{6}\Z")
 
 _TOP_KEYS = {
     "name": True, "blocks": True, "description": False, "depth": False,
@@ -137,6 +154,10 @@ def load_scene(arg: str | Path) -> Scene:
     path = resolve_scene(str(arg))
     label = str(arg) if Path(str(arg)).is_file() else f"{arg} ({path})"
     try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            message = f"the file is {size:,} bytes; a scene file may have {MAX_FILE_BYTES:,}"
+            raise SceneError([Problem(label, "", message)])
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError([Problem(label, "", f"cannot read the file: {exc}")]) from None
@@ -159,7 +180,12 @@ class _Reader:
         self.problems.append(Problem(f"{self.source}:{line}", path, message))
 
     def scalar(self, node: yaml.Node) -> Any:
-        return self._constructor.construct_object(node, deep=True)
+        """The node's value, or UNREADABLE when YAML cannot construct it (a tag such as
+        `!!float abc`, `!foo`, `!!timestamp 2001-99-99`, `!!python/name:`, a merge key)."""
+        try:
+            return self._constructor.construct_object(node, deep=True)
+        except Exception:  # the constructor raises many types, per tag
+            return UNREADABLE
 
     def mapping(
         self, node: yaml.Node, path: str, keys: dict[str, bool], what: str
@@ -187,23 +213,32 @@ class _Reader:
                 self.add(node, sub, f"missing; {what} needs '{key}'")
         return out
 
-    def number(self, node: yaml.Node, path: str, unit: str, positive: bool = True) -> float | None:
+    def number(self, node: yaml.Node, path: str, limits: str) -> float | None:
+        """A finite number within RANGES[limits]; the message gives the range."""
+        low, high, unit = RANGES[limits]
         value = self.scalar(node) if isinstance(node, yaml.ScalarNode) else None
-        kind = "a positive number" if positive else "a number"
+        if isinstance(value, str) and _NUMBER_TEXT.fullmatch(value.strip()):
+            value = float(value)
+        expected = f"a number from {low:g} to {high:g} ({unit})"
         if isinstance(value, bool) or not isinstance(value, int | float):
-            self.add(node, path, f"expected {kind} ({unit}), got {_describe(node)}")
+            self.add(node, path, f"expected {expected}, got {_describe(node)}")
             return None
-        if not math.isfinite(value) or (positive and value <= 0):
-            self.add(node, path, f"expected {kind} ({unit}), got {value}")
+        try:
+            value = float(value)  # an integer of 310 digits does not fit
+        except OverflowError:
+            value = math.inf
+        if not (low <= value <= high):  # NaN fails this too
+            self.add(node, path, f"expected {expected}, got {_shorten(node.value)}")
             return None
-        return float(value)
+        return value
 
-    def integer(self, node: yaml.Node, path: str, minimum: int, unit: str) -> int | None:
+    def integer(
+        self, node: yaml.Node, path: str, minimum: int, maximum: int, unit: str
+    ) -> int | None:
         value = self.scalar(node) if isinstance(node, yaml.ScalarNode) else None
-        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            self.add(
-                node, path, f"expected a whole number ≥ {minimum} ({unit}), got {_describe(node)}"
-            )
+        if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value <= maximum:
+            expected = f"a whole number from {minimum} to {maximum} ({unit})"
+            self.add(node, path, f"expected {expected}, got {_describe(node)}")
             return None
         return value
 
@@ -217,6 +252,13 @@ class _Reader:
         return value
 
 
+UNREADABLE = object()  # a scalar YAML could not construct
+
+
+def _shorten(text: str, limit: int = 40) -> str:
+    return text if len(text) <= limit else f"{text[:limit]}… ({len(text)} characters)"
+
+
 def _describe(node: yaml.Node) -> str:
     if isinstance(node, yaml.MappingNode):
         return "a mapping"
@@ -224,7 +266,9 @@ def _describe(node: yaml.Node) -> str:
         return "a list"
     if node.tag.endswith(":null"):
         return "nothing"
-    return repr(node.value)
+    shown = _shorten(node.value)
+    # a local tag (`!foo 0`) is named: the value alone would look fine
+    return f"{shown!r} tagged {node.tag}" if node.tag.startswith("!") else repr(shown)
 
 
 def parse_scene(text: str, source: str) -> Scene:
@@ -266,24 +310,23 @@ def _read_settings(reader: _Reader, top: dict[str, yaml.Node]) -> dict[str, Any]
     out: dict[str, Any] = {}
     if "name" in top:
         out["name"] = reader.text(
-            top["name"], "name", _NAME_RE, "a scene name (letters, digits, _ or -)"
+            top["name"],
+            "name",
+            _NAME_RE,
+            f"a scene name (a letter, then letters, digits, _ or -; at most {MAX_NAME_CHARS})",
         )
     if "description" in top:
         out["description"] = reader.text(top["description"], "description", None, "a text")
     if "depth" in top:
-        out["depth"] = reader.number(top["depth"], "depth", "m")
+        out["depth"] = reader.number(top["depth"], "depth", "depth")
     if "px_per_m" in top:
-        out["px_per_m"] = reader.number(top["px_per_m"], "px_per_m", "pixels per metre")
+        out["px_per_m"] = reader.number(top["px_per_m"], "px_per_m", "px_per_m")
     if "tolerance_px" in top:
         out["tolerance_px"] = reader.integer(
-            top["tolerance_px"], "tolerance_px", 2, "pixels; 2 means touching"
+            top["tolerance_px"], "tolerance_px", 2, MAX_TOLERANCE_PX, "pixels; 2 means touching"
         )
     if "friction" in top:
-        out["friction"] = reader.number(
-            top["friction"], "friction", "Coulomb coefficient", positive=False
-        )
-        if out["friction"] is not None and out["friction"] < 0:
-            reader.add(top["friction"], "friction", f"expected a number ≥ 0, got {out['friction']}")
+        out["friction"] = reader.number(top["friction"], "friction", "friction")
     return out
 
 
@@ -312,7 +355,10 @@ def _read_block(reader: _Reader, node: yaml.Node, path: str, index: int) -> Bloc
     before = len(reader.problems)
     if "name" in keys:
         values["name"] = reader.text(
-            keys["name"], f"{path}.name", _NAME_RE, "a block name (letters, digits, _ or -)"
+            keys["name"],
+            f"{path}.name",
+            _NAME_RE,
+            f"a block name (a letter, then letters, digits, _ or -; at most {MAX_NAME_CHARS})",
         )
         if values["name"] == GROUND:
             reader.add(
@@ -320,11 +366,11 @@ def _read_block(reader: _Reader, node: yaml.Node, path: str, index: int) -> Bloc
                 f"{path}.name",
                 f"'{GROUND}' is reserved for the floor; choose another name",
             )
-    for key, positive in (("x", False), ("z", False), ("w", True), ("h", True)):
+    for key, limits in (("x", "position"), ("z", "position"), ("w", "size"), ("h", "size")):
         if key in keys:
-            values[key] = reader.number(keys[key], f"{path}.{key}", "m", positive=positive)
+            values[key] = reader.number(keys[key], f"{path}.{key}", limits)
     if "mass" in keys:
-        values["mass"] = reader.number(keys["mass"], f"{path}.mass", "kg")
+        values["mass"] = reader.number(keys["mass"], f"{path}.mass", "mass")
     color = PALETTE[index % len(PALETTE)]
     if "color" in keys:
         color = (

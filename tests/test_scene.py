@@ -63,16 +63,16 @@ def test_unknown_top_level_key_suggests_the_near_miss():
 def test_wrong_type_says_what_was_expected():
     text = "name: t\nblocks:\n  - {name: b1, x: 0, z: 0, w: 0.2, h: 0.2, mass: heavy}\n"
     assert problems(text) == [
-        "x.yaml:3 blocks[0].mass: expected a positive number (kg), got 'heavy'"
+        "x.yaml:3 blocks[0].mass: expected a number from 0.001 to 10000 (kg), got 'heavy'"
     ]
 
 
 @pytest.mark.parametrize(
     ("field", "value", "message"),
     [
-        ("w", "0", "blocks[0].w: expected a positive number (m), got 0"),
-        ("h", "-0.1", "blocks[0].h: expected a positive number (m), got -0.1"),
-        ("mass", "0", "blocks[0].mass: expected a positive number (kg), got 0"),
+        ("w", "0", "blocks[0].w: expected a number from 0.001 to 100 (m), got 0"),
+        ("h", "-0.1", "blocks[0].h: expected a number from 0.001 to 100 (m), got -0.1"),
+        ("mass", "0", "blocks[0].mass: expected a number from 0.001 to 10000 (kg), got 0"),
     ],
 )
 def test_non_positive_sizes_and_masses(field, value, message):
@@ -167,7 +167,8 @@ def test_cli_reports_scene_problems_as_lines_with_exit_code_2(tmp_path):
     result = runner.invoke(app, ["plan", str(bad)])
     assert result.exit_code == 2
     assert (
-        result.stderr == f"{bad}:3 blocks[0].mass: expected a positive number (kg), got 'heavy'\n"
+        result.stderr
+        == f"{bad}:3 blocks[0].mass: expected a number from 0.001 to 10000 (kg), got 'heavy'\n"
     )
     assert result.stdout == ""
     assert "Traceback" not in result.output

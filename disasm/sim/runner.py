@@ -14,6 +14,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
+import mujoco
+
 from ..errors import DisasmError, InputError, Problem
 from ..log import McapLog
 from ..provenance import SCHEMA_VERSION, versions
@@ -126,6 +128,7 @@ def simulate(
     collapsed = interrupted = False
     error: str | None = None
     start = time.perf_counter()
+    restore_warnings = _warnings_into(world)
     try:
         world.check_at_rest()
         world.note("pile at rest")
@@ -154,6 +157,7 @@ def simulate(
         world.note(f"stopped: {error}", "error")
         raise
     finally:
+        restore_warnings()
         result = RunOutcome(
             scene.name, mode, tuple(sequence), tuple(steps), collapsed, interrupted, out, mcap,
             world.time, time.perf_counter() - start, params, error,
@@ -168,6 +172,15 @@ def simulate(
     if interrupted:
         raise KeyboardInterrupt
     return result
+
+
+def _warnings_into(world: World) -> Callable[[], None]:
+    """MuJoCo's warnings become events of the run (in its log, inside its folder), instead of
+    lines on stderr and a MUJOCO_LOG.TXT in whatever folder the user stood in. Returns the
+    function that puts the previous handler back."""
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda message: world.note(f"MuJoCo: {message.strip()}", "warning"))
+    return lambda: mujoco.set_mju_user_warning(previous)
 
 
 def start_world(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> tuple[World, str]:

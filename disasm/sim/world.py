@@ -19,6 +19,9 @@ from .mjcf import arm_park_position, block_body
 from .params import DEFAULT, SimParams
 
 PARK_Z_M = -50.0  # where removed blocks wait, far below the floor, out of every camera's view
+# MuJoCo's warnings for a state that went NaN, infinite or huge (it then resets the state)
+_DIVERGED = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+             mujoco.mjtWarning.mjWARN_BADQACC)  # fmt: skip
 PULL_PRIORITY = 1  # the pulled block's contact parameters win over its neighbours' (geom priority)
 
 
@@ -58,6 +61,7 @@ class World:
     on_step: Callable[[World], None] | None = None  # called after every physics step (logging)
     events: list[Event] = field(default_factory=list)
     arm_contacts: list[tuple[float, str, str]] = field(default_factory=list)  # (t, arm geom, block)
+    steps_done: int = 0  # physics steps taken (unlike data.time, never reset by MuJoCo)
     _arm: Arm | None = None
 
     @property
@@ -99,8 +103,18 @@ class World:
     # ------------------------------------------------------------------------- running
 
     def step(self, n: int = 1) -> None:
+        warning = self.data.warning
         for _ in range(n):
             mujoco.mj_step(self.model, self.data)
+            if any(warning[w].number for w in _DIVERGED):
+                # MuJoCo has reset the state (time back to 0): a run that went on would loop
+                # forever in any `while time < end` and flood MUJOCO_LOG.TXT
+                raise SimulationError(
+                    f"the simulation of {self.scene.name} became unstable (NaN or huge values) "
+                    f"at t = {self.steps_done * self.model.opt.timestep:.3f} s; check the "
+                    "scene's masses, sizes and friction and the options given"
+                )
+            self.steps_done += 1
             if self.on_step is not None:
                 self.on_step(self)
 

@@ -1,0 +1,114 @@
+"""Hostile scene files (issue 12): each gives one clear line and exit 2, never a traceback."""
+# ruff: noqa: E501 - the table of cases reads best one case a line
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from disasm.cli import app
+from disasm.scene import MAX_FILE_BYTES, parse_scene
+
+runner = CliRunner()
+GOOD = "{name: b1, x: 0, z: 0, w: 0.2, h: 0.2, mass: 1}"
+
+
+def plan(tmp_path, text: str):
+    path = tmp_path / "hostile.yaml"
+    path.write_text(text)
+    return runner.invoke(app, ["plan", str(path)]), path
+
+
+def one_block(**fields: str) -> str:
+    row = {"name": "b1", "x": "0", "z": "0", "w": "0.2", "h": "0.2", "mass": "1", **fields}
+    return "name: t\nblocks:\n  - {" + ", ".join(f"{k}: {v}" for k, v in row.items()) + "}\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (one_block(x="!!float abc"), "blocks[0].x: expected a number from -1000 to 1000 (m), got 'abc'"),
+        (one_block(mass="!foo 0"), "blocks[0].mass: expected a number from 0.001 to 10000 (kg), got '0' tagged !foo"),
+        (one_block(mass="!!timestamp 2001-99-99"), "blocks[0].mass: expected a number from 0.001 to 10000 (kg), got '2001-99-99'"),
+        (one_block(w="1" + "0" * 309), "blocks[0].w: expected a number from 0.001 to 100 (m), got 1000000000000000000000000000000000000000… (310 characters)"),
+        (one_block(mass="1.0e-300"), "blocks[0].mass: expected a number from 0.001 to 10000 (kg), got 1.0e-300"),
+        (one_block(mass="1.0e308"), "blocks[0].mass: expected a number from 0.001 to 10000 (kg), got 1.0e308"),
+        (one_block(mass=".nan"), "blocks[0].mass: expected a number from 0.001 to 10000 (kg), got .nan"),
+        (one_block(name='"ground\\n"'), "blocks[0].name: expected a block name"),
+        (one_block(name="b" * 65), "blocks[0].name: expected a block name"),
+        ("name: t\nfriction: 1.0e300\nblocks:\n  - " + GOOD + "\n", "friction: expected a number from 0 to 10 (Coulomb coefficient), got 1.0e300"),
+        ("name: t\ntolerance_px: 100000\nblocks:\n  - " + GOOD + "\n", "tolerance_px: expected a whole number from 2 to 1000"),
+        ("name: t\nblocks:\n  - " + GOOD + "\n  - {<<: {a: 1}, name: b2}\n", "blocks[1]: keys must be names, got '<<'"),
+        ("name: t\n!!python/name:os.system : 1\nblocks:\n  - " + GOOD + "\n", "keys must be names"),
+    ],
+)  # fmt: skip
+def test_a_hostile_value_is_one_line_and_exit_2(tmp_path, text, message):
+    result, path = plan(tmp_path, text)
+    assert result.exit_code == 2, result.output
+    assert isinstance(result.exception, SystemExit)  # a clean exit, no other exception
+    (line,) = [ln for ln in result.stderr.splitlines() if message in ln]
+    assert line.startswith(f"{path}:")
+
+
+def test_yaml_1_1_exponents_without_a_dot_are_numbers():
+    scene = parse_scene(one_block(mass="1e-3", w="2e-1"), "x.yaml")
+    assert scene.blocks[0].mass == 0.001 and scene.blocks[0].w == 0.2
+
+
+def test_a_scene_file_beyond_the_size_cap_is_refused_before_it_is_read(tmp_path):
+    result, path = plan(tmp_path, "# " + "x" * MAX_FILE_BYTES + "\n")
+    assert result.exit_code == 2
+    assert result.stderr == (
+        f"{path}: the file is {MAX_FILE_BYTES + 3:,} bytes; a scene file may have "
+        f"{MAX_FILE_BYTES:,}\n"
+    )
+
+
+def run_main(monkeypatch, capsys, *args: str) -> tuple[int, str]:
+    """The console entry point itself (usage errors are formatted there, not by typer)."""
+    from disasm.cli import main
+
+    monkeypatch.setattr("sys.argv", ["disasm", *args])
+    with pytest.raises(SystemExit) as exit_info:
+        main()
+    return exit_info.value.code, capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("simulate", "c2", "-b", "b10", "--pull-friction", "nan"), "disasm simulate: Invalid value for '--pull-friction': nan is not a number from 0 to 10 (Coulomb coefficient) (see disasm simulate --help)"),
+        (("simulate", "c2", "-b", "b10", "--pull-friction", "-1"), "disasm simulate: Invalid value for '--pull-friction': -1 is not a number from 0 to 10 (Coulomb coefficient)"),
+        (("simulate", "c2", "-b", "b10", "--moved-cm", "nan", "--moved-deg", "nan"), "disasm simulate: Invalid value for '--moved-cm': nan is not a number from 0.01 to 100 (cm)"),
+        (("simulate", "c2", "-b", "b10", "--moved-cm", "-1"), "disasm simulate: Invalid value for '--moved-cm': -1 is not a number from 0.01 to 100 (cm)"),
+        (("evaluate", "c2", "--moved-deg", "inf"), "disasm evaluate: Invalid value for '--moved-deg': inf is not a number from 0.01 to 180 (degrees)"),
+        (("perceive", "c2", "--noise", "-1"), "disasm perceive: Invalid value for '--noise': -1 is not a number from 0 to 255 (grey levels)"),
+        (("perceive", "c2", "--noise", "nan"), "disasm perceive: Invalid value for '--noise': nan is not a number from 0 to 255 (grey levels)"),
+        (("perceive", "c2", "--blur", "-3"), "disasm perceive: Invalid value for '--blur': -3 is not a number from 0 to 99 (pixels)"),
+        (("perceive", "c2", "--blur", "100001"), "disasm perceive: Invalid value for '--blur': 100001 is not a number from 0 to 99 (pixels)"),
+        (("plan", "c2", "--bogus"), "disasm plan: No such option: --bogus (see disasm plan --help)"),
+    ],
+)  # fmt: skip
+def test_a_bad_option_is_one_line_and_exit_2(monkeypatch, capsys, tmp_path, args, message):
+    monkeypatch.chdir(tmp_path)
+    code, err = run_main(monkeypatch, capsys, *args)
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith(message), err
+    assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_a_run_that_goes_unstable_stops_with_an_error_instead_of_hanging(tmp_path, monkeypatch):
+    """`--pull-friction nan` used to loop for ever: MuJoCo resets data.time on NaN."""
+    from disasm.errors import SimulationError
+    from disasm.scene import load_scene
+    from disasm.sim.runner import simulate
+
+    monkeypatch.chdir(tmp_path)  # MuJoCo would write MUJOCO_LOG.TXT here
+    with pytest.raises(SimulationError, match="became unstable"):
+        simulate(load_scene("c2"), ["b13"], mode="arm", out_dir=tmp_path / "run",
+                 pull_friction=float("nan"), images=False)  # fmt: skip
+    outcome = json.loads((tmp_path / "run" / "outcome.json").read_text())
+    assert outcome["completed"] is False and "became unstable" in outcome["error"]
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
