@@ -24,7 +24,10 @@ if TYPE_CHECKING:  # annotations only: the modules load lazily, where they are n
     from .scene import Scene
     from .sim.params import SimParams
 
-MIN_IMAGE_PX, MAX_IMAGE_PX = 64, 4096  # the upper bound keeps one frame under 50 MB
+MIN_IMAGE_PX, MAX_IMAGE_PX = 64, 4096
+# what `evaluate` writes into its folder, cleared before a new evaluation there
+EVALUATION_FILES = ("summary.json", "report.md", "manifest.json", "matrix_*.png", "analyzers.png",
+                    "trials", "pd")  # fmt: skip  # the upper bound keeps one frame under 50 MB
 
 app = typer.Typer(
     help="Which blocks of a pile can a robot pull out without a collapse? "
@@ -209,8 +212,14 @@ def plan(
         raise _fail(exc) from None
     if target is not None and result.sequence is None:
         if result.exhausted:
-            typer.echo(f"{planner} gave up: {result.note.removeprefix('budget: ')} used, no "
-                       "answer (raise --max-calls or --max-seconds)", err=True)  # fmt: skip
+            used = result.note.removeprefix("budget: ")
+            hint = (
+                "PD keeps every failed sequence in memory, so it stops at a million; "
+                "--planner optimal gives the same answer with far fewer"
+                if used.endswith(" sequences")
+                else "raise --max-calls or --max-seconds"
+            )
+            typer.echo(f"{planner} gave up: {used} used, no answer ({hint})", err=True)
         raise typer.Exit(EXIT_NO)
 
 
@@ -634,7 +643,10 @@ def evaluate(
 
         params = with_thresholds(DEFAULT, moved_cm, moved_deg)
         folder = out or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}_evaluate"
-        prepare_out_dir(folder)
+        stale = prepare_out_dir(folder, EVALUATION_FILES)
+        if stale:
+            typer.echo(f"removed what an earlier evaluation left in {folder}: "
+                       f"{', '.join(stale)}", err=True)  # fmt: skip
         request = ev.Request(
             suite, tuple(specs), mode, chosen, geometry, folder, workers or ev.default_workers(),
             seed, params, images, pd_budget, planner, cluster,
@@ -917,10 +929,22 @@ def view(scene: SceneArg) -> None:
     mujoco.viewer.launch(world.model, world.data)
 
 
+def _terminate_like_interrupt() -> None:
+    """SIGTERM (what `kill` and schedulers send) ends a command as Ctrl-C does: logs closed,
+    outcome written as interrupted, exit 130."""
+    import signal
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, interrupt)
+
+
 def main() -> None:
     """Console entry point: `disasm`. A usage error is one line, like every other error."""
     # typer raises click's exceptions, or those of its own copy of click (typer 0.29)
     usage_error = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
+    _terminate_like_interrupt()
     try:
         code = app(standalone_mode=False)
     except usage_error as exc:  # a bad or missing option or argument

@@ -18,6 +18,7 @@ EXIT_NO = 1
 EXIT_BAD_INPUT = 2
 EXIT_ENVIRONMENT = 3
 EXIT_INTERRUPTED = 130
+MAX_PROBLEM_LINES = 20  # a file with a million mistakes prints 20 of them and the count
 
 
 @dataclass(frozen=True)
@@ -52,7 +53,9 @@ class InputError(DisasmError):
         super().__init__("\n".join(str(p) for p in self.problems))
 
     def lines(self) -> list[str]:
-        return [str(p) for p in self.problems]
+        shown = [str(p) for p in self.problems[:MAX_PROBLEM_LINES]]
+        more = len(self.problems) - len(shown)
+        return shown + ([f"… and {more:,} more problems"] if more else [])
 
 
 class SceneError(InputError):

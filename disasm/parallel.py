@@ -53,7 +53,10 @@ def parallel_map(
         return results
     order = sorted(range(len(items)), key=lambda i: -weight(items[i]) if weight else 0)
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    pool_of = ProcessPoolExecutor(
+        max_workers=workers, mp_context=ctx, initializer=_die_with, initargs=(os.getpid(),)
+    )
+    with pool_of as pool:
         futures = {pool.submit(fn, items[i]): i for i in order}
         try:
             for future in as_completed(futures):
@@ -65,6 +68,20 @@ def parallel_map(
                 future.cancel()
             raise
     return results
+
+
+def _die_with(parent: int) -> None:
+    """In each worker: end when the parent is gone (killed, even by SIGKILL, which leaves it no
+    chance to stop its workers), instead of simulating on for nobody."""
+    import threading
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="disasm-parent-watch").start()
 
 
 # a task that raised is tried again this many times; one whose worker died is rescheduled by

@@ -11,6 +11,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from .atomic import write_text
 from .errors import InputError, Problem
 from .figures import _bgr, draw_bitmap, write_png
 from .provenance import SCHEMA_VERSION
@@ -75,4 +76,4 @@ def write_perception(folder: Path, doc: PerceptionDoc) -> None:
     caption = f"{doc.scene.name}: what the front camera sees, segmented (arrow: lies_on)"
     draw_bitmap(doc.perception.bitmap, doc.relations, colors, folder / "labels.png", caption,
                 background=doc.rgb)  # fmt: skip
-    (folder / "relations.json").write_text(json.dumps(doc.summary, indent=1) + "\n")
+    write_text(folder / "relations.json", json.dumps(doc.summary, indent=1) + "\n")

@@ -77,16 +77,22 @@ class Counted:
         return self.analyzer.falls(pile, block)
 
 
+# PD keeps every failed sequence (line 9/12, and for line 8's test): about 200 bytes each, so a
+# million is 200 MB. Without a bound a 20-block tower grew to 24 GB; pass None to lift it.
+DEFAULT_MAX_SEQUENCES = 1_000_000
+
+
 def pile_dec(
     b: str, pile: Pile, analyzer: Analyzer, all_solutions: bool = False,
-    max_calls: int | None = None, max_sequences: int | None = None, keep_failed: bool = True,
-    max_seconds: float | None = None,
+    max_calls: int | None = None, max_sequences: int | None = DEFAULT_MAX_SEQUENCES,
+    keep_failed: bool = True, max_seconds: float | None = None,
 ) -> Plan:  # fmt: skip
     """Alg. 4 PILEDEC(b): a shortest safe sequence ending in b, or None when there is none.
 
     Budgets (not in the paper, whose PD always runs to the end): `max_calls` bounds the
     analyzer calls, `max_sequences` the sequences looked at (line 7; most are pruned at line 8
-    without a call, but there are |fall|! of them). When either runs out the plan says
+    without a call, but there are |fall|! of them; by default DEFAULT_MAX_SEQUENCES, which
+    bounds the memory the failed list takes). When either runs out the plan says
     `exhausted`, with no sequence unless one of the length being searched was already found
     (then it is a shortest one, and `solutions` may be incomplete). `keep_failed=False` leaves
     the failed list out of the plan: it can hold millions of sequences.

@@ -14,6 +14,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from .atomic import write_text
 from .evaluate import Config, Evaluation, PdRun, Trial
 from .figures import write_png
 from .paper import VERDICTS, paper_pd
@@ -460,7 +461,7 @@ def write_report(
     if len(ev.analyzers) > 1:
         draw_comparison(ev, folder / "analyzers.png")
         written.append(folder / "analyzers.png")
-    (folder / "report.md").write_text(report_markdown(ev, wall_s, runs))
+    write_text(folder / "report.md", report_markdown(ev, wall_s, runs))
     manifest = {
         "schema_version": SCHEMA_VERSION,
         "versions": versions(),
@@ -471,6 +472,6 @@ def write_report(
         "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
         "params": params,
     }
-    (folder / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
-    (folder / "summary.json").write_text(json.dumps(ev.summary(), indent=2) + "\n")
+    write_text(folder / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    write_text(folder / "summary.json", json.dumps(ev.summary(), indent=2) + "\n")
     return [*written, folder / "report.md", folder / "manifest.json", folder / "summary.json"]

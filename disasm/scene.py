@@ -29,6 +29,7 @@ CONTACT_EPS_M = 1e-6  # faces closer than this touch; overlaps thinner than this
 MAX_BITMAP_PIXELS = 40_000_000  # beyond this the bitmap would not fit comfortably in memory
 MAX_FILE_BYTES = 5_000_000  # a scene of 10 000 blocks is 1 MB; more is not a pile but a mistake
 MAX_NAME_CHARS = 64  # names become folder names (runs/.../trials/c1/b3)
+MAX_BLOCKS = 2000  # the geometry checks compare every pair of blocks
 
 # Physical ranges, (low, high, unit): beyond them MuJoCo stalls (mass 1e308), fails (1e-300)
 # or the pile is no carton pile at all. The message quotes the range.
@@ -338,6 +339,9 @@ def _read_blocks(reader: _Reader, node: yaml.Node | None, root: yaml.Node) -> li
         return []
     if not node.value:
         reader.add(node, "blocks", "the list is empty; a scene needs at least one block")
+        return []
+    if len(node.value) > MAX_BLOCKS:
+        reader.add(node, "blocks", f"{len(node.value):,} blocks; a scene may have {MAX_BLOCKS:,}")
         return []
     blocks: list[Block] = []
     for i, item in enumerate(node.value):

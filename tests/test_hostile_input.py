@@ -112,3 +112,93 @@ def test_a_run_that_goes_unstable_stops_with_an_error_instead_of_hanging(tmp_pat
     outcome = json.loads((tmp_path / "run" / "outcome.json").read_text())
     assert outcome["completed"] is False and "became unstable" in outcome["error"]
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_pd_on_a_tall_tower_stops_at_its_default_budget_and_says_so(tmp_path):
+    """A 20-block tower grew PD's failed list to 24 GB; now a million sequences bound it."""
+    rows = [f"  - {{name: b{i + 1}, x: 0, z: {i / 10:.1f}, w: 0.3, h: 0.1, mass: 1}}"
+            for i in range(20)]  # fmt: skip
+    result, _ = plan(tmp_path, "name: tower\nblocks:\n" + "\n".join(rows) + "\n")
+    assert result.exit_code == 0  # the survey: only b20 comes off at once
+    path = tmp_path / "hostile.yaml"
+    result = runner.invoke(app, ["plan", str(path), "--target", "b1"])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        "pd gave up: 1000000 sequences used, no answer (PD keeps every failed sequence in "
+        "memory, so it stops at a million; --planner optimal gives the same answer with far "
+        "fewer)\n"
+    )
+    result = runner.invoke(app, ["plan", str(path), "--target", "b1", "--planner", "optimal"])
+    assert result.exit_code == 0 and "sequence: b20 -> b19 ->" in result.stdout
+
+
+def test_a_file_with_many_mistakes_prints_twenty_and_the_count(tmp_path):
+    rows = [f"  - {{name: b{i}, x: {i}, z: 5, w: 0.1, h: 0.1, mass: 1}}" for i in range(50)]
+    result, _ = plan(tmp_path, "name: f\nblocks:\n" + "\n".join(rows) + "\n")
+    lines = result.stderr.splitlines()
+    assert result.exit_code == 2 and len(lines) == 21
+    assert lines[-1] == "… and 31 more problems"  # 50 blocks in the air, a bitmap too large
+
+
+def _start(args: list[str], until: str):
+    """Start `python -m disasm ARGS` and return it once a stderr line starts with `until`."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "disasm", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    seen = []
+    while not seen or not seen[-1].startswith(until):
+        line = proc.stderr.readline()
+        assert line, f"ended before '{until}': {''.join(seen)}"
+        seen.append(line)
+    return proc
+
+
+@pytest.mark.slow
+def test_sigterm_closes_the_log_like_ctrl_c(tmp_path):
+    import signal
+
+    from mcap.reader import make_reader
+
+    proc = _start(["simulate", "c2", "--sequence", "b13,b14", "--out", str(tmp_path)],
+                  "[1/2] b13: pulling")  # fmt: skip
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    with open(tmp_path / "run.mcap", "rb") as f:
+        assert make_reader(f).get_summary() is not None  # finished and readable
+    assert json.loads((tmp_path / "outcome.json").read_text())["interrupted"] is True
+
+
+@pytest.mark.slow
+def test_sigkill_of_evaluate_leaves_no_worker_running(tmp_path):
+    import signal
+    import time
+
+    import psutil
+
+    proc = _start(["evaluate", "c2", "--mode", "vanish", "--workers", "2", "--out",
+                   str(tmp_path / "ev")], "simulating")  # fmt: skip
+    time.sleep(1.0)  # let the pool start its workers
+    workers = psutil.Process(proc.pid).children(recursive=True)
+    assert workers, "no worker processes to watch"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=10)
+    _, alive = psutil.wait_procs(workers, timeout=5)
+    assert not alive, f"{len(alive)} workers outlived their parent by 5 s"
+
+
+def test_a_rerun_into_the_same_folder_leaves_nothing_of_the_earlier_run(tmp_path):
+    out = tmp_path / "run"
+    args = ["simulate", "c2", "-b", "b6", "--mode", "vanish", "--out", str(out)]
+    assert runner.invoke(app, args).exit_code == 0
+    (out / "notes.txt").write_text("mine")  # not ours: it stays
+    result = runner.invoke(app, [*args, "--no-log"])
+    assert result.exit_code == 0, result.output
+    assert (f"removed what an earlier run left in {out}: outcome.json, manifest.json, run.mcap, "
+            "scene.xml") in result.stderr  # fmt: skip
+    assert sorted(p.name for p in out.iterdir()) == [
+        "manifest.json", "notes.txt", "outcome.json", "scene.xml",
+    ]  # fmt: skip
+    assert json.loads((out / "outcome.json").read_text())["mcap"] is None

@@ -16,6 +16,7 @@ from typing import Any, Literal
 
 import mujoco
 
+from ..atomic import write_text
 from ..errors import DisasmError, InputError, Problem
 from ..log import McapLog
 from ..provenance import SCHEMA_VERSION, versions
@@ -110,11 +111,13 @@ def simulate(
 ) -> RunOutcome:
     """Take `sequence` off `scene` in order and report which blocks moved at each step."""
     out = out_dir or default_out_dir(scene)
-    prepare_out_dir(out)
+    stale = prepare_out_dir(out)
+    if stale and progress:
+        progress(f"removed what an earlier run left in {out}: {', '.join(stale)}")
     world, xml = start_world(scene, params, arm=mode == "arm")
-    (out / "scene.xml").write_text(xml)
+    write_text(out / "scene.xml", xml)
     manifest = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
-    (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    write_text(out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
     plans = {}
     if mode == "arm":
         # every pull is planned before anything moves: a block out of reach fails at once
@@ -168,7 +171,7 @@ def simulate(
         if writer:
             writer.write("/disasm/outcome", world.time, result.to_json())
             writer.close()
-        (out / "outcome.json").write_text(json.dumps(result.to_json(), indent=2) + "\n")
+        write_text(out / "outcome.json", json.dumps(result.to_json(), indent=2) + "\n")
     if interrupted:
         raise KeyboardInterrupt
     return result
@@ -211,12 +214,26 @@ def _remove(
                        world.time - t0, touched)  # fmt: skip
 
 
-def prepare_out_dir(out: Path) -> None:
+RUN_FILES = ("outcome.json", "manifest.json", "run.mcap", "scene.xml")  # what a run writes
+
+
+def prepare_out_dir(out: Path, owned: Sequence[str] = RUN_FILES) -> list[str]:
+    """Make `out` writable and clear what an earlier run left in it (only the names or globs of
+    `owned`, never anything else), so no stale file sits beside the new ones. Returns what was
+    removed, for a line saying so."""
+    import shutil
+
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".write-test"
         probe.write_text("")
         probe.unlink()
+        removed = []
+        for pattern in owned:
+            for path in sorted(out.glob(pattern)):
+                shutil.rmtree(path) if path.is_dir() else path.unlink()
+                removed.append(path.name)
+        return removed
     except OSError as exc:
         raise InputError(
             [
