@@ -16,7 +16,14 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from .errors import EXIT_INTERRUPTED, EXIT_NO, DisasmError, InputError, Problem
+from .errors import (
+    EXIT_INTERRUPTED,
+    EXIT_NO,
+    EXIT_TRIALS_FAILED,
+    DisasmError,
+    InputError,
+    Problem,
+)
 from .provenance import SCHEMA_VERSION, version_text
 
 if TYPE_CHECKING:  # annotations only: the modules load lazily, where they are needed
@@ -65,6 +72,14 @@ def _within(low: float, high: float, unit: str) -> Any:
         return value
 
     return check
+
+
+def _cluster_address(value: str | None) -> str | None:
+    """Checked before anything is written: `bogus` used to leave an empty --out and a
+    traceback."""
+    if value is not None and not re.fullmatch(r"[a-z][a-z0-9+]*://[^\s/:]+:\d{1,5}", value):
+        raise typer.BadParameter(f"'{value}' is not a scheduler address like tcp://HOST:8786")
+    return value
 
 
 SceneArg = Annotated[
@@ -601,7 +616,9 @@ def evaluate(
         str | None,
         typer.Option(
             help="Run on an existing Dask distributed cluster (its scheduler's address, e.g. "
-            "tcp://host:8786) instead of local processes; needs disasm's cluster extra."
+            "tcp://host:8786) instead of local processes; needs disasm's cluster extra. Tasks "
+            "and results travel as pickles: connect only to a scheduler you trust.",
+            callback=_cluster_address,
         ),
     ] = None,
     geometry: Annotated[
@@ -668,6 +685,22 @@ def evaluate(
         typer.echo(json.dumps(evaluation.summary()))
     else:
         _print_evaluation(evaluation, folder)
+    not_run = _trials_not_run(evaluation)
+    for line in not_run:
+        typer.echo(line, err=True)
+    if not_run:
+        typer.echo(f"{len(not_run)} trials could not be run (summary.json lists them with the "
+                   "reason; the counts leave them out)", err=True)  # fmt: skip
+        raise typer.Exit(EXIT_TRIALS_FAILED)
+
+
+def _trials_not_run(evaluation: Any) -> list[str]:
+    """One line per trial or PD sequence that could not be run: which, and why."""
+    lines = [f"{name}/{t.block}: not run: {t.error}" for name, c in evaluation.configs.items()
+             for t in c.trials if t.error]  # fmt: skip
+    lines += [f"{r.config}/{r.target} (PD {' -> '.join(r.sequence or ())}): not run: {r.error}"
+              for r in evaluation.pd_of(evaluation.analyzer) if r.error]  # fmt: skip
+    return lines
 
 
 def _analyzer_list(text: str) -> tuple[Any, ...]:
@@ -887,7 +920,12 @@ def log_command(
         typer.echo(f"  {t:8.2f} s  {message}")
     if summary.outcome is not None:
         o = summary.outcome
-        verdict = "collapsed" if o.get("collapsed") else "nothing else moved"
+        if o.get("interrupted"):
+            verdict = "interrupted before its end"
+        elif o.get("error"):
+            verdict = f"stopped: {o['error']}"
+        else:
+            verdict = "collapsed" if o.get("collapsed") else "nothing else moved"
         typer.echo(f"outcome: {verdict}; moved: {', '.join(o.get('moved', [])) or 'none'}")
 
 

@@ -1,7 +1,8 @@
 """One error hierarchy; the CLI turns each into one line per problem and an exit code.
 
 Exit codes: 0 success, 1 the experiment ran and said no (a collapse, no safe sequence),
-2 bad input, 3 environment (no GL backend, ...), 130 interrupted.
+2 bad input, 3 environment (no GL backend, ...), 4 an evaluation whose report is complete but
+some of whose trials could not be run, 130 interrupted.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ EXIT_OK = 0
 EXIT_NO = 1
 EXIT_BAD_INPUT = 2
 EXIT_ENVIRONMENT = 3
+EXIT_TRIALS_FAILED = 4  # an evaluation finished, but some of its trials could not be run
 EXIT_INTERRUPTED = 130
 MAX_PROBLEM_LINES = 20  # a file with a million mistakes prints 20 of them and the count
 

@@ -18,7 +18,7 @@ from operator import attrgetter
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .errors import InputError, Problem
+from .errors import InputError, Problem, SceneError
 from .paper import PD_TARGETS, Comparison, compare_all, paper_pd
 from .parallel import parallel_map, usable_cores
 from .planners import get_planner
@@ -254,7 +254,14 @@ def resolve_suite(args: Sequence[str]) -> tuple[str, list[Scene]]:
             names += found
         else:
             names.append(arg)  # load_scene says what is wrong with it
-    scenes = [load_scene(n) for n in names]
+    scenes, problems = [], []
+    for n in names:  # every bad file is reported at once, not only the first
+        try:
+            scenes.append(load_scene(n))
+        except InputError as exc:
+            problems += exc.problems
+    if problems:
+        raise SceneError(problems)
     seen: dict[str, str] = {}
     for name, scene in zip(names, scenes, strict=True):
         if scene.name in seen:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,10 +39,31 @@ class LogSummary:
 READ_TOPICS = ("/disasm/outcome", "/events")  # the topics whose messages the summary decodes
 
 
+MAGIC = b"\x89MCAP0\r\n"  # an MCAP file starts and ends with it
+
+
+def _check_whole(path: Path) -> None:
+    """Say what is wrong with a file that is no MCAP or was cut off, in words a user can act
+    on (the reader's own errors speak of opcodes and record lengths)."""
+    size = path.stat().st_size
+    with open(path, "rb") as f:
+        head = f.read(len(MAGIC))
+        f.seek(max(0, size - len(MAGIC)))
+        tail = f.read(len(MAGIC))
+    if head != MAGIC:
+        raise McapError("not an MCAP file (it does not start with MCAP's magic bytes)")
+    if tail != MAGIC or size < 2 * len(MAGIC):
+        raise McapError(
+            f"the file is cut off after {size:,} bytes (no footer): its writer was killed or "
+            "the disk filled up"
+        )
+
+
 def read_log(path: Path) -> LogSummary:
     """Summarise an MCAP file: channels and counts of any MCAP; the outcome and the events where
     they are JSON-encoded, as disasm writes them."""
     try:
+        _check_whole(Path(path))
         with open(path, "rb") as f:
             reader = make_reader(f)
             summary = reader.get_summary()
@@ -76,7 +98,7 @@ def read_log(path: Path) -> LogSummary:
                     outcome = doc
                 else:
                     events.append((message.log_time / 1e9, doc["message"]))
-    except (OSError, McapError, ValueError, KeyError) as exc:
+    except (OSError, McapError, ValueError, KeyError, struct.error) as exc:
         raise InputError([Problem(str(path), "", f"cannot read this MCAP file: {exc}")]) from None
     return LogSummary(
         Path(path), channels,

@@ -101,7 +101,7 @@ def _on_cluster(
         ) from None
     try:
         client = Client(address, timeout="10s")
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError) as exc:
         raise EnvironmentProblem(
             f"--cluster {address}: cannot reach the scheduler ({exc})"
         ) from None

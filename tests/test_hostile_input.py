@@ -169,6 +169,8 @@ def test_sigterm_closes_the_log_like_ctrl_c(tmp_path):
     with open(tmp_path / "run.mcap", "rb") as f:
         assert make_reader(f).get_summary() is not None  # finished and readable
     assert json.loads((tmp_path / "outcome.json").read_text())["interrupted"] is True
+    shown = runner.invoke(app, ["log", str(tmp_path / "run.mcap")]).stdout
+    assert shown.splitlines()[-1] == "outcome: interrupted before its end; moved: none"
 
 
 @pytest.mark.slow
@@ -202,3 +204,44 @@ def test_a_rerun_into_the_same_folder_leaves_nothing_of_the_earlier_run(tmp_path
         "manifest.json", "notes.txt", "outcome.json", "scene.xml",
     ]  # fmt: skip
     assert json.loads((out / "outcome.json").read_text())["mcap"] is None
+
+
+def test_every_bad_file_of_an_evaluation_is_reported_at_once(tmp_path):
+    (tmp_path / "a.yaml").write_text("name: a\nblocks: 3\n")
+    (tmp_path / "b.yaml").write_text(one_block(mass="heavy"))
+    result = runner.invoke(app, ["evaluate", str(tmp_path / "a.yaml"), str(tmp_path / "b.yaml")])
+    assert result.exit_code == 2
+    assert [line.split(" ")[0] for line in result.stderr.splitlines()] == [
+        f"{tmp_path / 'a.yaml'}:2", f"{tmp_path / 'b.yaml'}:3",
+    ]  # fmt: skip
+
+
+@pytest.mark.render
+def test_trials_that_could_not_run_are_named_and_the_exit_code_is_4(tmp_path):
+    """A pile that is not at rest used to give 'trials 0', nothing on stderr and exit 0."""
+    path = tmp_path / "topple.yaml"
+    path.write_text("name: topple\nblocks:\n  - {name: b1, x: 0, z: 0, w: 0.4, h: 0.2, mass: 2}\n"
+                    "  - {name: b2, x: 0.3, z: 0.2, w: 0.4, h: 0.2, mass: 2}\n")  # fmt: skip
+    out = tmp_path / "ev"
+    result = runner.invoke(app, ["evaluate", str(path), "--mode", "vanish", "--out", str(out)])
+    assert result.exit_code == 4, result.output
+    lines = result.stderr.splitlines()
+    assert "topple/b1: not run: scene topple is not stable at rest: b2 moved" in "\n".join(lines)
+    assert lines[-1].startswith("3 trials could not be run")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["configs"]["topple"]["counts"]["errors"] == 2
+    assert "not stable at rest" in summary["configs"]["topple"]["trials"]["b2"]["error"]
+
+
+def test_a_cut_off_log_says_so(tmp_path):
+    out = tmp_path / "run"
+    runner.invoke(app, ["simulate", "c2", "-b", "b6", "--mode", "vanish", "--out", str(out)])
+    whole = (out / "run.mcap").read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(whole[: len(whole) // 2])
+    result = runner.invoke(app, ["log", str(cut)])
+    assert result.exit_code == 2
+    assert result.stderr == (
+        f"{cut}: cannot read this MCAP file: the file is cut off after {len(whole) // 2:,} bytes "
+        "(no footer): its writer was killed or the disk filled up\n"
+    )
