@@ -183,7 +183,10 @@ def plan(
     max_calls: MaxCallsOpt = None,
     max_seconds: Annotated[
         float | None,
-        typer.Option(help="Stop planning after this many seconds (no answer, exit 1).", min=0),
+        typer.Option(
+            help="Stop planning after this many seconds (no answer, exit 1).",
+            callback=_within(0.0, 86_400.0, "seconds"),
+        ),
     ] = None,
 ) -> None:
     """What falls if each block is pulled; with --target, a shortest safe sequence (PD's)."""

@@ -12,6 +12,7 @@ log_reader.py.
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 from importlib import resources
 from pathlib import Path
@@ -107,6 +108,14 @@ class McapLog:
             self._writer.finish()
             self._file.close()
             self.closed = True
+
+    def abandon(self) -> None:
+        """Close the file without finishing it (it could not be written): it stays cut off,
+        which `disasm log` reports, rather than passing for a whole log."""
+        if not self.closed:
+            self.closed = True
+            with contextlib.suppress(OSError):
+                self._file.close()
 
     def __enter__(self) -> McapLog:
         return self

@@ -189,6 +189,36 @@ def test_sigkill_of_evaluate_leaves_no_worker_running(tmp_path):
     proc.wait(timeout=10)
     _, alive = psutil.wait_procs(workers, timeout=5)
     assert not alive, f"{len(alive)} workers outlived their parent by 5 s"
+    # a rerun into the same folder gives a clean run's summary (nothing stale survives)
+    args = ["evaluate", "c2", "--mode", "vanish", "--workers", "2", "--json"]
+    again = runner.invoke(app, [*args, "--out", str(tmp_path / "ev")])
+    clean = runner.invoke(app, [*args, "--out", str(tmp_path / "clean")])
+    assert again.exit_code == clean.exit_code == 0
+
+    def without_times(text: str) -> dict:
+        summary = json.loads(text)
+        for stats in summary["analyzers"].values():
+            stats.pop("us_per_call")
+        return summary
+
+    assert without_times(again.stdout) == without_times(clean.stdout)
+    assert (
+        json.loads((tmp_path / "ev" / "summary.json").read_text())["configs"]
+        == json.loads(clean.stdout)["configs"]
+    )
+
+
+@pytest.mark.slow
+def test_sigterm_of_evaluate_leaves_no_summary_that_looks_finished(tmp_path):
+    import signal
+
+    out = tmp_path / "ev"
+    proc = _start(["evaluate", "c2", "--mode", "vanish", "--out", str(out)], "simulating")
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted: no report written" in err
+    assert not (out / "summary.json").exists() and not (out / "report.md").exists()
 
 
 def test_a_rerun_into_the_same_folder_leaves_nothing_of_the_earlier_run(tmp_path):
@@ -245,3 +275,93 @@ def test_a_cut_off_log_says_so(tmp_path):
         f"{cut}: cannot read this MCAP file: the file is cut off after {len(whole) // 2:,} bytes "
         "(no footer): its writer was killed or the disk filled up\n"
     )
+
+
+@pytest.fixture
+def full_disk(tmp_path):
+    """A 64 kB tmpfs: a run's log fills it (needs root, as here and in CI)."""
+    import subprocess
+
+    folder = tmp_path / "small"
+    folder.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(folder)],
+                             capture_output=True, text=True)  # fmt: skip
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here: {mounted.stderr.strip()}")
+    yield folder
+    subprocess.run(["umount", "-l", str(folder)], check=True)
+
+
+def test_a_full_disk_is_one_line_and_leaves_nothing_that_looks_finished(full_disk):
+    from disasm.atomic import write_text
+    from disasm.errors import EnvironmentProblem
+
+    out = full_disk / "run"
+    result = runner.invoke(app, ["simulate", "c2", "-b", "b6", "--mode", "vanish", "--out",
+                                 str(out)])  # fmt: skip
+    assert result.exit_code == 3, result.output
+    assert result.stderr.splitlines()[-1] == (
+        f"{out}: cannot write the run: the disk is full; its log is cut off and no outcome.json "
+        "claims it finished"
+    )
+    assert not (out / "outcome.json").exists()
+    shown = runner.invoke(app, ["log", str(out / "run.mcap")])
+    assert shown.exit_code == 2 and "the file is cut off after" in shown.stderr
+    # summary.json and the other records: whole or absent, never a truncated file
+    with pytest.raises(EnvironmentProblem, match="the disk is full; nothing was left there"):
+        write_text(full_disk / "summary.json", "x" * 200_000)
+    assert sorted(p.name for p in full_disk.iterdir()) == ["run"]
+
+
+def test_a_long_scene_name_is_the_scene_s_fault_not_out_s(tmp_path):
+    result, path = plan(tmp_path, "name: " + "s" * 300 + "\nblocks:\n  - " + GOOD + "\n")
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"{path}:1 name: expected a scene name")
+
+
+def test_workers_are_capped_at_the_cores(tmp_path):
+    import os
+
+    from disasm.parallel import parallel_map, usable_cores
+
+    pids = parallel_map(_pid, list(range(12)), workers=1000)
+    assert 1 <= len(set(pids)) <= usable_cores() and os.getpid() not in pids
+
+
+def _pid(_: int) -> int:
+    import os
+    import time
+
+    time.sleep(0.2)  # long enough that every worker of the pool takes a task
+    return os.getpid()
+
+
+def test_a_bad_cluster_address_writes_nothing(monkeypatch, capsys, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    code, err = run_main(monkeypatch, capsys, "evaluate", "c2", "--cluster", "bogus", "--out",
+                         str(tmp_path / "ev"))  # fmt: skip
+    assert code == 2 and err == (
+        "disasm evaluate: Invalid value for '--cluster': 'bogus' is not a scheduler address "
+        "like tcp://HOST:8786 (see disasm evaluate --help)\n"
+    )
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_after_sigkill_a_rerun_of_simulate_into_the_same_folder_is_a_clean_run(tmp_path):
+    import signal
+
+    args = ["simulate", "c2", "--sequence", "b13,b14", "--json", "--no-images"]
+    proc = _start([*args, "--out", str(tmp_path / "run")], "[1/2] b13: pulling")
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=10)
+    again = runner.invoke(app, [*args, "--out", str(tmp_path / "run")])
+    clean = runner.invoke(app, [*args, "--out", str(tmp_path / "clean")])
+    assert again.exit_code == clean.exit_code == 0
+
+    def same(text: str) -> dict:
+        doc = json.loads(text)
+        doc.pop("wall_seconds")
+        return doc
+
+    assert same(again.stdout) == same(clean.stdout)

@@ -6,6 +6,7 @@ A run writes a self-describing folder: `scene.xml` (open it with MuJoCo's viewer
 
 from __future__ import annotations
 
+import errno
 import json
 import sys
 import time
@@ -17,7 +18,7 @@ from typing import Any, Literal
 import mujoco
 
 from ..atomic import write_text
-from ..errors import DisasmError, InputError, Problem
+from ..errors import DisasmError, EnvironmentProblem, InputError, Problem
 from ..log import McapLog
 from ..provenance import SCHEMA_VERSION, versions
 from ..scene import Scene
@@ -124,7 +125,10 @@ def simulate(
         # (plans read only the scene's geometry, and removals only free space)
         plans = {b: world.arm.plan_pull(scene, scene.block(b)) for b in sequence}
     mcap = out / "run.mcap" if log else None
-    writer = McapLog(mcap, manifest) if mcap else None
+    try:
+        writer = McapLog(mcap, manifest) if mcap else None
+    except OSError as exc:
+        raise EnvironmentProblem(_write_failure(out, exc)) from None
     recorder = Recorder(world, writer, images=images) if writer else None
     world.on_step = recorder
     steps: list[StepOutcome] = []
@@ -159,22 +163,50 @@ def simulate(
         error = str(exc)
         world.note(f"stopped: {error}", "error")
         raise
+    except OSError as exc:  # writing the log: a full disk, most likely
+        error = _write_failure(out, exc)
+        raise EnvironmentProblem(error) from None
     finally:
         restore_warnings()
         result = RunOutcome(
             scene.name, mode, tuple(sequence), tuple(steps), collapsed, interrupted, out, mcap,
             world.time, time.perf_counter() - start, params, error,
         )  # fmt: skip
+        _finish(result, recorder, writer, world.time)
+    if interrupted:
+        raise KeyboardInterrupt
+    return result
+
+
+def _write_failure(out: Path, exc: OSError) -> str:
+    reason = "the disk is full" if exc.errno == errno.ENOSPC else (exc.strerror or str(exc))
+    return (
+        f"{out}: cannot write the run: {reason}; its log is cut off and no outcome.json "
+        "claims it finished"
+    )
+
+
+def _finish(
+    result: RunOutcome, recorder: Recorder | None, writer: McapLog | None, now: float
+) -> None:
+    """Close the log and write outcome.json, on every way out of a run. When the disk is full
+    the log stays cut off (`disasm log` says so) and outcome.json is not written at all."""
+    try:
         if recorder:
             recorder.record()
             recorder.close()
         if writer:
-            writer.write("/disasm/outcome", world.time, result.to_json())
+            writer.write("/disasm/outcome", now, result.to_json())
             writer.close()
-        write_text(out / "outcome.json", json.dumps(result.to_json(), indent=2) + "\n")
-    if interrupted:
-        raise KeyboardInterrupt
-    return result
+        write_text(result.out_dir / "outcome.json", json.dumps(result.to_json(), indent=2) + "\n")
+    except OSError as exc:
+        if writer:
+            writer.abandon()
+        if result.error is None:  # the run itself went well: this failure is the news
+            raise EnvironmentProblem(_write_failure(result.out_dir, exc)) from None
+    except EnvironmentProblem:
+        if result.error is None:
+            raise
 
 
 def _warnings_into(world: World) -> Callable[[], None]:

@@ -22,6 +22,8 @@ PARK_Z_M = -50.0  # where removed blocks wait, far below the floor, out of every
 # MuJoCo's warnings for a state that went NaN, infinite or huge (it then resets the state)
 _DIVERGED = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
              mujoco.mjtWarning.mjWARN_BADQACC)  # fmt: skip
+RUNAWAY = 1000.0  # m/s or rad/s: no carton falling a few metres gets near it
+RUNAWAY_EVERY = 50  # steps between checks (a check costs about a tenth of a step)
 PULL_PRIORITY = 1  # the pulled block's contact parameters win over its neighbours' (geom priority)
 
 
@@ -115,6 +117,12 @@ class World:
                     "scene's masses, sizes and friction and the options given"
                 )
             self.steps_done += 1
+            if self.steps_done % RUNAWAY_EVERY == 0 and np.abs(self.data.qvel).max() > RUNAWAY:
+                raise SimulationError(
+                    f"the simulation of {self.scene.name} ran away (a body moves faster than "
+                    f"{RUNAWAY:g} m/s or rad/s) at t = {self.time:.3f} s; check the scene's "
+                    "masses, sizes and friction and the options given"
+                )
             if self.on_step is not None:
                 self.on_step(self)
 
