@@ -307,8 +307,11 @@ def rest_problem(scene: Scene, params: SimParams = DEFAULT) -> str | None:
     from ..errors import SimulationError
 
     world = World.from_xml(scene, to_xml(build_tree(scene, params, arm=False)), params)
+    restore_warnings = _warnings_into(world)  # not into MUJOCO_LOG.TXT in the user's folder
     try:
         world.check_at_rest()
     except SimulationError as exc:
         return str(exc)
+    finally:
+        restore_warnings()
     return None
