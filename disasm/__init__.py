@@ -1,7 +1,51 @@
 """disasm: which blocks of a pile can be pulled out without a collapse.
 
-The reasoning core (scene, bitmap, relations, reasoning, planning) imports neither MuJoCo nor
-OpenCV; simulation and perception live beside it.
+The public API, for notebooks and scripts:
+
+    >>> import disasm
+    >>> pile = disasm.Pile.of(disasm.relations_of(disasm.load_scene("c2")))
+    >>> disasm.plan(pile, "b2").sequence
+    ('b6', 'b7', 'b5', 'b2')
+    >>> disasm.survey(pile)["b10"]  # QS calls b10 safe (the simulation disagrees)
+    ()
+
+`load_scene` reads and validates a scene file (or a bundled scene: c1, c2, c3) into a `Scene`;
+`relations_of` draws its bitmap and reads the lies_on relations from it; a `Pile` is what the
+analyzers reason on. `plan` is the paper's PD (Alg. 4; or `planner="optimal"`), `survey` runs an
+analyzer (QS, Alg. 1-3, by default) on every block. Every error is a `DisasmError` whose message
+names what was wrong. `versions()` says what produced a result.
+
+Importing disasm loads nothing heavy: the names load on first use, and the reasoning path never
+loads MuJoCo, OpenCV or SciPy (the `lp` analyzer loads SciPy when it runs).
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
 __version__ = "0.1.0"
+
+# public name -> the module that holds it
+_HOMES = {
+    "load_scene": "scene", "parse_scene": "scene", "Scene": "scene", "Block": "scene",
+    "relations_of": "relations", "Relations": "relations", "Pile": "relations",
+    "get_analyzer": "reasoning", "Analyzer": "reasoning", "ANALYZERS": "reasoning",
+    "plan": "api", "survey": "api", "Plan": "planning",
+    "DisasmError": "errors", "InputError": "errors", "SceneError": "errors",
+    "versions": "provenance",
+}  # fmt: skip
+
+__all__ = sorted(_HOMES)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _HOMES:
+        value = getattr(importlib.import_module(f".{_HOMES[name]}", __name__), name)
+        globals()[name] = value  # once loaded, a plain attribute
+        return value
+    raise AttributeError(f"module 'disasm' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *__all__])

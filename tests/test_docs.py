@@ -40,3 +40,22 @@ def test_scene_format_example_loads():
     (example,) = fenced(ROOT / "docs" / "scene-format.md", "yaml")
     scene = parse_scene(example, "scene-format.md")
     assert scene.names == ("l", "r", "p", "t") and scene.block("t").color == "#c8a064"
+
+
+def test_readme_python_examples_print_what_their_comments_say():
+    import ast
+
+    (block,) = fenced(ROOT / "README.md", "python")
+    scope: dict = {}
+    checked = 0
+    for line in block.splitlines():
+        code, _, comment = line.partition("#")
+        if not code.strip():
+            continue
+        if comment.strip().startswith("("):  # `expr  # (value)...`: the value it shows
+            shown = comment.strip().split(")")[0] + ")"
+            assert eval(code, scope) == ast.literal_eval(shown), line
+            checked += 1
+        else:
+            exec(code, scope)
+    assert checked == 2
