@@ -24,7 +24,8 @@ $(STAMP): requirements.lock pyproject.toml
 lock: setup
 	tools/build-requires | $(BIN)/uv pip compile pyproject.toml - --extra dev \
 		--universal --python-version 3.11 --generate-hashes --upgrade \
-		--custom-compile-command "make lock" -o requirements.lock
+		--custom-compile-command "make lock (uv pip compile --universal, for Python 3.11+)" \
+		-o requirements.lock
 
 demo: setup  ## plan the paper's running example, C2, draw it, and prove one verdict wrong in MuJoCo
 	$(BIN)/disasm plan c2
