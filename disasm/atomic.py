@@ -4,10 +4,16 @@ finished one, whatever stops the writer: Ctrl-C, SIGTERM, a full disk."""
 
 from __future__ import annotations
 
+import errno
 import os
 from pathlib import Path
 
 from .errors import EnvironmentProblem
+
+
+def os_error_reason(exc: OSError) -> str:
+    """What went wrong, in words: 'the disk is full' for ENOSPC, the system's text otherwise."""
+    return "the disk is full" if exc.errno == errno.ENOSPC else (exc.strerror or str(exc))
 
 
 def write_text(path: Path, text: str) -> None:
@@ -22,7 +28,6 @@ def write_text(path: Path, text: str) -> None:
         os.replace(tmp, path)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
-        reason = "the disk is full" if exc.errno == 28 else (exc.strerror or str(exc))
         raise EnvironmentProblem(
-            f"{path}: cannot write it: {reason}; nothing was left there"
+            f"{path}: cannot write it: {os_error_reason(exc)}; nothing was left there"
         ) from None

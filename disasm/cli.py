@@ -31,10 +31,10 @@ if TYPE_CHECKING:  # annotations only: the modules load lazily, where they are n
     from .scene import Scene
     from .sim.params import SimParams
 
-MIN_IMAGE_PX, MAX_IMAGE_PX = 64, 4096
+MIN_IMAGE_PX, MAX_IMAGE_PX = 64, 4096  # the upper bound keeps one frame under 50 MB
 # what `evaluate` writes into its folder, cleared before a new evaluation there
 EVALUATION_FILES = ("summary.json", "report.md", "manifest.json", "matrix_*.png", "analyzers.png",
-                    "trials", "pd")  # fmt: skip  # the upper bound keeps one frame under 50 MB
+                    "trials", "pd")  # fmt: skip
 
 app = typer.Typer(
     help="Which blocks of a pile can a robot pull out without a collapse? "
@@ -58,8 +58,8 @@ def _main(
                      help="Print the versions of disasm, Python and its libraries, and exit."),
     ] = False,
 ) -> None:  # fmt: skip
-    """Which blocks of a pile can a robot pull out without a collapse? QS and PD as published
-    (Walega et al.), plus simulation."""
+    # the app's help is Typer(help=...) above; this callback only carries --version
+    pass
 
 
 def _within(low: float, high: float, unit: str) -> Any:

@@ -10,12 +10,15 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from importlib import resources
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from ..scene import Scene
 from .params import DEFAULT, SimParams
+
+if TYPE_CHECKING:
+    import mujoco
 
 BLOCK_PREFIX = "block/"
 VISUAL_PREFIX = "visual/"

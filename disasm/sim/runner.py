@@ -6,7 +6,6 @@ A run writes a self-describing folder: `scene.xml` (open it with MuJoCo's viewer
 
 from __future__ import annotations
 
-import errno
 import json
 import sys
 import time
@@ -17,7 +16,7 @@ from typing import Any, Literal
 
 import mujoco
 
-from ..atomic import write_text
+from ..atomic import os_error_reason, write_text
 from ..errors import DisasmError, EnvironmentProblem, InputError, Problem
 from ..log import McapLog
 from ..provenance import SCHEMA_VERSION, versions
@@ -179,10 +178,9 @@ def simulate(
 
 
 def _write_failure(out: Path, exc: OSError) -> str:
-    reason = "the disk is full" if exc.errno == errno.ENOSPC else (exc.strerror or str(exc))
     return (
-        f"{out}: cannot write the run: {reason}; its log is cut off and no outcome.json "
-        "claims it finished"
+        f"{out}: cannot write the run: {os_error_reason(exc)}; its log is cut off and no "
+        "outcome.json claims it finished"
     )
 
 

@@ -111,20 +111,22 @@ class World:
             if any(warning[w].number for w in _DIVERGED):
                 # MuJoCo has reset the state (time back to 0): a run that went on would loop
                 # forever in any `while time < end` and flood MUJOCO_LOG.TXT
-                raise SimulationError(
-                    f"the simulation of {self.scene.name} became unstable (NaN or huge values) "
-                    f"at t = {self.steps_done * self.model.opt.timestep:.3f} s; check the "
-                    "scene's masses, sizes and friction and the options given"
-                )
+                raise self._diverged("became unstable (NaN or huge values)")
             self.steps_done += 1
             if self.steps_done % RUNAWAY_EVERY == 0 and np.abs(self.data.qvel).max() > RUNAWAY:
-                raise SimulationError(
-                    f"the simulation of {self.scene.name} ran away (a body moves faster than "
-                    f"{RUNAWAY:g} m/s or rad/s) at t = {self.time:.3f} s; check the scene's "
-                    "masses, sizes and friction and the options given"
+                raise self._diverged(
+                    f"ran away (a body moves faster than {RUNAWAY:g} m/s or rad/s)"
                 )
             if self.on_step is not None:
                 self.on_step(self)
+
+    def _diverged(self, what: str) -> SimulationError:
+        # steps_done, not data.time: MuJoCo has reset the time when the state went NaN
+        t = self.steps_done * self.model.opt.timestep
+        return SimulationError(
+            f"the simulation of {self.scene.name} {what} at t = {t:.3f} s; check the scene's "
+            "masses, sizes and friction and the options given"
+        )
 
     def run(self, seconds: float) -> None:
         self.step(max(1, round(seconds / self.model.opt.timestep)))
