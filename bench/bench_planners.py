@@ -16,9 +16,9 @@ import time
 from collections import defaultdict
 from functools import partial
 
-from disasm.generate import Draw, draw_scene
-from disasm.optimal import optimal
+from disasm.experiment.generate import Draw, draw_scene
 from disasm.planning import pile_dec
+from disasm.planning.optimal import optimal
 from disasm.reasoning import ANALYZERS
 from disasm.relations import Pile, relations_of
 from disasm.scene import Block, Scene

@@ -8,7 +8,7 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from disasm import vision
+from disasm.perception import segment as vision
 from disasm.scene import load_scene
 from disasm.sim.camera import render_front
 

@@ -1,5 +1,5 @@
 """`python -m disasm` runs the command line."""
 
-from .cli import main
+from .cli.app import main
 
 main()

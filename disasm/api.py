@@ -10,8 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from .errors import unknown_block
-from .planners import get_planner
-from .planning import Plan
+from .planning import Plan, get_planner
 from .planning import survey as _survey
 from .reasoning import Analyzer, get_analyzer
 from .relations import Pile

@@ -5,9 +5,8 @@ from __future__ import annotations
 import json
 
 import pytest
-from typer.testing import CliRunner
-
 from disasm.cli import app
+from typer.testing import CliRunner
 
 from .test_evaluate import without_times
 
@@ -60,7 +59,7 @@ def _square_once_dying(item: tuple[int, str]) -> int:
 def test_a_task_whose_worker_dies_is_simply_run_again(tmp_path):
     import cloudpickle
 
-    from disasm.parallel import parallel_map
+    from disasm.experiment.parallel import parallel_map
 
     from . import test_cluster
 

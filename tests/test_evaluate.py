@@ -9,15 +9,14 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from disasm.cli import app
 from mujoco import __version__ as mujoco_version
 from typer.testing import CliRunner
 
-from disasm import paper, report
-from disasm.cli import app
 from disasm.errors import InputError, SceneError
-from disasm.evaluate import Counts, Trial, resolve_suite
-from disasm.log_reader import read_log
+from disasm.experiment import Counts, Trial, paper, report, resolve_suite
 from disasm.provenance import versions
+from disasm.sim.log_reader import read_log
 
 SCENES = Path(__file__).resolve().parent.parent / "scenes"
 runner = CliRunner()

@@ -7,12 +7,12 @@ import json
 from pathlib import Path
 
 import pytest
+from disasm.cli import app
 from jsonschema import Draft202012Validator
 from mcap.reader import make_reader
 from typer.testing import CliRunner
 
-from disasm.cli import app
-from disasm.log import SCHEMAS, TOPICS
+from disasm.sim.log import SCHEMAS, TOPICS
 
 VENDORED = Path(__file__).resolve().parent.parent / "disasm" / "sim" / "foxglove"
 

@@ -6,9 +6,9 @@ from __future__ import annotations
 import json
 
 import pytest
+from disasm.cli import app
 from typer.testing import CliRunner
 
-from disasm.cli import app
 from disasm.scene import MAX_FILE_BYTES, parse_scene
 
 runner = CliRunner()
@@ -323,7 +323,7 @@ def test_a_long_scene_name_is_the_scene_s_fault_not_out_s(tmp_path):
 def test_workers_are_capped_at_the_cores(tmp_path):
     import os
 
-    from disasm.parallel import parallel_map, usable_cores
+    from disasm.experiment.parallel import parallel_map, usable_cores
 
     pids = parallel_map(_pid, list(range(12)), workers=1000)
     assert 1 <= len(set(pids)) <= usable_cores() and os.getpid() not in pids

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from hypothesis import HealthCheck, given, settings
 
-from disasm.optimal import optimal
 from disasm.planning import pile_dec
+from disasm.planning.optimal import optimal
 from disasm.reasoning import ANALYZERS
 
 from .conftest import dropped_piles, pile_of
@@ -72,7 +72,7 @@ def test_optimal_and_pd_agree_on_random_piles(scene):
 
 
 def test_evaluate_plans_with_either_planner_alike(bundled):
-    from disasm.evaluate import predict
+    from disasm.experiment import predict
     from disasm.relations import relations_of
 
     for scene in bundled.values():

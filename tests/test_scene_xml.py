@@ -9,9 +9,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
-
 from disasm.cli import app
+from typer.testing import CliRunner
 
 # Loads scene.xml with MuJoCo alone, steps 2 s, prints how far each body went (metres).
 PROBE = """

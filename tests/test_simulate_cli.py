@@ -15,11 +15,11 @@ import mujoco
 import numpy as np
 import pytest
 import scipy
+from disasm.cli import app
 from mcap.reader import make_reader
 from typer.testing import CliRunner
 
-from disasm.cli import app
-from disasm.log import TOPICS
+from disasm.sim.log import TOPICS
 
 runner = CliRunner()
 

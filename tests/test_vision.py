@@ -8,11 +8,11 @@ import json
 import mujoco
 import numpy as np
 import pytest
+from disasm.cli import app
 from typer.testing import CliRunner
 
-from disasm import vision
 from disasm.bitmap import GROUND_LABEL, LabelBitmap
-from disasm.cli import app
+from disasm.perception import segment as vision
 from disasm.planning import pile_dec
 from disasm.reasoning import QS
 from disasm.relations import Pile, relations_from_bitmap, relations_of

@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from ..errors import EnvironmentProblem
-from ..log import McapLog, stamp
+from .log import McapLog, stamp
 from .mjcf import BLOCK_PREFIX, FRONT_CAMERA, VISUAL_PREFIX
 from .world import World
 

@@ -18,10 +18,10 @@ import mujoco
 
 from ..atomic import os_error_reason, write_text
 from ..errors import DisasmError, EnvironmentProblem, InputError, Problem
-from ..log import McapLog
 from ..provenance import SCHEMA_VERSION, versions
 from ..scene import Scene
 from .arm import PullPlan
+from .log import McapLog
 from .mjcf import add_start_keyframe, build_tree, to_xml
 from .params import DEFAULT, SimParams
 from .recorder import Recorder

@@ -11,14 +11,14 @@ from typing import Any
 import cv2
 import numpy as np
 
-from .atomic import write_text
-from .errors import InputError, Problem
-from .figures import _bgr, draw_bitmap, write_png
-from .provenance import SCHEMA_VERSION
-from .relations import Relations, relations_of
-from .scene import Scene
-from .sim.params import DEFAULT, SimParams
-from .vision import Perception, oracle_iou, perceive, perceived_relations
+from ..atomic import write_text
+from ..errors import InputError, Problem
+from ..figures.pile import _bgr, draw_bitmap, write_png
+from ..provenance import SCHEMA_VERSION
+from ..relations import Relations, relations_of
+from ..scene import Scene
+from ..sim.params import DEFAULT, SimParams
+from .segment import Perception, oracle_iou, perceive, perceived_relations
 
 
 @dataclass(frozen=True, eq=False)

@@ -13,10 +13,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .bitmap import GROUND_LABEL, LabelBitmap, rasterize
-from .errors import InputError, Problem
-from .relations import Relations, relations_from_bitmap
-from .scene import Scene
+from ..bitmap import GROUND_LABEL, LabelBitmap, rasterize
+from ..errors import InputError, Problem
+from ..relations import Relations, relations_from_bitmap
+from ..scene import Scene
 
 MAX_WIDTH_PX = 1400  # pictures wider than this are scaled down
 MARGIN_PX = 40

@@ -20,7 +20,7 @@ from typing import Any
 
 from mcap.writer import CompressionType, Writer
 
-from .provenance import version_text
+from ..provenance import version_text
 
 TOPICS = {
     "/scene": "foxglove.SceneUpdate",

@@ -30,12 +30,12 @@ from dataclasses import dataclass, field, replace
 import cv2
 import numpy as np
 
-from .bitmap import GROUND_LABEL, LabelBitmap
-from .relations import Relations, relations_from_bitmap
-from .scene import Scene
-from .sim.camera import FrontImage, render_front
-from .sim.mjcf import SEAM_M, FrontView, front_view
-from .sim.params import DEFAULT, SimParams
+from ..bitmap import GROUND_LABEL, LabelBitmap
+from ..relations import Relations, relations_from_bitmap
+from ..scene import Scene
+from ..sim.camera import FrontImage, render_front
+from ..sim.mjcf import SEAM_M, FrontView, front_view
+from ..sim.params import DEFAULT, SimParams
 
 BACKGROUND_V = 25  # of 255: darker pixels are background or seam
 SEAM_RATIO = 0.6  # darker than this share of the neighbourhood's brightest: a seam, not a face

@@ -18,9 +18,9 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-from .planning import BudgetExhausted, Counted, Plan
-from .reasoning import Analyzer
-from .relations import Pile
+from ..reasoning import Analyzer
+from ..relations import Pile
+from .plan import BudgetExhausted, Counted, Plan
 
 State = frozenset[str]
 

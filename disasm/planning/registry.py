@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from .errors import pick
+from ..errors import pick
 from .optimal import optimal
-from .planning import Plan, pile_dec
+from .pd import pile_dec
+from .plan import Plan
 
 Planner = Callable[..., Plan]
 

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from .errors import (
+from ..errors import (
     EXIT_INTERRUPTED,
     EXIT_NO,
     EXIT_TRIALS_FAILED,
@@ -24,12 +24,12 @@ from .errors import (
     InputError,
     Problem,
 )
-from .provenance import SCHEMA_VERSION, version_text
+from ..provenance import SCHEMA_VERSION, version_text
 
 if TYPE_CHECKING:  # annotations only: the modules load lazily, where they are needed
-    from .relations import Relations
-    from .scene import Scene
-    from .sim.params import SimParams
+    from ..relations import Relations
+    from ..scene import Scene
+    from ..sim.params import SimParams
 
 MIN_IMAGE_PX, MAX_IMAGE_PX = 64, 4096  # the upper bound keeps one frame under 50 MB
 # what `evaluate` writes into its folder, cleared before a new evaluation there
@@ -190,11 +190,10 @@ def plan(
     ] = None,
 ) -> None:
     """What falls if each block is pulled; with --target, a shortest safe sequence (PD's)."""
-    from .planners import get_planner
-    from .planning import survey
-    from .reasoning import get_analyzer
-    from .relations import Pile, relations_of
-    from .scene import check_block_names, load_scene
+    from ..planning import get_planner, survey
+    from ..reasoning import get_analyzer
+    from ..relations import Pile, relations_of
+    from ..scene import check_block_names, load_scene
 
     try:
         spec = load_scene(scene)
@@ -222,7 +221,7 @@ def plan(
             _print_plan(spec.name, chosen.name, planner, result, as_json, all_solutions)
             falls = result.falls
         if png is not None:
-            from .figures import draw_pile
+            from ..figures.pile import draw_pile
 
             draw_pile(spec, png, target=target, falls=falls)
             typer.echo(f"wrote {png}", err=True)
@@ -243,7 +242,7 @@ def plan(
 
 def _perceived(spec: Scene, params: SimParams) -> Relations:
     """Relations from the front camera's render; every block must have been found."""
-    from .vision import perceive, perceived_relations
+    from ..perception.segment import perceive, perceived_relations
 
     perception, _ = perceive(spec, params=params)
     if perception.missing or perception.extra:
@@ -262,8 +261,8 @@ def _camera(resolution: str | None, *specs: Scene) -> SimParams:
     stderr for each scene whose seams that is too coarse for."""
     from dataclasses import replace
 
-    from .sim.params import DEFAULT
-    from .vision import coarse_view_warning
+    from ..perception.segment import coarse_view_warning
+    from ..sim.params import DEFAULT
 
     params = DEFAULT
     if resolution is not None:
@@ -308,7 +307,7 @@ def _check_writable(path: Path, option: str) -> None:
 
 
 def _explain(target: str, pile: object, analyzer: str) -> None:
-    from .reasoning import ANALYZERS
+    from ..reasoning import ANALYZERS
 
     trace = ANALYZERS[analyzer].explain(pile, target)  # type: ignore[arg-type]
     if analyzer in ("qs", "qs-literal"):
@@ -353,7 +352,7 @@ def _print_survey(
 def _print_plan(
     scene: str, analyzer: str, planner: str, result: object, as_json: bool, all_solutions: bool
 ) -> None:
-    from .planning import Plan
+    from ..planning import Plan
 
     assert isinstance(result, Plan)
     if as_json:
@@ -430,16 +429,16 @@ def simulate(
     images: Annotated[bool, typer.Option(help="Put front-camera frames into the log.")] = True,
 ) -> None:
     """Take blocks off a pile in MuJoCo and report which others moved (exit code 1 if any did)."""
-    from .scene import check_block_names, load_scene
+    from ..scene import check_block_names, load_scene
 
     try:
         spec = load_scene(scene)
         blocks = _sequence_arg(block, sequence)
         check_block_names(spec, "--sequence" if sequence else "--block", blocks)
         _check_mode(mode)
-        from .sim.params import DEFAULT
-        from .sim.runner import simulate as run_sim
-        from .sim.runner import with_thresholds
+        from ..sim.params import DEFAULT
+        from ..sim.runner import simulate as run_sim
+        from ..sim.runner import with_thresholds
 
         params = with_thresholds(DEFAULT, moved_cm, moved_deg)
         result = run_sim(
@@ -488,7 +487,7 @@ def _sequence_arg(block: str | None, sequence: str | None) -> list[str]:
 
 
 def _print_run(result: object) -> None:
-    from .sim.runner import RunOutcome
+    from ..sim.runner import RunOutcome
 
     assert isinstance(result, RunOutcome)
     typer.echo(f"{result.scene}: {result.mode} removal of {', '.join(result.sequence)}")
@@ -540,20 +539,20 @@ def perceive(
     resolution: ResolutionOpt = None,
 ) -> None:
     """Render the front camera, segment it, and compare what it sees with the scene."""
-    from .scene import load_scene
+    from ..scene import load_scene
 
     try:
         specs = [load_scene(s) for s in scenes]
         if len(specs) > 1 and not sweep:
             raise InputError([Problem("SCENES", "", "several scenes only with --sweep")])
-        from .sim.runner import default_out_dir
+        from ..sim.runner import default_out_dir
 
         params = _camera(resolution, *specs)
         folder = out or default_out_dir(specs[0])
         if sweep:
             _sweep(specs, folder, params)
             return
-        from .perception_report import perception_report, write_perception
+        from ..perception.report import perception_report, write_perception
 
         doc = perception_report(specs[0], noise, blur, seed, params)
         write_perception(folder, doc)
@@ -569,7 +568,7 @@ def perceive(
 
 
 def _sweep(specs: list[Scene], folder: Path, params: SimParams) -> None:
-    from . import perception_sweep
+    from ..perception import sweep as perception_sweep
 
     cells = perception_sweep.sweep(
         specs, progress=lambda text: typer.echo(text, err=True), params=params
@@ -649,17 +648,17 @@ def evaluate(
     classification matrices and a report beside the paper's results."""
     import time
 
-    from . import evaluate as ev
+    from .. import experiment as ev
 
     try:
         _check_mode(mode)
         suite, specs = ev.resolve_suite(scenes)
         chosen = _analyzer_list(analyzer)
-        from .planners import get_planner
+        from ..planning import get_planner
 
         get_planner(planner)
-        from .sim.params import DEFAULT
-        from .sim.runner import prepare_out_dir, with_thresholds
+        from ..sim.params import DEFAULT
+        from ..sim.runner import prepare_out_dir, with_thresholds
 
         params = with_thresholds(DEFAULT, moved_cm, moved_deg)
         folder = out or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}_evaluate"
@@ -673,7 +672,7 @@ def evaluate(
         )  # fmt: skip
         start = time.perf_counter()
         evaluation, runs = _run_evaluation(request)
-        from .report import write_report
+        from ..experiment.report import write_report
 
         write_report(
             evaluation, folder, time.perf_counter() - start, runs,
@@ -708,7 +707,7 @@ def _trials_not_run(evaluation: Any) -> list[str]:
 
 def _analyzer_list(text: str) -> tuple[Any, ...]:
     """'qs,lp' -> the analyzers, each known and named once."""
-    from .reasoning import get_analyzer
+    from ..reasoning import get_analyzer
 
     names = [n.strip() for n in text.split(",")]
     for n in names:
@@ -718,7 +717,7 @@ def _analyzer_list(text: str) -> tuple[Any, ...]:
 
 
 def _run_evaluation(request: Any) -> tuple[Any, int]:
-    from . import evaluate as ev
+    from .. import experiment as ev
 
     typer.echo(
         f"predicting from {'the geometry' if request.geometry else 'the front camera'}...",
@@ -806,8 +805,8 @@ def generate(
     ] = 200,
 ) -> None:
     """Random piles that stay at rest in simulation (others are redrawn), as scene files."""
-    from . import generate as gen
-    from .evaluate import default_workers
+    from ..experiment import default_workers
+    from ..experiment import generate as gen
 
     try:
         if style not in (*gen.STYLES, "mixed"):
@@ -832,7 +831,7 @@ def generate(
 def _generate_piles(seed: int, n: int, draw: Any, max_attempts: int, workers: int) -> list[Any]:
     from concurrent.futures import ProcessPoolExecutor
 
-    from . import generate as gen
+    from ..experiment import generate as gen
 
     label = f"drawing {n} piles at rest ({workers} workers)"
     with typer.progressbar(length=n, label=label, file=sys.stderr, show_pos=True) as bar:
@@ -857,7 +856,7 @@ def _generate_piles(seed: int, n: int, draw: Any, max_attempts: int, workers: in
 def _write_piles(out: Path, piles: list[Any], seed: int, draw: Any) -> None:
     from collections import Counter
 
-    from . import generate as gen
+    from ..experiment import generate as gen
 
     index = []
     for g in piles:
@@ -900,7 +899,7 @@ def log_command(
     as_json: JsonOpt = False,
 ) -> None:
     """Channels, message counts, events and the outcome of a run's MCAP log."""
-    from .log_reader import read_log
+    from ..sim.log_reader import read_log
 
     try:
         summary = read_log(path)
@@ -937,15 +936,15 @@ def view(scene: SceneArg) -> None:
     """Open the scene in MuJoCo's viewer (needs a display; otherwise says what to open instead)."""
     import os
 
-    from .errors import EXIT_ENVIRONMENT
-    from .scene import load_scene
+    from ..errors import EXIT_ENVIRONMENT
+    from ..scene import load_scene
 
     try:
         spec = load_scene(scene)
     except DisasmError as exc:
         raise _fail(exc) from None
     try:
-        from .sim.runner import default_out_dir, start_world
+        from ..sim.runner import default_out_dir, start_world
 
         world, xml = start_world(spec)
     except DisasmError as exc:

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .relations import Relations, pivots, projection, relations_of
-from .scene import PALETTE, Block, Scene, scene_problems
+from ..relations import Relations, pivots, projection, relations_of
+from ..scene import PALETTE, Block, Scene, scene_problems
 
 STYLES = ("packed", "shifted", "irregular")
 FEATURES = ("tower", "wall", "overhang", "bridge", "counterweight")
@@ -263,7 +263,7 @@ class NoPileAtRest(Exception):
 
 def pile_at_rest(seed: int, index: int, draw: Draw, max_attempts: int) -> Generated:
     """The first draw of pile `index` that stays at rest in simulation (imports MuJoCo)."""
-    from .sim.runner import rest_problem
+    from ..sim.runner import rest_problem
 
     for k, scene in enumerate(attempts(seed, index, draw)):
         if k >= max_attempts:

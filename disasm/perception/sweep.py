@@ -18,13 +18,13 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .figures import write_png
-from .reasoning import QS
-from .relations import Pile, Relations, relations_from_bitmap, relations_of
-from .scene import Scene
-from .sim.camera import render_front
-from .sim.params import DEFAULT, SimParams
-from .vision import degrade, identify, inset_px, seam_px, segment
+from ..figures.pile import write_png
+from ..reasoning import QS
+from ..relations import Pile, Relations, relations_from_bitmap, relations_of
+from ..scene import Scene
+from ..sim.camera import render_front
+from ..sim.params import DEFAULT, SimParams
+from .segment import degrade, identify, inset_px, seam_px, segment
 
 NOISE = (0.0, 5.0, 10.0, 20.0, 40.0)  # sigma, on the 0-255 scale
 BLUR = (0, 3, 5, 9)  # Gaussian kernel, pixels (0: none)

@@ -11,7 +11,7 @@ from typing import Any
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
-from .errors import InputError, Problem
+from ..errors import InputError, Problem
 
 
 @dataclass(frozen=True)

@@ -14,11 +14,11 @@ from typing import Any
 import cv2
 import numpy as np
 
-from .atomic import write_text
-from .evaluate import Config, Evaluation, PdRun, Trial
-from .figures import write_png
+from ..atomic import write_text
+from ..figures.pile import write_png
+from ..provenance import SCHEMA_VERSION, version_text, versions
 from .paper import VERDICTS, paper_pd
-from .provenance import SCHEMA_VERSION, version_text, versions
+from .results import Config, Evaluation, PdRun, Trial
 
 CELL_PX = 34
 LABEL_PX = 56

@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, TypeVar
 
-from .errors import EnvironmentProblem
+from ..errors import EnvironmentProblem
 
 T = TypeVar("T")
 

@@ -1,0 +1,122 @@
+"""Simulated runs: one per trial and per PD sequence, each in its own folder, run in parallel."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import partial
+from operator import attrgetter
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..planning import Plan
+from ..scene import Scene
+from .paper import PD_TARGETS
+from .parallel import parallel_map
+
+if TYPE_CHECKING:  # the simulation loads only where runs happen
+    from ..sim.params import SimParams
+
+
+@dataclass(frozen=True)
+class Job:
+    """One simulated run: the sequence taken off one configuration."""
+
+    kind: str  # "trial" or "pd"
+    scene: Scene
+    target: str
+    sequence: tuple[str, ...]
+    run_dir: str  # relative to the evaluation's folder
+
+    @property
+    def weight(self) -> int:
+        return len(self.sequence)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    mode: str
+    folder: Path
+    params: SimParams
+    seed: int
+    images: bool
+
+
+def run_job(job: Job, settings: RunSettings) -> dict[str, Any]:
+    """Run one job (in a worker process or here) and return what the evaluation keeps."""
+    from ..errors import DisasmError
+    from ..sim.runner import simulate
+
+    command = f"disasm evaluate: {job.kind} {job.scene.name}/{job.target}"
+    try:
+        out = simulate(
+            job.scene, job.sequence, settings.mode,  # type: ignore[arg-type]
+            out_dir=settings.folder / job.run_dir, params=settings.params, images=settings.images,
+            seed=settings.seed, command=command,
+        )  # fmt: skip
+    except DisasmError as exc:
+        return {"error": str(exc), "steps": []}
+    return {
+        "error": out.error,
+        "steps": [
+            {
+                "moved": s.moved,
+                "displacement_cm": {b: round(100 * d, 2) for b, d in s.displacement_m.items()},
+                "arm_contacts": s.arm_contacts,
+            }
+            for s in out.steps
+        ],
+    }
+
+
+def run_all(
+    jobs: Sequence[Job],
+    settings: RunSettings,
+    workers: int,
+    on_done: Callable[[Job], None] | None = None,
+    cluster: str | None = None,
+) -> list[dict[str, Any]]:
+    """Every job's result, in the order of `jobs`, whatever order they finish in."""
+    return parallel_map(partial(run_job, settings=settings), jobs, workers, on_done,
+                        weight=attrgetter("weight"), cluster=cluster)  # fmt: skip
+
+
+def trial_jobs(scenes: Sequence[Scene]) -> list[Job]:
+    """A trial per block: pulled out of the intact pile."""
+    return [Job("trial", s, b, (b,), f"trials/{s.name}/{b}") for s in scenes for b in s.names]
+
+
+def pd_jobs(
+    scenes: Sequence[Scene], plans: dict[str, dict[str, Plan]], folder: str = "pd"
+) -> list[Job]:
+    """PD's sequences for blocks that cannot be pulled at once (every shortest one for the
+    paper's cases). A job with no sequence stands for "no safe sequence" and is not run."""
+    pd: list[Job] = []
+    for s in scenes:
+        for b in s.names:
+            plan = plans[s.name][b]
+            if plan.safe:
+                continue
+            if plan.sequence is None:
+                pd.append(Job("pd", s, b, (), ""))
+                continue
+            sequences = plan.solutions if (s.name, b) in PD_TARGETS else (plan.sequence,)
+            for k, seq in enumerate(sequences):
+                name = f"{folder}/{s.name}_{b}" + (f"_{k + 1}" if k else "")
+                pd.append(Job("pd", s, b, seq, name))
+    return pd
+
+
+def runs_to_make(trials: list[Job], pd: dict[str, list[Job]]) -> tuple[list[Job], dict[str, str]]:
+    """Each distinct run once: analyzers that plan the same sequence share its run."""
+    jobs = list(trials)
+    first: dict[tuple[str, tuple[str, ...]], str] = {}
+    alias: dict[str, str] = {}  # a PD job's run_dir -> the run that answers it
+    for job in (j for js in pd.values() for j in js if j.sequence):
+        key = (job.scene.name, job.sequence)
+        if key in first:
+            alias[job.run_dir] = first[key]
+        else:
+            first[key] = alias[job.run_dir] = job.run_dir
+            jobs.append(job)
+    return jobs, alias

@@ -1,0 +1,97 @@
+"""Predictions: every analyzer's plan for every block of a scene, timed, from the geometry or
+from what the front camera sees.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from ..errors import InputError, Problem
+from ..planning import Plan, get_planner, pile_dec
+from ..reasoning import Analyzer
+from ..relations import Pile, Relations
+from ..scene import Scene
+from .paper import PD_TARGETS
+
+if TYPE_CHECKING:  # the simulation loads only where runs happen
+    from ..sim.params import SimParams
+
+
+DEFAULT_PD_BUDGET = 10_000  # analyzer calls per PD target
+
+
+def predict(
+    scene: Scene, analyzer: Analyzer, relations: Relations, budget: int | None = DEFAULT_PD_BUDGET,
+    planner: str = "pd",
+) -> dict[str, Plan]:  # fmt: skip
+    """The planner's plan (with the analyzer's fall set) for every block; the paper's PD
+    cases get every shortest solution, so both C3/b11 orders can be executed."""
+    pile = Pile.of(relations)
+    search = get_planner(planner)
+    # PD also needs a bound on the orderings it enumerates, and its failed lists (up to
+    # millions of sequences) are not kept: nothing here reads them
+    extra = {"max_sequences": None if budget is None else 100 * budget, "keep_failed": False}
+    options = {"max_calls": budget, **(extra if search is pile_dec else {})}
+    return {b: search(b, pile, analyzer, (scene.name, b) in PD_TARGETS, **options)
+            for b in pile.present}  # fmt: skip
+
+
+def time_calls(analyzer: Analyzer, rel: Relations) -> tuple[float, int]:
+    """Seconds for one call per block of an intact pile, and the calls made. Run before
+    planning, so no cache answers for the analyzer (and planning then reuses the answers)."""
+    pile = Pile.of(rel)
+    start = time.perf_counter()
+    for b in rel.names:
+        analyzer.falls(pile, b)
+    return time.perf_counter() - start, len(rel.names)
+
+
+def perceived_relations_of(scene: Scene, params: SimParams) -> Relations:
+    """What the front camera sees; every block must be found."""
+    from ..perception.segment import perceive, perceived_relations
+
+    perception, _ = perceive(scene, params=params)
+    if perception.missing or perception.extra:
+        raise InputError([Problem(
+            scene.source or scene.name, "",
+            f"perception did not see {scene.name} as the scene has it (missing: "
+            f"{', '.join(perception.missing) or 'none'}; {len(perception.extra)} unmatched "
+            f"segments); use --geometry, or see disasm perceive {scene.name}",
+        )])  # fmt: skip
+    return perceived_relations(scene, perception)
+
+
+@dataclass(frozen=True)
+class PredictTask:
+    """Every analyzer's plans for one scene: a unit of work for a worker process."""
+
+    scene: Scene
+    relations: Relations
+    analyzers: tuple[str, ...]
+    budget: int | None
+    planner: str = "pd"
+
+    @property
+    def weight(self) -> int:
+        return len(self.scene.blocks)
+
+
+@dataclass(frozen=True)
+class Predicted:
+    """One scene's plans per analyzer, and what the timed calls took."""
+
+    plans: dict[str, dict[str, Plan]]
+    seconds: dict[str, float]
+    calls: dict[str, int]
+
+
+def predict_task(task: PredictTask) -> Predicted:
+    from ..reasoning import ANALYZERS
+
+    plans, seconds, calls = {}, {}, {}
+    for a in task.analyzers:
+        seconds[a], calls[a] = time_calls(ANALYZERS[a], task.relations)
+        plans[a] = predict(task.scene, ANALYZERS[a], task.relations, task.budget, task.planner)
+    return Predicted(plans, seconds, calls)
