@@ -1,19 +1,31 @@
-"""The public functions of the reasoning path: plan a target, survey a pile.
+"""The public functions: plan a target, survey a pile, simulate removals, evaluate analyzers.
 
-One argument order everywhere: `(pile, block, ...)`. Analyzers and planners are given by name
-(`"qs"`, `"pd"`) or as objects; errors name the parameter that was wrong, as the CLI names its
-options.
+One argument order everywhere: `(pile, block, ...)`, `(scene, blocks, ...)`. Analyzers and
+planners are given by name (`"qs"`, `"pd"`) or as objects; errors name the parameter that was
+wrong, as the CLI names its options. `plan` and `survey` are the pure reasoning path (no MuJoCo,
+OpenCV or SciPy unless `lp` runs); `simulate`, `evaluate` and `pile_of(..., from_render=True)`
+load MuJoCo when called.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-from .errors import unknown_block
+from .errors import InputError, Problem, unknown_block
 from .planning import Plan, get_planner
 from .planning import survey as _survey
 from .reasoning import Analyzer, get_analyzer
-from .relations import Pile
+from .relations import Pile, relations_of
+from .scene import Scene, check_block_names
+
+if TYPE_CHECKING:  # annotations only: these load MuJoCo
+    from .experiment import Evaluation, Hooks
+    from .sim.params import SimParams
+    from .sim.runner import RunOutcome
+
+MODES = ("arm", "vanish")
 
 
 def _analyzer(analyzer: str | Analyzer) -> Analyzer:
@@ -63,3 +75,115 @@ def survey(pile: Pile, analyzer: str | Analyzer = "qs") -> dict[str, tuple[str, 
         InputError: an unknown analyzer.
     """
     return _survey(pile, _analyzer(analyzer))
+
+
+def pile_of(scene: Scene, from_render: bool = False, params: SimParams | None = None) -> Pile:
+    """The pile the analyzers reason on: from the scene's geometry, or from what the front
+    camera sees (`from_render`; rendered and segmented, every block must be found).
+
+    Raises:
+        InputError: perception did not find the scene's blocks.
+    """
+    if not from_render:
+        return Pile.of(relations_of(scene))
+    from .perception.segment import relations_seen
+    from .sim.params import DEFAULT
+
+    return Pile.of(relations_seen(scene, params or DEFAULT))
+
+
+def check_mode(mode: str) -> None:
+    """`arm` (the arm pulls each block out) or `vanish` (it leaves the world at once)."""
+    if mode not in MODES:
+        raise InputError([Problem("mode", "", f"unknown mode '{mode}'; use arm or vanish")])
+
+
+def simulate(
+    scene: Scene, blocks: str | Sequence[str], mode: str = "arm", *, out_dir: Path | None = None,
+    params: SimParams | None = None, keep_going: bool = False, pull_friction: float = 0.0,
+    log: bool = True, images: bool = True, seed: int = 0, command: str = "",
+    progress: Callable[[str], None] | None = None,
+) -> RunOutcome:  # fmt: skip
+    """Take `blocks` off `scene` in order, in MuJoCo, and report which others moved.
+
+    Args:
+        scene: the pile, e.g. `load_scene("c2")`.
+        blocks: one block, or several taken off in order.
+        mode: `"arm"` (the 7-DoF arm pulls each block out with its suction cup) or `"vanish"`
+            (each block leaves the world at once).
+        out_dir: the run's folder (scene.xml, manifest.json, run.mcap, outcome.json); None runs
+            in memory and writes nothing.
+        params: simulation settings (`disasm.sim.params.DEFAULT`).
+        keep_going: go on after a step that made blocks move.
+        pull_friction: friction of the pulled block against its neighbours (the paper's: 0).
+        log, images: write run.mcap, with front-camera frames (only with `out_dir`).
+        seed: recorded in the manifest (the simulation is deterministic).
+        command, progress: what made the run (for the manifest) and where its news goes.
+
+    Returns:
+        The outcome: `steps` (per block: `moved`, displacements), `moved`, `collapsed`.
+
+    Raises:
+        InputError: an unknown block or mode; SimulationError: the pile is not at rest.
+    """
+    sequence = [blocks] if isinstance(blocks, str) else list(blocks)
+    check_block_names(scene, "blocks", sequence)
+    check_mode(mode)
+    from .sim.params import DEFAULT
+    from .sim.runner import simulate as run
+
+    return run(scene, sequence, mode, out_dir=out_dir, params=params or DEFAULT,  # type: ignore[arg-type]
+               keep_going=keep_going, pull_friction=pull_friction, log=log, images=images,
+               seed=seed, command=command, progress=progress)  # fmt: skip
+
+
+def evaluate(
+    scenes: str | Sequence[str | Scene] = "all-configs", *, analyzers: str | Sequence[str] = "qs",
+    mode: str = "arm", geometry: bool = False, out_dir: Path | None = None,
+    workers: int | None = None, seed: int = 0, params: SimParams | None = None,
+    images: bool = False, pd_budget: int | None = 10_000, planner: str = "pd",
+    cluster: str | None = None, command: str = "", hooks: Hooks | None = None,
+) -> Evaluation:  # fmt: skip
+    """The paper's experiment on any scenes: every block pulled out of the intact pile in
+    simulation against each analyzer's prediction, and PD's sequences executed.
+
+    Args:
+        scenes: `"all-configs"` (C1-C3), bundled scene names, scene files, globs, or `Scene`s.
+        analyzers: one name or several (`"qs,lp"`), compared on the same trials; the first
+            one's predictions are the evaluation's own.
+        mode: `"arm"` or `"vanish"`, as for `simulate`.
+        geometry: predict from the exact geometry instead of the front camera's render.
+        out_dir: the folder for the runs and the report (report.md, summary.json, matrices);
+            None evaluates in memory and writes nothing.
+        workers: parallel processes (default: the usable cores).
+        seed, params, images: as for `simulate`.
+        pd_budget: analyzer calls the planner may make per target.
+        planner: `"pd"` or `"optimal"`.
+        cluster: a Dask scheduler's address to run on instead of local processes.
+        command, hooks: what made the evaluation (for the manifest); progress callbacks.
+
+    Returns:
+        The `Evaluation`: per configuration its trials and counts, PD's runs, `summary()`.
+
+    Raises:
+        InputError: a bad scene, analyzer, planner or mode.
+    """
+    from .experiment import Hooks, Request, default_workers, resolve_suite, run_evaluation
+    from .reasoning import get_analyzers
+    from .sim.params import DEFAULT
+
+    check_mode(mode)
+    chosen = get_analyzers(analyzers, "analyzer")
+    get_planner(planner, "planner")
+    names = [scenes] if isinstance(scenes, str) else list(scenes)
+    if all(isinstance(s, Scene) for s in names):
+        specs = [s for s in names if isinstance(s, Scene)]
+        suite = "+".join(s.name for s in specs)
+    else:
+        suite, specs = resolve_suite([str(s) for s in names])
+    request = Request(
+        suite=suite, scenes=tuple(specs), mode=mode, analyzers=chosen, geometry=geometry,
+        folder=out_dir, workers=workers or default_workers(), seed=seed, params=params or DEFAULT,
+        images=images, pd_budget=pd_budget, planner=planner, cluster=cluster,
+    )  # fmt: skip
+    return run_evaluation(request, command, hooks or Hooks())

@@ -27,7 +27,7 @@ MAX_PROBLEM_LINES = 20  # a file with a million mistakes prints 20 of them and t
 class Problem:
     """One thing wrong with an input, located as precisely as the input allows."""
 
-    where: str  # "scenes/x.yaml:12" or "--target"
+    where: str  # "scenes/x.yaml:12", or a parameter ("target"; the CLI shows its option)
     field: str  # "blocks[3].mass"; "" when the problem concerns the whole input
     message: str  # what is wrong, what is expected
 
@@ -84,22 +84,22 @@ def did_you_mean(word: str, choices: Iterable[str]) -> str:
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
-def pick(registry: Mapping[str, T], name: str, kind: str, option: str) -> T:
-    """registry[name], or the one-line error naming the option and the known names."""
+def pick(registry: Mapping[str, T], name: str, kind: str, parameter: str) -> T:
+    """registry[name], or the one-line error naming the parameter and the known names."""
     if name in registry:
         return registry[name]
     known = ", ".join(registry)
     message = f"unknown {kind} '{name}'{did_you_mean(name, registry)}; known: {known}"
-    raise InputError([Problem(option, "", message)])
+    raise InputError([Problem(parameter, "", message)])
 
 
-def unknown_block(option: str, name: str, valid: Sequence[str], scene: str) -> InputError:
-    """The error for a block name on the command line that the scene does not have."""
+def unknown_block(parameter: str, name: str, valid: Sequence[str], scene: str) -> InputError:
+    """The error for a block name (given as `parameter`) that the scene does not have."""
     listing = ", ".join(valid)
     return InputError(
         [
             Problem(
-                option,
+                parameter,
                 "",
                 f"unknown block '{name}'{did_you_mean(name, valid)}; "
                 f"blocks of {scene} are {listing}",

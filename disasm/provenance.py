@@ -53,3 +53,11 @@ def version_text() -> str:
     parts = [f"Python {v['python']}"]
     parts += [f"{label} {v[name] or 'not installed'}" for name, label in labels.items()]
     return f"disasm {v['disasm']} ({', '.join(parts)}; {v['platform']})"
+
+
+def manifest(command: str, **fields: object) -> dict[str, object]:
+    """A `manifest.json` (a run's, an evaluation's): what made it, the fields given, and when."""
+    import time
+
+    return {"schema_version": SCHEMA_VERSION, "versions": versions(), "command": command,
+            **fields, "created": time.strftime("%Y-%m-%dT%H:%M:%S")}  # fmt: skip

@@ -495,8 +495,8 @@ def _check_bitmap_size(scene: Scene, problems: list[Problem]) -> None:
         )
 
 
-def check_block_names(scene: Scene, option: str, names: Sequence[str]) -> None:
+def check_block_names(scene: Scene, parameter: str, names: Sequence[str]) -> None:
     """Reject block names from the command line that the scene does not have."""
     for name in names:
         if name not in scene.names:
-            raise unknown_block(option, name, scene.names, scene.name)
+            raise unknown_block(parameter, name, scene.names, scene.name)

@@ -11,8 +11,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-from disasm.cli import app
 from typer.testing import CliRunner
+
+from disasm.cli import app
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parent.parent

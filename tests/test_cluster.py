@@ -5,8 +5,9 @@ from __future__ import annotations
 import json
 
 import pytest
-from disasm.cli import app
 from typer.testing import CliRunner
+
+from disasm.cli import app
 
 from .test_evaluate import without_times
 

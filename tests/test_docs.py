@@ -6,9 +6,9 @@ import re
 from pathlib import Path
 
 import pytest
-from disasm.cli import app
 from typer.testing import CliRunner
 
+from disasm.cli import app
 from disasm.scene import parse_scene
 
 ROOT = Path(__file__).resolve().parent.parent

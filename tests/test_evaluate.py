@@ -9,12 +9,13 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-from disasm.cli import app
 from mujoco import __version__ as mujoco_version
 from typer.testing import CliRunner
 
+from disasm.cli import app
 from disasm.errors import InputError, SceneError
-from disasm.experiment import Counts, Trial, paper, report, resolve_suite
+from disasm.experiment import Counts, Trial, paper, resolve_suite, results
+from disasm.figures import matrix
 from disasm.provenance import versions
 from disasm.sim.log_reader import read_log
 
@@ -23,7 +24,8 @@ runner = CliRunner()
 
 
 def trial(block, predicted=(), observed=(), **displacement_cm):
-    return Trial("c9", block, tuple(predicted), tuple(observed), dict(displacement_cm))
+    return Trial(config="c9", block=block, predicted=tuple(predicted), observed=tuple(observed),
+                 displacement_cm=dict(displacement_cm))  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- pure parts
@@ -36,20 +38,20 @@ def test_counts_classify_each_kind_of_trial_once():
         trial("b3", predicted=["b6"]),  # over-cautious
         trial("b4", predicted=["b6", "b7"], observed=["b6", "b7"]),  # exact fall
         trial("b5", predicted=["b6"], observed=["b6", "b7"]),  # misses some
-        Trial("c9", "b6", (), (), error="out of reach"),
+        Trial(config="c9", block="b6", predicted=(), observed=(), error="out of reach"),
     ]
     c = Counts.of(trials)
     assert (c.trials, c.errors) == (5, 1)
     assert (c.safe_predicted, c.safe_observed) == (2, 2)
     assert (c.correct_safe, c.dangerous, c.over_cautious, c.exact) == (1, 1, 1, 2)
-    assert [report.outcome(t) for t in trials] == [
+    assert [results.outcome(t) for t in trials] == [
         "safe", "dangerous", "over-cautious", "exact", "misses some", "error",
     ]  # fmt: skip
 
 
 def test_matrix_cells_follow_the_papers_three_colours():
     t = trial("b2", predicted=["b5", "b6"], observed=["b6", "b7"])
-    assert [report.cell(t, b) for b in ("b2", "b5", "b6", "b7", "b8")] == [
+    assert [results.cell(t, b) for b in ("b2", "b5", "b6", "b7", "b8")] == [
         "pulled", "over", "hit", "miss", "",
     ]  # fmt: skip
 
@@ -163,7 +165,8 @@ def test_c2_in_vanish_mode_gives_a_matrix_of_15_trials_and_the_papers_b10_collap
     }  # fmt: skip
     assert c2["trials"]["b2"]["predicted"] == ["b5", "b6", "b7"]
     trials = [
-        Trial("c2", b, tuple(t["predicted"]), tuple(t["observed"])) for b, t in c2["trials"].items()
+        Trial(config="c2", block=b, predicted=tuple(t["predicted"]), observed=tuple(t["observed"]))
+        for b, t in c2["trials"].items()
     ]
     assert c2["counts"] == Counts.of(trials).to_json()
     assert c2["counts"]["dangerous"] >= 1  # b10 at least
@@ -201,9 +204,9 @@ def test_the_report_shows_the_matrix_and_the_paper_comparison(c2_vanish):
         assert f"| {r['config']} | {r['block']} |" in text and r["reason"] in text
     img = cv2.imread(str(out / "matrix_c2.png"))
     # row b10 (the 10th), columns b6 and b7: red, "seen but not predicted"; b8: white
-    y = report.TITLE_PX + report.LABEL_PX + 9 * report.CELL_PX + 5
-    xs = [report.LABEL_PX + j * report.CELL_PX + 5 for j in (5, 6, 7)]
-    assert [tuple(int(v) for v in img[y, x]) for x in xs] == [report.MISS, report.MISS, (255,) * 3]
+    y = matrix.TITLE_PX + matrix.LABEL_PX + 9 * matrix.CELL_PX + 5
+    xs = [matrix.LABEL_PX + j * matrix.CELL_PX + 5 for j in (5, 6, 7)]
+    assert [tuple(int(v) for v in img[y, x]) for x in xs] == [matrix.MISS, matrix.MISS, (255,) * 3]
 
 
 @pytest.mark.slow
@@ -232,7 +235,8 @@ def test_analyzers_are_compared_on_the_same_trials(c2_vanish):
     assert list(stats) == ["qs", "lp"]
     for name, s in stats.items():
         counted = Counts.of(
-            [Trial("c2", b, tuple(t["predicted_by"][name]), tuple(t["observed"]))
+            [Trial(config="c2", block=b, predicted=tuple(t["predicted_by"][name]),
+                   observed=tuple(t["observed"]))
              for b, t in trials.items()]
         ).to_json()  # fmt: skip
         assert {k: s[k] for k in ("trials", "exact", "dangerous", "over_cautious")} == {

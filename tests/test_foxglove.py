@@ -7,11 +7,11 @@ import json
 from pathlib import Path
 
 import pytest
-from disasm.cli import app
 from jsonschema import Draft202012Validator
 from mcap.reader import make_reader
 from typer.testing import CliRunner
 
+from disasm.cli import app
 from disasm.sim.log import SCHEMAS, TOPICS
 
 VENDORED = Path(__file__).resolve().parent.parent / "disasm" / "sim" / "foxglove"

@@ -12,9 +12,10 @@ import os
 import tempfile
 from pathlib import Path
 
-from disasm.cli import main
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
+from disasm.cli import main
 
 HOSTILE = [
     "!!float abc", "!foo 0", "!!timestamp 2001-99-99", "!!python/name:os.system", "*undefined",

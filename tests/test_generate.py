@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 
 import pytest
-from disasm.cli import app
 from typer.testing import CliRunner
 
+from disasm.cli import app
 from disasm.experiment.generate import STYLES, Draw, draw_scene, features, scene_yaml
 from disasm.scene import load_scene, parse_scene, scene_problems
 

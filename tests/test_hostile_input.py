@@ -6,9 +6,9 @@ from __future__ import annotations
 import json
 
 import pytest
-from disasm.cli import app
 from typer.testing import CliRunner
 
+from disasm.cli import app
 from disasm.scene import MAX_FILE_BYTES, parse_scene
 
 runner = CliRunner()

@@ -5,9 +5,9 @@ from __future__ import annotations
 import textwrap
 
 import pytest
-from disasm.cli import app
 from typer.testing import CliRunner
 
+from disasm.cli import app
 from disasm.errors import SceneError
 from disasm.scene import load_scene, parse_scene
 

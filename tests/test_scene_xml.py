@@ -9,8 +9,9 @@ import sys
 from pathlib import Path
 
 import pytest
-from disasm.cli import app
 from typer.testing import CliRunner
+
+from disasm.cli import app
 
 # Loads scene.xml with MuJoCo alone, steps 2 s, prints how far each body went (metres).
 PROBE = """

@@ -15,10 +15,10 @@ import mujoco
 import numpy as np
 import pytest
 import scipy
-from disasm.cli import app
 from mcap.reader import make_reader
 from typer.testing import CliRunner
 
+from disasm.cli import app
 from disasm.sim.log import TOPICS
 
 runner = CliRunner()

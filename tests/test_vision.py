@@ -8,10 +8,10 @@ import json
 import mujoco
 import numpy as np
 import pytest
-from disasm.cli import app
 from typer.testing import CliRunner
 
 from disasm.bitmap import GROUND_LABEL, LabelBitmap
+from disasm.cli import app
 from disasm.perception import segment as vision
 from disasm.planning import pile_dec
 from disasm.reasoning import QS

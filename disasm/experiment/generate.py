@@ -15,13 +15,22 @@ draws the piles before it needed, and the same (seed, k) always gives the same s
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import json
+from collections import Counter
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from ..atomic import os_error_reason, write_text
+from ..errors import EXIT_NO, DisasmError, InputError, Problem
+from ..provenance import SCHEMA_VERSION
 from ..relations import Relations, pivots, projection, relations_of
 from ..scene import PALETTE, Block, Scene, scene_problems
+from .parallel import parallel_map
 
 STYLES = ("packed", "shifted", "irregular")
 FEATURES = ("tower", "wall", "overhang", "bridge", "counterweight")
@@ -257,8 +266,13 @@ class Generated:
     attempts: int  # draws made, the accepted one included
 
 
-class NoPileAtRest(Exception):
+class NoPileAtRest(DisasmError):
     """No draw of a pile stayed at rest within the allowed attempts."""
+
+    exit_code = EXIT_NO
+
+    def lines(self) -> list[str]:
+        return [f"{self}; try other block counts or another style"]
 
 
 def pile_at_rest(seed: int, index: int, draw: Draw, max_attempts: int) -> Generated:
@@ -271,3 +285,70 @@ def pile_at_rest(seed: int, index: int, draw: Draw, max_attempts: int) -> Genera
         if rest_problem(scene) is None:
             return Generated(scene, index, draw.style_of(index), k + 1)
     raise AssertionError("unreachable")
+
+
+@dataclass(frozen=True)
+class PileFiles:
+    """Generated piles written as scene files, with the folder's `index.json`."""
+
+    folder: Path
+    index: dict[str, Any]  # what index.json holds
+    others: tuple[str, ...]  # scene files in the folder that are not of this set
+
+    @property
+    def piles(self) -> list[dict[str, Any]]:
+        return self.index["piles"]
+
+    def styles(self) -> Counter[str]:
+        return Counter(p["style"] for p in self.piles)
+
+    def having(self) -> dict[str, int]:
+        """Per feature (tower, wall, ...): how many piles have one."""
+        return {f: sum(p["features"][f] > 0 for p in self.piles) for f in FEATURES}
+
+
+def _pile(index: int, seed: int, draw: Draw, max_attempts: int) -> Generated:
+    return pile_at_rest(seed, index, draw, max_attempts)
+
+
+def generate_piles(
+    out_dir: Path, n: int, seed: int = 0, draw: Draw = Draw(), max_attempts: int = 200,
+    workers: int = 1, on_done: Callable[[int], None] | None = None,
+) -> PileFiles:  # fmt: skip
+    """`n` piles at rest (pile k of a seed is always the same pile), drawn in parallel and
+    written into `out_dir` as scene files with an `index.json`; the files are the same whatever
+    the workers."""
+    pile_folder(out_dir)
+    try:
+        piles = parallel_map(partial(_pile, seed=seed, draw=draw, max_attempts=max_attempts),
+                             range(n), workers, on_done)  # fmt: skip
+        return _write(out_dir, piles, seed, draw)
+    except OSError as exc:
+        raise InputError([Problem("out_dir", "", f"{out_dir}: cannot write: "
+                                  f"{os_error_reason(exc)}")]) from None  # fmt: skip
+
+
+def pile_folder(out_dir: Path) -> None:
+    """Make the folder the piles go into, or say why it cannot be one."""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError([Problem(str(out_dir), "", "exists and is not a folder")])
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError([Problem("out_dir", "", f"{out_dir}: cannot write: "
+                                  f"{os_error_reason(exc)}")]) from None  # fmt: skip
+
+
+def _write(out: Path, piles: list[Generated], seed: int, draw: Draw) -> PileFiles:
+    entries = []
+    for g in piles:
+        path = out / f"{g.scene.name}.yaml"
+        write_text(path, scene_yaml(g.scene))
+        entries.append({"file": path.name, "name": g.scene.name, "style": g.style,
+                        "blocks": len(g.scene.blocks), "attempts": g.attempts,
+                        "features": features(g.scene)})  # fmt: skip
+    index = {"schema_version": SCHEMA_VERSION, "seed": seed, "blocks": list(draw.blocks),
+             "style": draw.style, "piles": entries}  # fmt: skip
+    write_text(out / "index.json", json.dumps(index, indent=2) + "\n")
+    others = sorted({p.name for p in out.glob("*.yaml")} - {p["file"] for p in entries})
+    return PileFiles(out, index, tuple(others))

@@ -36,7 +36,7 @@ class Job:
 @dataclass(frozen=True)
 class RunSettings:
     mode: str
-    folder: Path
+    folder: Path | None  # None: the runs are made in memory
     params: SimParams
     seed: int
     images: bool
@@ -48,10 +48,11 @@ def run_job(job: Job, settings: RunSettings) -> dict[str, Any]:
     from ..sim.runner import simulate
 
     command = f"disasm evaluate: {job.kind} {job.scene.name}/{job.target}"
+    out_dir = None if settings.folder is None else settings.folder / job.run_dir
     try:
         out = simulate(
             job.scene, job.sequence, settings.mode,  # type: ignore[arg-type]
-            out_dir=settings.folder / job.run_dir, params=settings.params, images=settings.images,
+            out_dir=out_dir, params=settings.params, images=settings.images,
             seed=settings.seed, command=command,
         )  # fmt: skip
     except DisasmError as exc:

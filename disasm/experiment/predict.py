@@ -8,7 +8,6 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ..errors import InputError, Problem
 from ..planning import Plan, get_planner, pile_dec
 from ..reasoning import Analyzer
 from ..relations import Pile, Relations
@@ -16,7 +15,7 @@ from ..scene import Scene
 from .paper import PD_TARGETS
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen
-    from ..sim.params import SimParams
+    pass
 
 
 DEFAULT_PD_BUDGET = 10_000  # analyzer calls per PD target
@@ -46,21 +45,6 @@ def time_calls(analyzer: Analyzer, rel: Relations) -> tuple[float, int]:
     for b in rel.names:
         analyzer.falls(pile, b)
     return time.perf_counter() - start, len(rel.names)
-
-
-def perceived_relations_of(scene: Scene, params: SimParams) -> Relations:
-    """What the front camera sees; every block must be found."""
-    from ..perception.segment import perceive, perceived_relations
-
-    perception, _ = perceive(scene, params=params)
-    if perception.missing or perception.extra:
-        raise InputError([Problem(
-            scene.source or scene.name, "",
-            f"perception did not see {scene.name} as the scene has it (missing: "
-            f"{', '.join(perception.missing) or 'none'}; {len(perception.extra)} unmatched "
-            f"segments); use --geometry, or see disasm perceive {scene.name}",
-        )])  # fmt: skip
-    return perceived_relations(scene, perception)
 
 
 @dataclass(frozen=True)

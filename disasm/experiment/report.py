@@ -7,171 +7,18 @@ predicted but not seen.
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 from typing import Any
 
-import cv2
-import numpy as np
-
 from ..atomic import write_text
-from ..figures.pile import write_png
-from ..provenance import SCHEMA_VERSION, version_text, versions
+from ..figures.matrix import draw_comparison, draw_matrix
+from ..provenance import manifest, version_text
 from .paper import VERDICTS, paper_pd
-from .results import Config, Evaluation, PdRun, Trial
-
-CELL_PX = 34
-LABEL_PX = 56
-TITLE_PX = 44
-LEGEND_PX = 64
-OUTCOME_PX = 150  # the column naming each row's outcome
-FONT = cv2.FONT_HERSHEY_SIMPLEX
-# BGR
-HIT = (80, 175, 76)  # predicted and seen
-MISS = (60, 60, 220)  # seen but not predicted
-OVER = (220, 140, 40)  # predicted but not seen
-PULLED = (70, 70, 70)
-ERROR = (170, 170, 170)
-GRID = (215, 215, 215)
-INK = (30, 30, 30)
+from .results import Config, Evaluation, PdRun, Trial, cell, outcome
 
 MAX_MATRICES = 12  # beyond this many configurations the report lists trials instead
 
 MD_SYMBOL = {"hit": "+", "miss": "−", "over": "o", "pulled": "■", "": " "}
-
-
-def cell(trial: Trial, column: str) -> str:
-    """'pulled', 'hit', 'miss', 'over' or '' (neither predicted nor seen)."""
-    if column == trial.block:
-        return "pulled"
-    predicted, seen = column in trial.predicted, column in trial.observed
-    return {(True, True): "hit", (False, True): "miss", (True, False): "over"}.get(
-        (predicted, seen), ""
-    )
-
-
-def outcome(trial: Trial) -> str:
-    """One word for a row: how the prediction fared."""
-    if trial.error:
-        return "error"
-    predicted, seen = set(trial.predicted), set(trial.observed)
-    if predicted == seen:
-        return "exact" if seen else "safe"
-    if not predicted:
-        return "dangerous"
-    if not seen:
-        return "over-cautious"
-    return "misses some" if seen - predicted else "over-predicts"
-
-
-def draw_matrix(config: Config, title: str, path: Path) -> None:
-    names = config.scene.names
-    n = len(names)
-    width = LABEL_PX + n * CELL_PX + OUTCOME_PX
-    height = TITLE_PX + LABEL_PX + n * CELL_PX + LEGEND_PX
-    img = np.full((height, width, 3), 255, np.uint8)
-    _text(img, title, (12, 28), 0.6, 1)
-    top = TITLE_PX + LABEL_PX
-    _text(img, "row: the block pulled out; column: a block predicted to fall or seen falling",
-          (12, TITLE_PX + 12), 0.42)  # fmt: skip
-    colours = {"hit": HIT, "miss": MISS, "over": OVER, "pulled": PULLED}
-    for j, name in enumerate(names):
-        x = LABEL_PX + j * CELL_PX
-        _centred(img, name, (x + CELL_PX // 2, top - 14), 0.45)
-    for i, trial in enumerate(config.trials):
-        y = top + i * CELL_PX
-        _centred(img, trial.block, (LABEL_PX // 2, y + CELL_PX // 2), 0.45)
-        for j, name in enumerate(names):
-            x = LABEL_PX + j * CELL_PX
-            kind = "error" if trial.error and name != trial.block else cell(trial, name)
-            colour = ERROR if kind == "error" else colours.get(kind)
-            if colour:
-                cv2.rectangle(img, (x + 1, y + 1), (x + CELL_PX - 2, y + CELL_PX - 2), colour, -1)
-            cv2.rectangle(img, (x, y), (x + CELL_PX - 1, y + CELL_PX - 1), GRID, 1)
-            symbol = {"hit": "+", "miss": "-"}.get(kind)
-            if symbol:
-                _centred(img, symbol, (x + CELL_PX // 2, y + CELL_PX // 2), 0.6, (255, 255, 255), 2)
-        _text(img, outcome(trial), (LABEL_PX + n * CELL_PX + 10, y + CELL_PX // 2 + 5), 0.45)
-    _legend(img, top + n * CELL_PX + 20)
-    write_png(img, path)
-
-
-def draw_comparison(ev: Evaluation, path: Path) -> None:
-    """Left, one bar per analyzer: its trials split into exact, other hits, over-cautious and
-    dangerous, in the matrices' colours. Right, the errors alone on their own scale: the
-    dangerous sliver is what matters and is too thin to see on the left."""
-    rows = ev.comparison()
-    width, bar_h, left, panel = 1180, 34, 150, 880
-    img = np.full((TITLE_PX + len(rows) * (bar_h + 14) + LEGEND_PX, width, 3), 255, np.uint8)
-    _text(img, f"{ev.suite}: analyzers vs MuJoCo ({ev.mode})", (12, 28), 0.6, 2)
-    parts = (
-        ("exact", HIT), ("fall, other set", GRID), ("over-cautious", OVER), ("dangerous", MISS),
-    )  # fmt: skip
-    for i, (name, c) in enumerate(rows.items()):
-        y = TITLE_PX + i * (bar_h + 14)
-        other = c["trials"] - c["exact"] - c["over_cautious"] - c["dangerous"]
-        values = (c["exact"], other, c["over_cautious"], c["dangerous"])
-        _text(img, name, (12, y + 23), 0.55, 1)
-        x = float(left)
-        for (_, colour), v in zip(parts, values, strict=True):
-            w = (panel - left - 20) * v / max(c["trials"], 1)
-            cv2.rectangle(img, (round(x), y), (round(x + w), y + bar_h), colour, -1)
-            x += w
-        note = f"{c['exact']} exact of {c['trials']}"
-        _text(img, note, (left + 8, y + 22), 0.45, 1)
-        _error_bars(img, c, y, bar_h, panel, width, rows)
-    _text(img, "errors (count)", (panel, TITLE_PX - 4), 0.45, 1)
-    y = img.shape[0] - LEGEND_PX + 24
-    x = left
-    for label, colour in parts:
-        cv2.rectangle(img, (x, y - 12), (x + 16, y + 4), colour, -1)
-        _text(img, label, (x + 22, y + 2), 0.45, 1)
-        x += 40 + 9 * len(label)
-    write_png(img, path)
-
-
-def _error_bars(
-    img: np.ndarray, c: dict[str, Any], y: int, bar_h: int, x0: int, width: int,
-    rows: dict[str, dict[str, Any]],
-) -> None:  # fmt: skip
-    """Dangerous and over-cautious counts of one analyzer, scaled to the largest of all."""
-    top = max(max(r["dangerous"], r["over_cautious"]) for r in rows.values()) or 1
-    span = width - x0 - 60
-    for k, (key, colour) in enumerate((("dangerous", MISS), ("over_cautious", OVER))):
-        yy = y + k * (bar_h // 2)
-        w = round(span * c[key] / top)
-        cv2.rectangle(img, (x0, yy + 1), (x0 + w, yy + bar_h // 2 - 1), colour, -1)
-        _text(img, str(c[key]), (x0 + w + 6, yy + bar_h // 2 - 3), 0.45, 1)
-
-
-def _legend(img: np.ndarray, y: int) -> None:
-    x = 12
-    for colour, label in (
-        (HIT, "+ fall predicted and seen"),
-        (MISS, "- seen, not predicted"),
-        (OVER, "predicted, not seen"),
-        (PULLED, "pulled block"),
-    ):
-        cv2.rectangle(img, (x, y), (x + 16, y + 16), colour, -1)
-        _text(img, label, (x + 22, y + 13), 0.42)
-        x += 30 + cv2.getTextSize(label, FONT, 0.42, 1)[0][0]
-
-
-def _text(img: np.ndarray, text: str, org: tuple[int, int], size: float, thick: int = 1) -> None:
-    cv2.putText(img, text, org, FONT, size, INK, thick, cv2.LINE_AA)
-
-
-def _centred(
-    img: np.ndarray,
-    text: str,
-    centre: tuple[int, int],
-    size: float,
-    colour: tuple[int, int, int] = INK,
-    thick: int = 1,
-) -> None:
-    (w, h), _ = cv2.getTextSize(text, FONT, size, thick)
-    org = (centre[0] - w // 2, centre[1] + h // 2)
-    cv2.putText(img, text, org, FONT, size, colour, thick, cv2.LINE_AA)
 
 
 def matrix_markdown(config: Config) -> str:
@@ -462,16 +309,8 @@ def write_report(
         draw_comparison(ev, folder / "analyzers.png")
         written.append(folder / "analyzers.png")
     write_text(folder / "report.md", report_markdown(ev, wall_s, runs))
-    manifest = {
-        "schema_version": SCHEMA_VERSION,
-        "versions": versions(),
-        "command": command,
-        "workers": workers,
-        "runs": runs,
-        "wall_seconds": round(wall_s, 1),
-        "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
-        "params": params,
-    }
-    write_text(folder / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    about = manifest(command, workers=workers, runs=runs, wall_seconds=round(wall_s, 1),
+                     params=params)  # fmt: skip
+    write_text(folder / "manifest.json", json.dumps(about, indent=2) + "\n")
     write_text(folder / "summary.json", json.dumps(ev.summary(), indent=2) + "\n")
     return [*written, folder / "report.md", folder / "manifest.json", folder / "summary.json"]

@@ -16,7 +16,7 @@ if TYPE_CHECKING:  # the simulation loads only where runs happen
     pass
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Trial:
     """One block pulled out of the intact pile: predicted against observed falls."""
 
@@ -31,7 +31,7 @@ class Trial:
     predicted_by: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # every analyzer's
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class PdRun:
     """PD's sequence for a target that cannot be pulled at once, executed."""
 
@@ -92,7 +92,7 @@ class Config:
         return Counts.of(self.trials)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Evaluation:
     suite: str
     mode: str
@@ -135,6 +135,19 @@ class Evaluation:
         source = " (perceived)" if self.prediction == "perceived" else ""
         return compare_all(trials, self.moved_cm, source)
 
+    def pd_clean(self) -> tuple[int, int]:
+        """The evaluation's own PD sequences: how many ran clean, of how many attempted."""
+        own = [r for r in self.pd_of(self.analyzer) if r.sequence]
+        return sum(1 for r in own if not r.collapsed and not r.error), len(own)
+
+    def not_run(self) -> list[str]:
+        """One line per trial or PD sequence that could not be run: which, and why."""
+        lines = [f"{name}/{t.block}: not run: {t.error}" for name, c in self.configs.items()
+                 for t in c.trials if t.error]  # fmt: skip
+        lines += [f"{r.config}/{r.target} (PD {' -> '.join(r.sequence or ())}): not run: {r.error}"
+                  for r in self.pd_of(self.analyzer) if r.error]  # fmt: skip
+        return lines
+
     def summary(self) -> dict[str, Any]:
         """The summary.json object. A rerun gives the same one but for `us_per_call`, the only
         measured time in it."""
@@ -163,6 +176,30 @@ class Evaluation:
                 for c in self.paper
             ],
         }
+
+
+def cell(trial: Trial, column: str) -> str:
+    """'pulled', 'hit', 'miss', 'over' or '' (neither predicted nor seen)."""
+    if column == trial.block:
+        return "pulled"
+    predicted, seen = column in trial.predicted, column in trial.observed
+    return {(True, True): "hit", (False, True): "miss", (True, False): "over"}.get(
+        (predicted, seen), ""
+    )
+
+
+def outcome(trial: Trial) -> str:
+    """One word for a row: how the prediction fared."""
+    if trial.error:
+        return "error"
+    predicted, seen = set(trial.predicted), set(trial.observed)
+    if predicted == seen:
+        return "exact" if seen else "safe"
+    if not predicted:
+        return "dangerous"
+    if not seen:
+        return "over-cautious"
+    return "misses some" if seen - predicted else "over-predicts"
 
 
 def pd_counts(runs: Sequence[PdRun]) -> dict[str, int]:

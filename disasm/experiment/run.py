@@ -3,26 +3,27 @@ the simulation shows, and PD's sequences executed.
 
 `evaluate` predicts in this process (perception renders here), then runs one simulation per
 trial, in parallel worker processes when asked. Every trial writes its own run folder (MCAP
-included). The result is an `Evaluation`; `experiment/report.py` turns it into files. Nothing here depends
+included). The result is an `Evaluation`; `report.py` turns it into files. Nothing here depends
 on how many workers ran: the same scenes and seed give the same summary.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from operator import attrgetter
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..planning import Plan
 from ..reasoning import Analyzer
-from ..relations import relations_of
+from ..relations import Relations, relations_of
 from ..scene import Scene
 from .jobs import Job, RunSettings, pd_jobs, run_all, runs_to_make, trial_jobs
 from .paper import PD_TARGETS, paper_pd
 from .parallel import parallel_map, usable_cores
-from .predict import DEFAULT_PD_BUDGET, PredictTask, perceived_relations_of, predict_task
+from .predict import DEFAULT_PD_BUDGET, PredictTask, predict_task
 from .results import Config, Evaluation, PdRun, Trial
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen
@@ -34,14 +35,22 @@ def default_workers() -> int:
     return usable_cores()
 
 
-@dataclass(frozen=True)
+# what an evaluation writes into its folder, cleared before a new evaluation there
+EVALUATION_FILES = ("summary.json", "report.md", "manifest.json", "matrix_*.png", "analyzers.png",
+                    "trials", "pd")  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
 class Request:
+    """What to evaluate and how: the scenes, the analyzers compared (the first is the
+    evaluation's own), the removal mode, and where the runs go (`folder` None: in memory)."""
+
     suite: str
     scenes: tuple[Scene, ...]
     mode: str
-    analyzers: tuple[Analyzer, ...]  # the first one is the evaluation's own
-    geometry: bool
-    folder: Path
+    analyzers: tuple[Analyzer, ...]
+    geometry: bool  # predict from the exact geometry, not from the front camera's render
+    folder: Path | None
     workers: int
     seed: int
     params: SimParams
@@ -55,70 +64,102 @@ class Request:
         return self.analyzers[0]
 
 
-def evaluate(request: Request, on_done: Callable[[Job], None] | None = None,
-             on_jobs: Callable[[int], None] | None = None,
-             on_planned: Callable[[PredictTask], None] | None = None) -> Evaluation:  # fmt: skip
+@dataclass(frozen=True)
+class Hooks:
+    """What an evaluation tells its caller while it runs (for progress bars and lines)."""
+
+    say: Callable[[str], None] | None = None  # a line of news
+    planning: Callable[[int, str], None] | None = None  # planning starts: scenes, analyzers
+    planned: Callable[[PredictTask], None] | None = None  # one scene planned
+    jobs: Callable[[int], None] | None = None  # planning is over: this many runs follow
+    done: Callable[[Job], None] | None = None  # one run finished
+
+
+def run_evaluation(request: Request, command: str = "", hooks: Hooks = Hooks()) -> Evaluation:
+    """`evaluate`, and with a folder its files: the runs' folders, then the report
+    (report.md, matrices, manifest.json, summary.json last). What an earlier evaluation left in
+    the folder is removed first."""
+    from ..sim.runner import prepare_out_dir
+
+    if request.folder is not None:
+        stale = prepare_out_dir(request.folder, EVALUATION_FILES)
+        if stale and hooks.say:
+            hooks.say(f"removed what an earlier evaluation left in {request.folder}: "
+                      f"{', '.join(stale)}")  # fmt: skip
+    start = time.perf_counter()
+    runs: list[int] = []
+
+    def count(n: int) -> None:
+        runs.append(n)
+        if hooks.jobs:
+            hooks.jobs(n)
+
+    evaluation = evaluate(request, replace(hooks, jobs=count))
+    if request.folder is not None:
+        from .report import write_report
+
+        write_report(evaluation, request.folder, time.perf_counter() - start, runs[0], command,
+                     request.workers, request.params.manifest())  # fmt: skip
+    return evaluation
+
+
+def evaluate(request: Request, hooks: Hooks = Hooks()) -> Evaluation:
     """Predict (PD for every block, every analyzer, scenes in parallel), simulate every trial
     and PD sequence, and collect the evaluation."""
-    relations = {}
-    matches = {}
-    for s in request.scenes:
-        geometric = relations_of(s)
-        rel = geometric if request.geometry else perceived_relations_of(s, request.params)
-        relations[s.name] = rel
-        matches[s.name] = set(rel.pairs()) == set(geometric.pairs())
+    if hooks.say:
+        hooks.say(
+            f"predicting from {'the geometry' if request.geometry else 'the front camera'}..."
+        )
+    relations, matches = _relations(request)
     names = [a.name for a in request.analyzers]
     tasks = [PredictTask(s, relations[s.name], tuple(names), request.pd_budget, request.planner)
              for s in request.scenes]  # fmt: skip
-    planned = parallel_map(predict_task, tasks, request.workers, on_planned,
+    if hooks.planning:
+        hooks.planning(len(tasks), ", ".join(names))
+    planned = parallel_map(predict_task, tasks, request.workers, hooks.planned,
                            attrgetter("weight"), request.cluster)  # fmt: skip
     plans_by = {n: {t.scene.name: p.plans[n] for t, p in zip(tasks, planned, strict=True)}
                 for n in names}  # fmt: skip
     us = {n: 1e6 * sum(p.seconds[n] for p in planned) / max(sum(p.calls[n] for p in planned), 1)
           for n in names}  # fmt: skip
     trials = trial_jobs(request.scenes)
-    pd = {
-        n: pd_jobs(request.scenes, plans_by[n], "pd" if k == 0 else f"pd/{n}")
-        for k, n in enumerate(names)
-    }
+    pd = {n: pd_jobs(request.scenes, plans_by[n], "pd" if k == 0 else f"pd/{n}")
+          for k, n in enumerate(names)}  # fmt: skip
     jobs, alias = runs_to_make(trials, pd)
-    if on_jobs:
-        on_jobs(len(jobs))
-    settings = RunSettings(
-        request.mode, request.folder, request.params, request.seed, request.images
-    )
-    done = run_all(jobs, settings, request.workers, on_done, request.cluster)
+    if hooks.jobs:
+        hooks.jobs(len(jobs))
+    settings = RunSettings(request.mode, request.folder, request.params, request.seed,
+                           request.images)  # fmt: skip
+    done = run_all(jobs, settings, request.workers, hooks.done, request.cluster)
     results = {j.run_dir: r for j, r in zip(jobs, done, strict=True)}
-    configs = {
-        s.name: Config(
-            s,
-            tuple(
-                _trial(
-                    j, {n: plans_by[n][s.name][j.target].falls for n in names}, results[j.run_dir]
-                )
-                for j in trials
-                if j.scene is s
-            ),
-            matches[s.name],
-        )
-        for s in request.scenes
-    }
+    configs = {s.name: Config(s, tuple(
+        _trial(j, {n: plans_by[n][s.name][j.target].falls for n in names}, results[j.run_dir])
+        for j in trials if j.scene is s), matches[s.name]) for s in request.scenes}  # fmt: skip
     pd_runs = tuple(
-        _pd_run(
-            j,
-            plans_by[n][j.scene.name][j.target],
-            n,
-            results.get(alias.get(j.run_dir, "")),
-            alias.get(j.run_dir, ""),
-        )
-        for n in names
-        for j in pd[n]
-    )
-    return Evaluation(
-        request.suite, request.mode, names[0],
-        "geometry" if request.geometry else "perceived", request.seed,
-        100 * request.params.moved_m, configs, pd_runs, tuple(names), us, request.planner,
+        _pd_run(j, plans_by[n][j.scene.name][j.target], n,
+                results.get(alias.get(j.run_dir, "")), alias.get(j.run_dir, ""))
+        for n in names for j in pd[n]
     )  # fmt: skip
+    return Evaluation(
+        suite=request.suite, mode=request.mode, analyzer=names[0],
+        prediction="geometry" if request.geometry else "perceived", seed=request.seed,
+        moved_cm=100 * request.params.moved_m, configs=configs, pd=pd_runs,
+        analyzers=tuple(names), us_per_call=us, planner=request.planner,
+    )  # fmt: skip
+
+
+def _relations(request: Request) -> tuple[dict[str, Relations], dict[str, bool]]:
+    """Per scene: the relations the predictions use, and whether they equal the geometric
+    ones."""
+    from ..perception.segment import relations_seen  # renders: only when asked for
+
+    relations, matches = {}, {}
+    for s in request.scenes:
+        geometric = relations_of(s)
+        rel = geometric if request.geometry else relations_seen(s, request.params)
+        relations[s.name] = rel
+        matches[s.name] = set(rel.pairs()) == set(geometric.pairs())
+    return relations, matches
 
 
 def _trial(job: Job, predicted_by: dict[str, tuple[str, ...]], result: dict[str, Any]) -> Trial:
@@ -126,12 +167,13 @@ def _trial(job: Job, predicted_by: dict[str, tuple[str, ...]], result: dict[str,
     predicted = next(iter(predicted_by.values()))
     if result["error"] or not result["steps"]:
         error = result["error"] or "no step ran"
-        return Trial(config, block, predicted, (), run_dir=job.run_dir, error=error,
-                     predicted_by=predicted_by)  # fmt: skip
+        return Trial(config=config, block=block, predicted=predicted, observed=(),
+                     run_dir=job.run_dir, error=error, predicted_by=predicted_by)  # fmt: skip
     step = result["steps"][0]
     return Trial(
-        config, block, predicted, tuple(step["moved"]), dict(step["displacement_cm"]),
-        tuple(step["arm_contacts"]), job.run_dir, predicted_by=predicted_by,
+        config=config, block=block, predicted=predicted, observed=tuple(step["moved"]),
+        displacement_cm=dict(step["displacement_cm"]), arm_contacts=tuple(step["arm_contacts"]),
+        run_dir=job.run_dir, predicted_by=predicted_by,
     )  # fmt: skip
 
 
@@ -141,11 +183,12 @@ def _pd_run(
     config, target = job.scene.name, job.target
     case = (config, target) in PD_TARGETS
     if result is None:  # PD found no safe sequence (or ran out of calls before one)
-        return PdRun(config, target, None, None, paper_case=case, analyzer=analyzer,
-                     exhausted=plan.exhausted)  # fmt: skip
+        return PdRun(config=config, target=target, sequence=None, collapsed=None,
+                     paper_case=case, analyzer=analyzer, exhausted=plan.exhausted)  # fmt: skip
     moved = tuple(tuple(s["moved"]) for s in result["steps"])
     named = paper_pd(config, target, job.sequence) is not None
     return PdRun(
-        config, target, job.sequence, any(moved), moved, case, named, run_dir,
-        result["error"], analyzer, plan.exhausted,
+        config=config, target=target, sequence=job.sequence, collapsed=any(moved),
+        moved_at_step=moved, paper_case=case, paper_sequence=named, run_dir=run_dir,
+        error=result["error"], analyzer=analyzer, exhausted=plan.exhausted,
     )  # fmt: skip

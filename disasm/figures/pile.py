@@ -14,9 +14,9 @@ import cv2
 import numpy as np
 
 from ..bitmap import GROUND_LABEL, LabelBitmap, rasterize
-from ..errors import InputError, Problem
 from ..relations import Relations, relations_from_bitmap
 from ..scene import Scene
+from .draw import bgr, write_png
 
 MAX_WIDTH_PX = 1400  # pictures wider than this are scaled down
 MARGIN_PX = 40
@@ -28,18 +28,13 @@ ARROW_COLOR = (60, 60, 60)
 ARROW_TIP_PX = 10  # arrow heads of one size, however long the arrow
 
 
-def _bgr(hex_color: str) -> tuple[int, int, int]:
-    r, g, b = (int(hex_color[i : i + 2], 16) for i in (1, 3, 5))
-    return (b, g, r)
-
-
 def draw_pile(
     scene: Scene, path: Path, target: str | None = None, falls: Iterable[str] = ()
 ) -> None:
     """Write a picture of the scene's bitmap, its relations, the target and its fall set."""
     bitmap = rasterize(scene)
     rel = relations_from_bitmap(bitmap, {b.name: b.mass for b in scene.blocks}, scene.tolerance_px)
-    colors = {b.name: _bgr(b.color) for b in scene.blocks}
+    colors = {b.name: bgr(b.color) for b in scene.blocks}
     draw_bitmap(
         bitmap, rel, colors, path, _caption_text(scene.name, target, falls, rel), target, falls
     )
@@ -101,19 +96,6 @@ def draw_bitmap(
         img, caption, (MARGIN_PX, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (0, 0, 0), 1, cv2.LINE_AA
     )
     write_png(img, path)
-
-
-def write_png(img: np.ndarray, path: Path) -> None:
-    """Encode and write a BGR image, or a one-line error naming the file."""
-    ok, data = cv2.imencode(".png", img)
-    if not ok:
-        raise InputError([Problem(str(path), "", "could not encode the picture as PNG")])
-    try:
-        Path(path).write_bytes(data.tobytes())
-    except OSError as exc:
-        raise InputError(
-            [Problem(str(path), "", f"cannot write the picture: {exc.strerror}")]
-        ) from None
 
 
 def _col(bitmap: LabelBitmap, x: float, scale: float) -> int:

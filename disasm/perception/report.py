@@ -13,7 +13,8 @@ import numpy as np
 
 from ..atomic import write_text
 from ..errors import InputError, Problem
-from ..figures.pile import _bgr, draw_bitmap, write_png
+from ..figures.draw import bgr, write_png
+from ..figures.pile import draw_bitmap
 from ..provenance import SCHEMA_VERSION
 from ..relations import Relations, relations_of
 from ..scene import Scene
@@ -69,11 +70,22 @@ def write_perception(folder: Path, doc: PerceptionDoc) -> None:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(
-            [Problem("--out", "", f"cannot write to '{folder}': {exc.strerror}")]
+            [Problem("out_dir", "", f"cannot write to '{folder}': {exc.strerror}")]
         ) from None
     write_png(cv2.cvtColor(doc.rgb, cv2.COLOR_RGB2BGR), folder / "render.png")
-    colors = {b.name: _bgr(b.color) for b in doc.scene.blocks}
+    colors = {b.name: bgr(b.color) for b in doc.scene.blocks}
     caption = f"{doc.scene.name}: what the front camera sees, segmented (arrow: lies_on)"
     draw_bitmap(doc.perception.bitmap, doc.relations, colors, folder / "labels.png", caption,
                 background=doc.rgb)  # fmt: skip
     write_text(folder / "relations.json", json.dumps(doc.summary, indent=1) + "\n")
+
+
+def perceive_into(
+    scene: Scene, out_dir: Path, noise: float = 0.0, blur: int = 0, seed: int = 0,
+    params: SimParams = DEFAULT,
+) -> dict[str, Any]:  # fmt: skip
+    """Render, degrade, segment and score `scene`; write render.png, labels.png and
+    relations.json into `out_dir`; return the summary (relations.json's object)."""
+    doc = perception_report(scene, noise, blur, seed, params)
+    write_perception(out_dir, doc)
+    return doc.summary

@@ -31,6 +31,7 @@ import cv2
 import numpy as np
 
 from ..bitmap import GROUND_LABEL, LabelBitmap
+from ..errors import InputError, Problem
 from ..relations import Relations, relations_from_bitmap
 from ..scene import Scene
 from ..sim.camera import FrontImage, render_front
@@ -298,6 +299,19 @@ def perceived_relations(scene: Scene, perception: Perception) -> Relations:
     """The relations QS reads, taken from the perceived bitmap (masses from the scene)."""
     masses = {b.name: b.mass for b in scene.blocks}
     return relations_from_bitmap(perception.bitmap, masses, scene.tolerance_px, scene.friction)
+
+
+def relations_seen(scene: Scene, params: SimParams = DEFAULT) -> Relations:
+    """The relations read from what the front camera sees; every block must have been found."""
+    perception, _ = perceive(scene, params=params)
+    if perception.missing or perception.extra:
+        raise InputError([Problem(
+            scene.source or scene.name, "",
+            f"perception did not see {scene.name} as the scene has it (missing: "
+            f"{', '.join(perception.missing) or 'none'}; {len(perception.extra)} unmatched "
+            f"segments); reason on the geometry instead, or see disasm perceive {scene.name}",
+        )])  # fmt: skip
+    return perceived_relations(scene, perception)
 
 
 def oracle_iou(perception: Perception, oracle: dict[str, np.ndarray]) -> dict[str, float]:

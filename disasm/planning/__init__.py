@@ -7,10 +7,21 @@ and gives the same answer with far fewer analyzer calls. Both return a `Plan` (p
 
 from .optimal import optimal
 from .pd import DEFAULT_MAX_SEQUENCES, paper_worst_case_calls, pile_dec, worst_case_calls
-from .plan import BudgetExhausted, Counted, Plan, survey
+from .plan import BudgetExhausted, Counted, Plan, Survey, survey
 from .registry import PLANNERS, Planner, get_planner
 
 __all__ = [
-    "DEFAULT_MAX_SEQUENCES", "PLANNERS", "BudgetExhausted", "Counted", "Plan", "Planner",
-    "get_planner", "optimal", "paper_worst_case_calls", "pile_dec", "survey", "worst_case_calls",
-]  # fmt: skip
+    "DEFAULT_MAX_SEQUENCES",
+    "PLANNERS",
+    "BudgetExhausted",
+    "Counted",
+    "Plan",
+    "Planner",
+    "Survey",
+    "get_planner",
+    "optimal",
+    "paper_worst_case_calls",
+    "pile_dec",
+    "survey",
+    "worst_case_calls",
+]

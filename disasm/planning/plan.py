@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
+from ..provenance import SCHEMA_VERSION
 from ..reasoning import Analyzer
 from ..relations import Pile
 
@@ -28,6 +30,21 @@ class Plan:
     @property
     def safe(self) -> bool:
         return not self.falls
+
+    def to_json(self, scene: str, analyzer: str, planner: str, all_solutions: bool = False
+                ) -> dict[str, Any]:  # fmt: skip
+        """The object `disasm plan --target --json` prints."""
+        doc: dict[str, Any] = {
+            "schema_version": SCHEMA_VERSION, "scene": scene, "analyzer": analyzer,
+            "planner": planner, "target": self.target, "safe": self.safe,
+            "falls": list(self.falls),
+            "sequence": list(self.sequence) if self.sequence is not None else None,
+            "failed": [list(s) for s in self.failed], "analyzer_calls": self.analyzer_calls,
+            "exhausted": self.exhausted,
+        }  # fmt: skip
+        if all_solutions:
+            doc["solutions"] = [list(s) for s in self.solutions]
+        return doc
 
 
 class BudgetExhausted(Exception):
@@ -72,3 +89,27 @@ class Counted:
 def survey(pile: Pile, analyzer: Analyzer) -> dict[str, tuple[str, ...]]:
     """For every block of the pile: what falls if it is pulled now (scene order)."""
     return {b: tuple(pile.ordered(analyzer.falls(pile, b))) for b in pile.ordered(pile.present)}
+
+
+@dataclass(frozen=True)
+class Survey:
+    """Every block's fall set, and the blocks whose verdict is marginal (a knife edge)."""
+
+    falls: dict[str, tuple[str, ...]]
+    marginal: frozenset[str]
+
+    @classmethod
+    def of(cls, pile: Pile, analyzer: Analyzer) -> Survey:
+        falls = survey(pile, analyzer)
+        return cls(falls, frozenset(b for b in falls if analyzer.marginal(pile, b)))
+
+    @property
+    def safe(self) -> tuple[str, ...]:
+        return tuple(b for b, f in self.falls.items() if not f)
+
+    def to_json(self, scene: str, analyzer: str) -> dict[str, Any]:
+        """The object `disasm plan --json` prints."""
+        blocks = {b: {"safe": not f, "falls": list(f), **({"marginal": True} if b in self.marginal
+                  else {})} for b, f in self.falls.items()}  # fmt: skip
+        return {"schema_version": SCHEMA_VERSION, "scene": scene, "analyzer": analyzer,
+                "blocks": blocks}  # fmt: skip

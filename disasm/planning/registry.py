@@ -14,6 +14,6 @@ Planner = Callable[..., Plan]
 PLANNERS: dict[str, Planner] = {"pd": pile_dec, "optimal": optimal}
 
 
-def get_planner(name: str, option: str = "--planner") -> Planner:
-    """The planner called `name`, or a clear error listing the known ones."""
-    return pick(PLANNERS, name, "planner", option)
+def get_planner(name: str, parameter: str = "planner") -> Planner:
+    """The planner called `name`, or a clear error naming `parameter` and the known ones."""
+    return pick(PLANNERS, name, "planner", parameter)

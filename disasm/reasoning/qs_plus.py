@@ -53,6 +53,9 @@ class QSPlus:
     def falls(self, pile: Pile, block: str) -> frozenset[str]:
         return self._run(pile, block, None)
 
+    def marginal(self, pile: Pile, block: str) -> bool:
+        return False  # qualitative rules have no margin to be near
+
     def explain(self, pile: Pile, block: str) -> list[str]:
         """QS's trace, then each block the rules examined and what they found."""
         trace: list[str] = []

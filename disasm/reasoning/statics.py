@@ -312,6 +312,9 @@ class LP:
         longer = self._falls(rel, alive, rel.friction, self._delta(rel))[0]
         return StaticsResult(falls, {exact, longer} != {falls}, residual, status)
 
+    def marginal(self, pile: Pile, block: str) -> bool:
+        return self.analyze(pile, block).marginal
+
     def explain(self, pile: Pile, block: str) -> list[str]:
         r = self.analyze(pile, block)
         falls = ", ".join(pile.ordered(r.falls)) or "nothing"

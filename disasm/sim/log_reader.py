@@ -12,6 +12,7 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
 from ..errors import InputError, Problem
+from ..provenance import SCHEMA_VERSION
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,26 @@ class LogSummary:
     # what could not be decoded: one line each, e.g. "/events: protobuf messages (disasm log
     # reads JSON)"; channels and counts are still listed for any MCAP
     unreadable: tuple[str, ...] = ()
+
+    def to_json(self) -> dict[str, Any]:
+        """The object `disasm log --json` prints."""
+        return {
+            "schema_version": SCHEMA_VERSION, "path": str(self.path),
+            "channels": [vars(c) for c in self.channels], "start_s": self.start_s,
+            "end_s": self.end_s, "outcome": self.outcome, "unreadable": list(self.unreadable),
+        }  # fmt: skip
+
+    @property
+    def verdict(self) -> str | None:
+        """The outcome in words; None for a log with no outcome."""
+        o = self.outcome
+        if o is None:
+            return None
+        if o.get("interrupted"):
+            return "interrupted before its end"
+        if o.get("error"):
+            return f"stopped: {o['error']}"
+        return "collapsed" if o.get("collapsed") else "nothing else moved"
 
 
 READ_TOPICS = ("/disasm/outcome", "/events")  # the topics whose messages the summary decodes

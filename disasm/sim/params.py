@@ -6,7 +6,11 @@ to the settings that produced it.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
+
+from ..errors import InputError, Problem
+
+MIN_IMAGE_PX, MAX_IMAGE_PX = 64, 4096  # the upper bound keeps one frame under 50 MB
 
 
 @dataclass(frozen=True)
@@ -42,3 +46,13 @@ class SimParams:
 
 
 DEFAULT = SimParams()
+
+
+def with_camera(params: SimParams, width_px: int, height_px: int) -> SimParams:
+    """`params` with the front camera at width x height pixels, within the sizes it supports."""
+    if min(width_px, height_px) < MIN_IMAGE_PX or max(width_px, height_px) > MAX_IMAGE_PX:
+        raise InputError([Problem(
+            "resolution", "",
+            f"{width_px}x{height_px} is outside {MIN_IMAGE_PX}-{MAX_IMAGE_PX} pixels per side",
+        )])  # fmt: skip
+    return replace(params, image_width_px=width_px, image_height_px=height_px)

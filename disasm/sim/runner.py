@@ -18,7 +18,7 @@ import mujoco
 
 from ..atomic import os_error_reason, write_text
 from ..errors import DisasmError, EnvironmentProblem, InputError, Problem
-from ..provenance import SCHEMA_VERSION, versions
+from ..provenance import SCHEMA_VERSION, manifest
 from ..scene import Scene
 from .arm import PullPlan
 from .log import McapLog
@@ -48,7 +48,7 @@ class RunOutcome:
     steps: tuple[StepOutcome, ...]
     collapsed: bool
     interrupted: bool
-    out_dir: Path
+    out_dir: Path | None  # None: the run was made in memory, nothing written
     mcap: Path | None
     sim_seconds: float
     wall_seconds: float
@@ -109,23 +109,28 @@ def simulate(
     command: str = "",
     progress: Callable[[str], None] | None = None,
 ) -> RunOutcome:
-    """Take `sequence` off `scene` in order and report which blocks moved at each step."""
-    out = out_dir or default_out_dir(scene)
-    stale = prepare_out_dir(out)
-    if stale and progress:
-        progress(f"removed what an earlier run left in {out}: {', '.join(stale)}")
+    """Take `sequence` off `scene` in order and report which blocks moved at each step.
+
+    With `out_dir` the run writes its folder (scene.xml, manifest.json, run.mcap unless `log` is
+    off, outcome.json); with None it is made in memory and writes nothing."""
+    out = out_dir
+    if out is not None:
+        stale = prepare_out_dir(out)
+        if stale and progress:
+            progress(f"removed what an earlier run left in {out}: {', '.join(stale)}")
     world, xml = start_world(scene, params, arm=mode == "arm")
-    write_text(out / "scene.xml", xml)
-    manifest = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
-    write_text(out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    about = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
+    if out is not None:
+        write_text(out / "scene.xml", xml)
+        write_text(out / "manifest.json", json.dumps(about, indent=2) + "\n")
     plans = {}
     if mode == "arm":
         # every pull is planned before anything moves: a block out of reach fails at once
         # (plans read only the scene's geometry, and removals only free space)
         plans = {b: world.arm.plan_pull(scene, scene.block(b)) for b in sequence}
-    mcap = out / "run.mcap" if log else None
+    mcap = out / "run.mcap" if log and out is not None else None
     try:
-        writer = McapLog(mcap, manifest) if mcap else None
+        writer = McapLog(mcap, about) if mcap else None
     except OSError as exc:
         raise EnvironmentProblem(_write_failure(out, exc)) from None
     recorder = Recorder(world, writer, images=images) if writer else None
@@ -163,7 +168,7 @@ def simulate(
         world.note(f"stopped: {error}", "error")
         raise
     except OSError as exc:  # writing the log: a full disk, most likely
-        error = _write_failure(out, exc)
+        error = _write_failure(out or Path("."), exc)
         raise EnvironmentProblem(error) from None
     finally:
         restore_warnings()
@@ -196,12 +201,14 @@ def _finish(
         if writer:
             writer.write("/disasm/outcome", now, result.to_json())
             writer.close()
-        write_text(result.out_dir / "outcome.json", json.dumps(result.to_json(), indent=2) + "\n")
+        if result.out_dir is not None:
+            outcome = json.dumps(result.to_json(), indent=2) + "\n"
+            write_text(result.out_dir / "outcome.json", outcome)
     except OSError as exc:
         if writer:
             writer.abandon()
         if result.error is None:  # the run itself went well: this failure is the news
-            raise EnvironmentProblem(_write_failure(result.out_dir, exc)) from None
+            raise EnvironmentProblem(_write_failure(result.out_dir or Path("."), exc)) from None
     except EnvironmentProblem:
         if result.error is None:
             raise
@@ -225,6 +232,14 @@ def start_world(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> 
         world.park_arm()
     add_start_keyframe(tree, world.model, world.data)
     return world, to_xml(tree)
+
+
+def write_start_scene(scene: Scene, out_dir: Path) -> tuple[World, Path]:
+    """The world at a run's start, and its `scene.xml` written into `out_dir` (for the viewer)."""
+    world, xml = start_world(scene)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_text(out_dir / "scene.xml", xml)
+    return world, out_dir / "scene.xml"
 
 
 def _remove(
@@ -268,7 +283,7 @@ def prepare_out_dir(out: Path, owned: Sequence[str] = RUN_FILES) -> list[str]:
         raise InputError(
             [
                 Problem(
-                    "--out",
+                    "out_dir",
                     "",
                     f"cannot write to '{out}': {exc.strerror or exc}; choose another folder",
                 )
@@ -280,13 +295,16 @@ def _manifest(
     scene: Scene, sequence: Sequence[str], mode: Mode, params: SimParams, seed: int, command: str,
     pull_friction: float,
 ) -> dict[str, Any]:  # fmt: skip
-    return {
-        "schema_version": SCHEMA_VERSION, "versions": versions(),
-        "command": command or " ".join(sys.argv),
-        "seed": seed, "scene": scene.name, "scene_file": scene.source, "mode": mode,
-        "sequence": list(sequence), "pull_friction": pull_friction, "params": params.manifest(),
-        "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
-    }  # fmt: skip
+    return manifest(
+        command or " ".join(sys.argv),
+        seed=seed,
+        scene=scene.name,
+        scene_file=scene.source,
+        mode=mode,
+        sequence=list(sequence),
+        pull_friction=pull_friction,
+        params=params.manifest(),
+    )
 
 
 def with_thresholds(

@@ -1,0 +1,57 @@
+"""`disasm generate`: random piles that stay at rest in simulation, as scene files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..errors import InputError, Problem
+from . import options as o
+from .output import command, progress, say
+
+STYLES = ("packed", "shifted", "irregular", "mixed")  # as experiment.generate.STYLES (tested)
+
+
+@command()
+def generate(
+    out: Annotated[Path, typer.Option(help="Folder for the scene files (created if missing).")],
+    n: Annotated[int, typer.Option("--n", help="How many piles.", min=1)] = 10,
+    seed: Annotated[int, typer.Option(help="Pile k of a seed is always the same pile.")] = 0,
+    blocks: Annotated[str, typer.Option(help="Blocks per pile, N..M.")] = "8..30",
+    style: Annotated[
+        str,
+        typer.Option(
+            help="packed (walls, towers), shifted (overhangs, bridges, counterweights), "
+            "irregular, or mixed (the three in turn).",
+            autocompletion=lambda incomplete: [s for s in STYLES if s.startswith(incomplete)],
+        ),
+    ] = "mixed",
+    workers: o.WorkersOpt = None,
+    max_attempts: Annotated[
+        int, typer.Option(help="Draws per pile before giving up.", min=1)
+    ] = 200,
+) -> None:
+    """Random piles that stay at rest in simulation (others are redrawn), as scene files."""
+    from ..experiment import default_workers
+    from ..experiment import generate as gen
+
+    if style not in STYLES:
+        raise InputError([Problem("--style", "", f"unknown style '{style}'; use "
+                                  f"{', '.join(gen.STYLES)} or mixed")])  # fmt: skip
+    draw = gen.Draw(o.block_counts(blocks), style)
+    workers = workers or default_workers()
+    gen.pile_folder(out)  # before the bar: a bad --out is one line
+    with progress(n, f"drawing {n} piles at rest ({workers} workers)") as bar:
+        written = gen.generate_piles(out, n, seed, draw, max_attempts, workers,
+                                     on_done=lambda _: bar.update(1))  # fmt: skip
+    if written.others:
+        say(f"note: {out} also holds {len(written.others)} other scene files "
+            f"({written.others[0]}, ...); '{out}/*.yaml' would take them too")  # fmt: skip
+    piles = written.piles
+    styles = ", ".join(f"{v} {k}" for k, v in written.styles().items())
+    typer.echo(f"wrote {len(piles)} piles to {out}/ ({styles}; "
+               f"{sum(p['blocks'] for p in piles)} blocks; "
+               f"{sum(p['attempts'] for p in piles)} draws)")  # fmt: skip
+    typer.echo("piles with: " + ", ".join(f"{f} {c}" for f, c in written.having().items()))

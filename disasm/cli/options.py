@@ -1,0 +1,157 @@
+"""The options the commands share, their checks and completions, and the parsing of their texts.
+
+Choices (analyzers, planners, modes, styles, bundled scenes) complete in the shell and are listed
+in `--help`; they stay plain strings so that a wrong one gets the library's own message, with
+its "did you mean" (and `--analyzer` takes a comma list).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from ..errors import InputError, Problem
+
+ANALYZERS = ("qs", "qs-literal", "qs+", "lp", "lp-nominal")  # as reasoning.ANALYZERS (tested)
+PLANNERS = ("pd", "optimal")
+MODES = ("arm", "vanish")
+
+
+def _completing(*choices: str) -> Any:
+    return lambda incomplete: [c for c in choices if c.startswith(incomplete)]
+
+
+def _scene_names(incomplete: str) -> list[str]:
+    from ..scene import bundled_scene_names
+
+    return [n for n in ("all-configs", *bundled_scene_names()) if n.startswith(incomplete)]
+
+
+def within(low: float, high: float, unit: str) -> Any:
+    """An option callback: the value must be a finite number from `low` to `high` (NaN and the
+    infinities pass click's own range checks, and each of them hung or silenced a run)."""
+
+    def check(value: float | None) -> float | None:
+        if value is not None and not (low <= value <= high):  # NaN fails this too
+            raise typer.BadParameter(f"{value:g} is not a number from {low:g} to {high:g} ({unit})")
+        return value
+
+    return check
+
+
+def cluster_address(value: str | None) -> str | None:
+    """Checked before anything is written: `bogus` used to leave an empty --out and a
+    traceback."""
+    if value is not None and not re.fullmatch(r"[a-z][a-z0-9+]*://[^\s/:]+:\d{1,5}", value):
+        raise typer.BadParameter(f"'{value}' is not a scheduler address like tcp://HOST:8786")
+    return value
+
+
+SceneArg = Annotated[
+    str,
+    typer.Argument(help="A scene file (.yaml) or a bundled scene: c1, c2, c3.", show_default=False,
+                   autocompletion=_scene_names),
+]  # fmt: skip
+AnalyzerOpt = Annotated[
+    str,
+    typer.Option(
+        help="Stability analyzer: qs (the paper), qs-literal, qs+ (QS with more rules), "
+        "lp (exact statics with a margin) or lp-nominal (exact statics, no margin).",
+        autocompletion=_completing(*ANALYZERS),
+    ),
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
+SceneOutOpt = Annotated[
+    Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
+]
+WorkersOpt = Annotated[
+    int | None,
+    typer.Option(help="Parallel processes (default and at most: the number of cores).", min=1),
+]
+PlannerOpt = Annotated[
+    str,
+    typer.Option(
+        help="pd (the paper's brute force over orderings) or optimal (a search over sets: the "
+        "same answer, far fewer calls).",
+        autocompletion=_completing(*PLANNERS),
+    ),
+]
+MaxCallsOpt = Annotated[
+    int | None, typer.Option(help="Stop planning after this many analyzer calls.", min=1)
+]
+ModeOpt = Annotated[
+    str,
+    typer.Option(help="arm: the arm pulls each block out; vanish: it leaves the world at once.",
+                 autocompletion=_completing(*MODES)),
+]  # fmt: skip
+MovedCmOpt = Annotated[
+    float | None,
+    typer.Option(help="A block moved if displaced more than this (default 1 cm; 0.01-100).",
+                 callback=within(0.01, 100.0, "cm")),
+]  # fmt: skip
+MovedDegOpt = Annotated[
+    float | None,
+    typer.Option(help="... or turned more than this (default 5 degrees; 0.01-180).",
+                 callback=within(0.01, 180.0, "degrees")),
+]  # fmt: skip
+ResolutionOpt = Annotated[
+    str | None,
+    typer.Option(
+        help="Front camera image size, WIDTHxHEIGHT pixels (default 1280x960).",
+        show_default=False,
+    ),
+]
+
+
+def resolution(text: str) -> tuple[int, int]:
+    """'1280x960' -> (1280, 960); the library checks the sizes."""
+    match = re.fullmatch(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*", text)
+    if not match:
+        raise InputError(
+            [Problem("--resolution", "", f"expected WIDTHxHEIGHT such as 1280x960, got {text!r}")]
+        )
+    return int(match[1]), int(match[2])
+
+
+def sequence(block: str | None, blocks: str | None) -> list[str]:
+    """--block B or --sequence B1,B2,...: the blocks to take off, each once."""
+    if (block is None) == (blocks is None):
+        message = "give exactly one: --block B or --sequence B1,B2,..."
+        raise InputError([Problem("--block/--sequence", "", message)])
+    if block is not None:
+        return [block]
+    listed = [b.strip() for b in (blocks or "").split(",") if b.strip()]
+    doubles = sorted({b for b in listed if listed.count(b) > 1})
+    if doubles:
+        raise InputError([Problem("--sequence", "", f"{', '.join(doubles)} appears twice; a "
+                                  "block can be taken off once")])  # fmt: skip
+    if not listed:
+        raise InputError([Problem("--sequence", "", "no blocks given")])
+    return listed
+
+
+def block_counts(text: str) -> tuple[int, int]:
+    """'8..30' (or '12') -> (8, 30), with a one-line error for anything else."""
+    lo, sep, hi = text.partition("..")
+    try:
+        span = (int(lo), int(hi) if sep else int(lo))
+    except ValueError:
+        span = (0, -1)
+    if not 2 <= span[0] <= span[1] <= 200:
+        raise InputError(
+            [Problem("--blocks", "", f"expected N..M with 2 <= N <= M <= 200, got '{text}'")]
+        )
+    return span
+
+
+def png_path(path: Path, option: str) -> None:
+    """A picture's path: in a folder that exists, ending in .png."""
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError([Problem(option, "", f"folder '{parent}' does not exist; create it or "
+                                  "choose another path")])  # fmt: skip
+    if path.suffix.lower() != ".png":
+        raise InputError([Problem(option, "", f"'{path}' should end in .png")])

@@ -1,0 +1,175 @@
+"""`disasm plan`: what falls if each block is pulled; with --target, a shortest safe sequence."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+from ..errors import EXIT_NO, InputError, Problem
+from . import options as o
+from .output import command, say
+
+if TYPE_CHECKING:
+    from ..planning import Plan, Survey
+    from ..scene import Scene
+    from ..sim.params import SimParams
+
+
+@command()
+def plan(
+    scene: o.SceneArg,
+    target: Annotated[
+        str | None,
+        typer.Option(
+            "--target", "-t", help="The block to pull out; without it, a table of every block."
+        ),
+    ] = None,
+    analyzer: o.AnalyzerOpt = "qs",
+    as_json: o.JsonOpt = False,
+    all_solutions: Annotated[
+        bool,
+        typer.Option(
+            "--all-solutions", help="List every shortest safe sequence, not only the first."
+        ),
+    ] = False,
+    png: Annotated[
+        Path | None,
+        typer.Option(help="Also draw the pile (from its bitmap) with the target and its fall set."),
+    ] = None,
+    explain: Annotated[
+        bool,
+        typer.Option(
+            "--explain", help="Print QS's reasoning for the target, line by line, on stderr."
+        ),
+    ] = False,
+    from_render: Annotated[
+        bool,
+        typer.Option(
+            "--from-render", help="Reason on what the front camera sees (rendered, segmented)."
+        ),
+    ] = False,
+    resolution: o.ResolutionOpt = None,
+    planner: o.PlannerOpt = "pd",
+    max_calls: o.MaxCallsOpt = None,
+    max_seconds: Annotated[
+        float | None,
+        typer.Option(
+            help="Stop planning after this many seconds (no answer, exit 1).",
+            callback=o.within(0.0, 86_400.0, "seconds"),
+        ),
+    ] = None,
+) -> None:
+    """What falls if each block is pulled; with --target, a shortest safe sequence (PD's)."""
+    from .. import api
+    from ..planning import Survey, get_planner
+    from ..reasoning import get_analyzer
+    from ..scene import check_block_names, load_scene
+
+    spec = load_scene(scene)
+    if target is not None:
+        check_block_names(spec, "target", [target])
+    chosen = get_analyzer(analyzer)
+    get_planner(planner)
+    if resolution is not None and not from_render:
+        raise InputError([Problem("--resolution", "", "only with --from-render")])
+    params = camera(resolution, spec) if from_render else None
+    pile = api.pile_of(spec, from_render, params)
+    if png is not None:
+        o.png_path(png, "--png")
+    if target is None:
+        found = Survey.of(pile, chosen)
+        typer.echo(json.dumps(found.to_json(spec.name, chosen.name)) if as_json
+                   else "\n".join(survey_lines(spec.name, chosen.name, found)))  # fmt: skip
+        falls: tuple[str, ...] = ()
+    else:
+        result = api.plan(pile, target, chosen, planner, all_solutions=all_solutions,
+                          max_calls=max_calls, max_seconds=max_seconds)  # fmt: skip
+        if explain:
+            for line in explanation(target, analyzer, chosen.explain(pile, target)):
+                say(line)
+        doc = result.to_json(spec.name, chosen.name, planner, all_solutions)
+        typer.echo(json.dumps(doc) if as_json
+                   else "\n".join(plan_lines(spec.name, chosen.name, planner, result,
+                                             all_solutions)))  # fmt: skip
+        falls = result.falls
+    if png is not None:
+        from ..figures.pile import draw_pile
+
+        draw_pile(spec, png, target=target, falls=falls)
+        say(f"wrote {png}")
+    if target is not None and result.sequence is None:
+        if result.exhausted:
+            say(gave_up(planner, result))
+        raise typer.Exit(EXIT_NO)
+
+
+def camera(resolution: str | None, *specs: Scene) -> SimParams:
+    """The simulation settings with the front camera at `resolution`; a warning on stderr for
+    each scene whose seams that is too coarse for."""
+    from ..perception.segment import coarse_view_warning
+    from ..sim.params import DEFAULT, with_camera
+
+    params = DEFAULT if resolution is None else with_camera(DEFAULT, *o.resolution(resolution))
+    for spec in specs:
+        warning = coarse_view_warning(spec, params)
+        if warning:
+            say(f"warning: {warning}")
+    return params
+
+
+def explanation(target: str, analyzer: str, trace: list[str]) -> list[str]:
+    head = (f"QS for {target} (paper line numbers):" if analyzer in ("qs", "qs-literal")
+            else f"{analyzer} for {target}:")  # fmt: skip
+    return [head, *("  " + line for line in trace)]
+
+
+def survey_lines(scene: str, analyzer: str, found: Survey) -> list[str]:
+    from .output import table
+
+    rows = [[b, "yes" if not f else "no", (", ".join(f) if f else "-")
+             + ("  (marginal)" if b in found.marginal else "")]
+            for b, f in found.falls.items()]  # fmt: skip
+    lines = [f"{scene}: what falls if a block is pulled out now ({analyzer})"]
+    lines += table(["block", "safe", "falls"], rows, "lll", min_width=(5, 4))
+    lines.append(f"{len(found.safe)} of {len(found.falls)} blocks can be pulled out at once.")
+    if found.marginal:
+        lines.append(
+            "marginal: the exact reading, or contacts a pixel longer, would say otherwise."
+        )
+    return lines
+
+
+def plan_lines(scene: str, analyzer: str, planner: str, result: Plan, all_solutions: bool
+               ) -> list[str]:  # fmt: skip
+    lines = [f"{scene}: pull out {result.target} ({analyzer}, planner {planner})"]
+    if result.safe:
+        lines.append(f"{result.target} can be pulled out at once: nothing falls.")
+    else:
+        lines.append(f"pulled now, it would drop: {', '.join(result.falls)}")
+        if result.sequence is None and not result.exhausted:
+            lines.append("no safe sequence: every order of taking off those blocks collapses "
+                         "something.")  # fmt: skip
+        elif result.sequence is None:
+            lines.append("no answer within the budget.")
+        else:
+            lines.append(f"sequence: {' -> '.join(result.sequence)}")
+        if all_solutions and len(result.solutions) > 1:
+            lines.append("all shortest sequences:")
+            lines += [f"  {' -> '.join(s)}" for s in result.solutions]
+    failed = f"failed sequences: {len(result.failed)}; " if planner == "pd" else ""
+    lines.append(f"{failed}{analyzer} calls: {result.analyzer_calls}")
+    return lines
+
+
+def gave_up(planner: str, result: Plan) -> str:
+    used = result.note.removeprefix("budget: ")
+    hint = (
+        "PD keeps every failed sequence in memory, so it stops at a million; "
+        "--planner optimal gives the same answer with far fewer"
+        if used.endswith(" sequences")
+        else "raise --max-calls or --max-seconds"
+    )
+    return f"{planner} gave up: {used} used, no answer ({hint})"
