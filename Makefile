@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
-.PHONY: setup lock demo test test-fast test-matrix bench benchmark lint format clean
+.PHONY: setup lock demo test test-fast test-core test-matrix bench benchmark lint format clean
 
 setup: $(STAMP)
 
@@ -36,8 +36,12 @@ demo: setup  ## plan the paper's running example, C2, draw it, and prove one ver
 test: setup  ## every test, the slow ones included
 	DISASM_REQUIRE_LOCK=1 $(BIN)/pytest
 
-test-fast: setup  ## the quick tier only
+test-fast: setup  ## everything but the slow tier
 	$(BIN)/pytest -m "not slow"
+
+test-core: setup  ## the reasoning, the scene model, the CLI's parsing: no MuJoCo, no GL (< 30 s)
+	DISASM_CORE_ONLY=1 $(BIN)/pytest -n 2 -m core --ignore=tests/sim --ignore=tests/experiment \
+		--ignore=tests/perception
 
 # The quick tier at both ends of pyproject's ranges, each in a venv of its own (not the lock).
 test-matrix: setup  ## the fast tests with the lowest and the newest versions pyproject allows
@@ -57,13 +61,14 @@ benchmark: setup  ## qs, qs+, lp and lp-nominal against simulation on 200 random
 	$(BIN)/disasm evaluate '$(BENCHMARK)/piles/*.yaml' --analyzer qs,qs+,lp,lp-nominal \
 		--mode vanish --geometry --pd-budget 2000 --out $(BENCHMARK)/evaluation
 
-lint: setup
-	$(BIN)/ruff check disasm tests bench
-	$(BIN)/ruff format --check disasm tests bench
+lint: setup  ## ruff (style) and mypy (types; a `# type: ignore` that hides nothing fails too)
+	$(BIN)/ruff check disasm tests bench examples
+	$(BIN)/ruff format --check disasm tests bench examples
+	$(BIN)/mypy
 
 format: setup
-	$(BIN)/ruff format disasm tests bench
-	$(BIN)/ruff check --fix disasm tests bench
+	$(BIN)/ruff format disasm tests bench examples
+	$(BIN)/ruff check --fix disasm tests bench examples
 
 clean:
 	rm -rf $(VENV) .venv-matrix-* build dist *.egg-info .pytest_cache .ruff_cache .hypothesis

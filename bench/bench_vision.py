@@ -9,7 +9,7 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from disasm.perception import segment as vision
-from disasm.scene import load_scene
+from disasm.scene_file import load_scene
 from disasm.sim.camera import render_front
 
 ROOT = Path(__file__).resolve().parent.parent

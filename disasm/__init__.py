@@ -11,12 +11,16 @@ The public API, for notebooks and scripts:
 
 `load_scene` reads and validates a scene file (or a bundled scene: c1, c2, c3) into a `Scene`;
 `relations_of` draws its bitmap and reads the lies_on relations from it; a `Pile` is what the
-analyzers reason on. `plan` is the paper's PD (Alg. 4; or `planner="optimal"`), `survey` runs an
-analyzer (QS, Alg. 1-3, by default) on every block. Every error is a `DisasmError` whose message
-names what was wrong. `versions()` says what produced a result.
+analyzers reason on (`pile_of(scene)` makes one, from the geometry or from the camera's render).
+`plan` is the paper's PD (Alg. 4; or `planner="optimal"`), `survey` runs an analyzer (QS,
+Alg. 1-3, by default; `QS`, `QSPlus`, `LP` are the analyzer classes) on every block.
+`simulate` takes blocks off in MuJoCo (in memory unless given `out_dir`) and returns a
+`RunOutcome`; `evaluate` runs the paper's experiment and returns an `Evaluation`. Every error is
+a `DisasmError` whose message names what was wrong. `versions()` says what produced a result.
 
 Importing disasm loads nothing heavy: the names load on first use, and the reasoning path never
-loads MuJoCo, OpenCV or SciPy (the `lp` analyzer loads SciPy when it runs).
+loads MuJoCo, OpenCV or SciPy (the `lp` analyzer loads SciPy when it runs; `simulate` and
+`evaluate` load MuJoCo).
 """
 
 from __future__ import annotations
@@ -28,10 +32,13 @@ __version__ = "0.1.0"
 
 # public name -> the module that holds it
 _HOMES = {
-    "load_scene": "scene", "parse_scene": "scene", "Scene": "scene", "Block": "scene",
+    "load_scene": "scene_file", "parse_scene": "scene_file", "Scene": "scene", "Block": "scene",
     "relations_of": "relations", "Relations": "relations", "Pile": "relations",
-    "get_analyzer": "reasoning", "Analyzer": "reasoning", "ANALYZERS": "reasoning",
-    "plan": "api", "survey": "api", "Plan": "planning",
+    "get_analyzer": "reasoning", "get_analyzers": "reasoning", "Analyzer": "reasoning",
+    "ANALYZERS": "reasoning", "QS": "reasoning", "QSPlus": "reasoning", "LP": "reasoning",
+    "plan": "api", "survey": "api", "pile_of": "api", "simulate": "api", "evaluate": "api",
+    "Plan": "planning", "Survey": "planning",
+    "RunOutcome": "sim.runner", "Evaluation": "experiment",
     "DisasmError": "errors", "InputError": "errors", "SceneError": "errors",
     "versions": "provenance",
 }  # fmt: skip

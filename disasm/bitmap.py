@@ -30,7 +30,8 @@ class LabelBitmap:
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.labels.shape  # type: ignore[return-value]
+        h, w = self.labels.shape
+        return h, w
 
     def col_to_x(self, col: float) -> float:
         """World x of a column *edge* (col may be fractional: col + 0.5 is a pixel centre)."""

@@ -13,7 +13,8 @@ import pytest
 from hypothesis import strategies as st
 
 from disasm.relations import Pile, relations_of
-from disasm.scene import Block, Scene, load_scene, parse_scene
+from disasm.scene import Block, Scene
+from disasm.scene_file import load_scene, parse_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "scenes"
@@ -37,6 +38,48 @@ def _lock_mismatch() -> list[str]:
         if locked.get(name) != installed:
             out.append(f"{name} {installed} (the lock has {locked.get(name)})")
     return out
+
+
+# the tier of a folder's tests; elsewhere a test that needs MuJoCo or GL is marked one by one
+FOLDER_TIER = {"sim": "sim", "experiment": "sim", "perception": "render"}
+TIERS = ("sim", "render", "slow")
+
+
+def pytest_collection_modifyitems(items):
+    """Every test gets its tier: `sim` or `render` from its folder or its own marker, `core` when
+    it has neither (and is not `slow`). `make test-core` runs the core tier with MuJoCo made
+    unimportable (DISASM_CORE_ONLY=1), so a core test that touches it fails instead of slowing
+    the tier down."""
+    for item in items:
+        tier = FOLDER_TIER.get(Path(str(item.fspath)).parent.name)
+        if tier and item.get_closest_marker(tier) is None:
+            item.add_marker(tier)
+        if not any(item.get_closest_marker(t) for t in TIERS):
+            item.add_marker("core")
+
+
+CORE_ONLY = os.environ.get("DISASM_CORE_ONLY") == "1"
+
+
+def examples(n: int) -> int:
+    """A property test's example count: `n` in `make test`, a tenth (at least 5) in the core
+    tier, which must stay quick; the full count still runs in CI."""
+    return max(5, n // 10) if CORE_ONLY else n
+
+
+class _NoMuJoCo:
+    """A meta-path finder that refuses MuJoCo (the core tier's promise, checked)."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name == "mujoco" or name.startswith("mujoco."):
+            raise ImportError("the core tier does not load MuJoCo: mark this test `sim`")
+        return None
+
+
+if CORE_ONLY:
+    import sys
+
+    sys.meta_path.insert(0, _NoMuJoCo())
 
 
 def pytest_runtest_setup(item):

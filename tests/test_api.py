@@ -16,6 +16,7 @@ def test_the_module_docstring_example_runs():
     assert result.attempted == 4 and result.failed == 0
 
 
+@pytest.mark.sim
 def test_every_exported_name_resolves_and_is_documented():
     for name in disasm.__all__:
         value = getattr(disasm, name)

@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from disasm.cli import app
-from disasm.scene import parse_scene
+from disasm.scene_file import parse_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -23,6 +23,7 @@ def test_readme_opens_with_the_two_commands():
     assert [line.split("#")[0].strip() for line in first] == ["make demo", "make test"]
 
 
+@pytest.mark.sim
 @pytest.mark.locked
 def test_readme_console_transcripts_are_real_output(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # `disasm simulate` writes its run folder here

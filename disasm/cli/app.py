@@ -8,7 +8,7 @@ starts fast.
 from __future__ import annotations
 
 import sys
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -64,7 +64,7 @@ def _terminate_like_interrupt() -> None:
 def main() -> None:
     """Console entry point: `disasm`. A usage error is one line, like every other error."""
     # typer raises click's exceptions, or those of its own copy of click (typer 0.29)
-    usage_error = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
+    usage_error: Any = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
     _terminate_like_interrupt()
     try:
         code = app(standalone_mode=False)

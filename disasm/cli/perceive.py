@@ -46,7 +46,7 @@ def perceive(
     resolution: o.ResolutionOpt = None,
 ) -> None:
     """Render the front camera, segment it, and compare what it sees with the scene."""
-    from ..scene import load_scene
+    from ..scene_file import load_scene
 
     specs = [load_scene(s) for s in scenes]
     if len(specs) > 1 and not sweep:

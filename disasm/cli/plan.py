@@ -66,7 +66,8 @@ def plan(
     from .. import api
     from ..planning import Survey, get_planner
     from ..reasoning import get_analyzer
-    from ..scene import check_block_names, load_scene
+    from ..scene import check_block_names
+    from ..scene_file import load_scene
 
     spec = load_scene(scene)
     if target is not None:

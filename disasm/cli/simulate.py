@@ -52,7 +52,8 @@ def simulate(
 ) -> None:
     """Take blocks off a pile in MuJoCo and report which others moved (exit code 1 if any did)."""
     from .. import api
-    from ..scene import check_block_names, load_scene
+    from ..scene import check_block_names
+    from ..scene_file import load_scene
 
     spec = load_scene(scene)
     blocks = o.sequence(block, sequence)

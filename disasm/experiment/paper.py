@@ -93,9 +93,14 @@ def paper_pd(config: str, target: str, sequence: tuple[str, ...]) -> PaperPd | N
 
 
 class TrialLike(Protocol):
-    predicted: tuple[str, ...]
-    observed: tuple[str, ...]
-    displacement_cm: Mapping[str, float]  # every other block's displacement, cm
+    @property
+    def predicted(self) -> tuple[str, ...]: ...
+
+    @property
+    def observed(self) -> tuple[str, ...]: ...
+
+    @property
+    def displacement_cm(self) -> Mapping[str, float]: ...  # every other block's, cm
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError, Problem, SceneError
-from ..scene import Scene, bundled_scene_names, load_scene
+from ..scene import Scene
+from ..scene_file import bundled_scene_names, load_scene
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen
     pass
@@ -32,7 +33,8 @@ def resolve_suite(args: Sequence[str]) -> tuple[str, list[Scene]]:
             names += found
         else:
             names.append(arg)  # load_scene says what is wrong with it
-    scenes, problems = [], []
+    scenes: list[Scene] = []
+    problems: list[Problem] = []
     for n in names:  # every bad file is reported at once, not only the first
         try:
             scenes.append(load_scene(n))

@@ -21,7 +21,8 @@ from .statics import LP
 
 
 class Analyzer(Protocol):
-    name: str
+    @property
+    def name(self) -> str: ...
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]: ...
 

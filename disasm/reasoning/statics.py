@@ -75,12 +75,12 @@ def interfaces(
     out: list[Interface] = []
     for (upper, lower), (left, right) in rel.border.items():
         if upper in alive and (lower == GROUND or lower in alive):
-            z = rel.height[upper][0]
-            out.append(Interface(lower, upper, ((left, z), (right, z)), (0.0, 1.0), mu))
-    for (left, right), (bottom, top) in rel.beside.items():
-        if left in alive and right in alive:
-            x = (rel.extent[left][1] + rel.extent[right][0]) / 2
-            out.append(Interface(left, right, ((x, bottom), (x, top)), (1.0, 0.0), side_mu))
+            bottom = rel.height[upper][0]
+            out.append(Interface(lower, upper, ((left, bottom), (right, bottom)), (0.0, 1.0), mu))
+    for (west, east), (low, high) in rel.beside.items():
+        if west in alive and east in alive:
+            x = (rel.extent[west][1] + rel.extent[east][0]) / 2
+            out.append(Interface(west, east, ((x, low), (x, high)), (1.0, 0.0), side_mu))
     return out
 
 

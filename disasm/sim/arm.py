@@ -227,9 +227,10 @@ class Arm:
         """IK along a straight line, each point seeded with the previous solution."""
         qs, q = [], seed
         for s in np.linspace(0.0, 1.0, steps + 1):
-            q = self.ik(start + s * (end - start), rot, q, base)
-            if q is None:
+            solved = self.ik(start + s * (end - start), rot, q, base)
+            if solved is None:
                 return None
+            q = solved
             qs.append(q)
         return qs
 

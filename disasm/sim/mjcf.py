@@ -160,14 +160,14 @@ def _add_arm(root: ET.Element, scene: Scene, park: tuple[float, float, float]) -
     arm = arm_tree()
     # the mocap base's own position is where the model starts, so a plain load of scene.xml
     # (arm upright at zero joints) stands clear of the pile instead of inside b1
-    arm.find("worldbody/body[@name='arm/base']").set("pos", _f(*park))  # type: ignore[union-attr]
-    root.find("default").extend(arm.find("default"))  # type: ignore[union-attr]
-    root.find("worldbody").extend(arm.find("worldbody"))  # type: ignore[union-attr]
-    root.append(arm.find("actuator"))  # type: ignore[arg-type]
+    _child(arm, "worldbody/body[@name='arm/base']").set("pos", _f(*park))
+    _child(root, "default").extend(_child(arm, "default"))
+    _child(root, "worldbody").extend(_child(arm, "worldbody"))
+    root.append(_child(arm, "actuator"))
     equality = ET.SubElement(root, "equality")
     for b in scene.blocks:
         weld = {"name": SUCTION_PREFIX + b.name, "body1": "arm/cup", "body2": block_body(b.name)}
-        ET.SubElement(equality, "weld", **weld, active="false", solref=_f(*WELD_SOLREF))
+        ET.SubElement(equality, "weld", weld, active="false", solref=_f(*WELD_SOLREF))
 
 
 def _cameras(world: ET.Element, scene: Scene, params: SimParams) -> None:
@@ -194,9 +194,16 @@ def add_start_keyframe(root: ET.Element, model: mujoco.MjModel, data: mujoco.MjD
         key["ctrl"] = values(data.ctrl)
     if model.nmocap:
         key["mpos"], key["mquat"] = values(data.mocap_pos), values(data.mocap_quat)
-    ET.SubElement(ET.SubElement(root, "keyframe"), "key", **key)
+    ET.SubElement(ET.SubElement(root, "keyframe"), "key", key)
 
 
 def to_xml(root: ET.Element) -> str:
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _child(element: ET.Element, path: str) -> ET.Element:
+    """The element at `path`, which the arm's own file always has."""
+    found = element.find(path)
+    assert found is not None, f"{path} missing from {ARM_FILE}"
+    return found

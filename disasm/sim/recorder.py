@@ -114,7 +114,7 @@ class Recorder:
         m, t = self.world.model, self.world.time
         entities = []
         for b in self.bodies:
-            prims = {"cubes": [], "cylinders": []}
+            prims: dict[str, list[dict[str, Any]]] = {"cubes": [], "cylinders": []}
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
                 if m.geom(g).name.startswith(VISUAL_PREFIX):
                     continue  # Foxglove shows the true box, not the camera's inset one
@@ -152,6 +152,7 @@ class Recorder:
     def _image(self) -> None:
         import cv2
 
+        assert self.renderer is not None  # images were asked for
         self.renderer.update_scene(self.world.data, camera=FRONT_CAMERA)
         rgb = self.renderer.render()
         ok, jpeg = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY])

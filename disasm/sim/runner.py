@@ -132,7 +132,7 @@ def simulate(
     try:
         writer = McapLog(mcap, about) if mcap else None
     except OSError as exc:
-        raise EnvironmentProblem(_write_failure(out, exc)) from None
+        raise EnvironmentProblem(_write_failure(out or Path("."), exc)) from None
     recorder = Recorder(world, writer, images=images) if writer else None
     world.on_step = recorder
     steps: list[StepOutcome] = []
@@ -310,7 +310,7 @@ def _manifest(
 def with_thresholds(
     params: SimParams, moved_cm: float | None, moved_deg: float | None
 ) -> SimParams:
-    changes: dict[str, float] = {}
+    changes: dict[str, Any] = {}
     if moved_cm is not None:
         changes["moved_m"] = moved_cm / 100
     if moved_deg is not None:

@@ -17,6 +17,8 @@ from hypothesis import strategies as st
 
 from disasm.cli import main
 
+from ..conftest import examples
+
 HOSTILE = [
     "!!float abc", "!foo 0", "!!timestamp 2001-99-99", "!!python/name:os.system", "*undefined",
     "1" + "0" * 310, "1e-300", "1e308", "-1e308", ".nan", ".inf", "-.inf", "1e-3", "0", "-0",
@@ -95,7 +97,7 @@ def run(args: list[str]) -> tuple[int, str]:
     return code, err.getvalue()
 
 
-@settings(max_examples=500, deadline=None, derandomize=True,
+@settings(max_examples=examples(500), deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])  # fmt: skip
 @given(text=scene_texts(), args=options)
 def test_hostile_scenes_and_options_never_break_the_front_door(text, args):

@@ -11,7 +11,7 @@ from disasm.sim import arm as arm_module
 from disasm.sim.mjcf import SEAM_M, VISUAL_PREFIX, block_body, build_tree, front_view, to_xml
 from disasm.sim.world import World
 
-from .conftest import scene_of
+from ..conftest import scene_of
 
 
 def world_of(scene, arm=True) -> World:

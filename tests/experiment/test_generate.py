@@ -9,9 +9,10 @@ from typer.testing import CliRunner
 
 from disasm.cli import app
 from disasm.experiment.generate import STYLES, Draw, draw_scene, features, scene_yaml
-from disasm.scene import load_scene, parse_scene, scene_problems
+from disasm.scene import scene_problems
+from disasm.scene_file import load_scene, parse_scene
 
-from .conftest import BRIDGE, COUNTERWEIGHT, TOWER
+from ..conftest import BRIDGE, COUNTERWEIGHT, TOWER
 
 runner = CliRunner()
 

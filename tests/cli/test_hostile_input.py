@@ -9,7 +9,8 @@ import pytest
 from typer.testing import CliRunner
 
 from disasm.cli import app
-from disasm.scene import MAX_FILE_BYTES, parse_scene
+from disasm.scene import MAX_FILE_BYTES
+from disasm.scene_file import parse_scene
 
 runner = CliRunner()
 GOOD = "{name: b1, x: 0, z: 0, w: 0.2, h: 0.2, mass: 1}"
@@ -100,10 +101,11 @@ def test_a_bad_option_is_one_line_and_exit_2(monkeypatch, capsys, tmp_path, args
     assert list(tmp_path.iterdir()) == []  # nothing written
 
 
+@pytest.mark.sim
 def test_a_run_that_goes_unstable_stops_with_an_error_instead_of_hanging(tmp_path, monkeypatch):
     """`--pull-friction nan` used to loop for ever: MuJoCo resets data.time on NaN."""
     from disasm.errors import SimulationError
-    from disasm.scene import load_scene
+    from disasm.scene_file import load_scene
     from disasm.sim.runner import simulate
 
     monkeypatch.chdir(tmp_path)  # MuJoCo would write MUJOCO_LOG.TXT here
@@ -115,6 +117,7 @@ def test_a_run_that_goes_unstable_stops_with_an_error_instead_of_hanging(tmp_pat
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
+@pytest.mark.slow  # a million sequences, by design
 def test_pd_on_a_tall_tower_stops_at_its_default_budget_and_says_so(tmp_path):
     """A 20-block tower grew PD's failed list to 24 GB; now a million sequences bound it."""
     rows = [f"  - {{name: b{i + 1}, x: 0, z: {i / 10:.1f}, w: 0.3, h: 0.1, mass: 1}}"
@@ -222,6 +225,7 @@ def test_sigterm_of_evaluate_leaves_no_summary_that_looks_finished(tmp_path):
     assert not (out / "summary.json").exists() and not (out / "report.md").exists()
 
 
+@pytest.mark.sim
 def test_a_rerun_into_the_same_folder_leaves_nothing_of_the_earlier_run(tmp_path):
     out = tmp_path / "run"
     args = ["simulate", "c2", "-b", "b6", "--mode", "vanish", "--out", str(out)]
@@ -237,6 +241,7 @@ def test_a_rerun_into_the_same_folder_leaves_nothing_of_the_earlier_run(tmp_path
     assert json.loads((out / "outcome.json").read_text())["mcap"] is None
 
 
+@pytest.mark.sim
 def test_every_bad_file_of_an_evaluation_is_reported_at_once(tmp_path):
     (tmp_path / "a.yaml").write_text("name: a\nblocks: 3\n")
     (tmp_path / "b.yaml").write_text(one_block(mass="heavy"))
@@ -264,6 +269,7 @@ def test_trials_that_could_not_run_are_named_and_the_exit_code_is_4(tmp_path):
     assert "not stable at rest" in summary["configs"]["topple"]["trials"]["b2"]["error"]
 
 
+@pytest.mark.sim
 def test_a_cut_off_log_says_so(tmp_path):
     out = tmp_path / "run"
     runner.invoke(app, ["simulate", "c2", "-b", "b6", "--mode", "vanish", "--out", str(out)])
@@ -293,6 +299,7 @@ def full_disk(tmp_path):
     subprocess.run(["umount", "-l", str(folder)], check=True)
 
 
+@pytest.mark.sim
 def test_a_full_disk_is_one_line_and_leaves_nothing_that_looks_finished(full_disk):
     from disasm.atomic import write_text
     from disasm.errors import EnvironmentProblem

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from disasm.reasoning.qs import LITERAL, PAPER, qual_stab
 from disasm.relations import Pile, relations_of
 
-from .conftest import BRIDGE, COUNTERWEIGHT, TOWER, dropped_piles, pile_of, scene_of
+from ..conftest import BRIDGE, COUNTERWEIGHT, TOWER, dropped_piles, examples, pile_of, scene_of
 
 
 def test_tower_pull_bottom_everything_falls():
@@ -115,7 +115,7 @@ def test_trace_names_the_lines_that_decided(bundled):
     assert trace[2].startswith("  10: pl ") and trace[2].endswith(": A_b6 stands")
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(80), deadline=None)
 @given(dropped_piles(2, 7))
 def test_fall_lists_start_with_the_pulled_block_and_never_repeat(scene):
     pile = pile_of(scene)

@@ -18,7 +18,7 @@ from disasm.relations import (
 )
 from disasm.scene import GROUND
 
-from .conftest import dropped_piles, scene_of
+from ..conftest import dropped_piles, scene_of
 
 
 def hand_bitmap(gap_rows: int) -> LabelBitmap:

@@ -9,7 +9,7 @@ from disasm.reasoning import ANALYZERS
 from disasm.reasoning.qs_plus import exclusive_load, stands
 from disasm.relations import Pile, relations_of
 
-from .conftest import BRIDGE, COUNTERWEIGHT, dropped_piles, pile_of, scene_of
+from ..conftest import BRIDGE, COUNTERWEIGHT, dropped_piles, pile_of, scene_of
 
 QS, QS_PLUS = ANALYZERS["qs"], ANALYZERS["qs+"]
 

@@ -19,7 +19,7 @@ from disasm.figures import matrix
 from disasm.provenance import versions
 from disasm.sim.log_reader import read_log
 
-SCENES = Path(__file__).resolve().parent.parent / "scenes"
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
 runner = CliRunner()
 
 
@@ -265,3 +265,20 @@ def test_an_analyzer_list_names_each_once():
     assert result.stderr == "--analyzer: 'qs,lp,qs': name each analyzer once\n"
     result = runner.invoke(app, ["evaluate", "c2", "--analyzer", "qs,lq"])
     assert result.exit_code == 2 and "unknown analyzer 'lq'" in result.stderr
+
+
+def test_evaluate_runs_in_memory_and_reports_progress_through_hooks(tmp_path, monkeypatch):
+    import disasm
+    from disasm.experiment import Hooks
+
+    monkeypatch.chdir(tmp_path)
+    seen: dict[str, list] = {"jobs": [], "done": [], "planning": []}
+    hooks = Hooks(planning=lambda n, names: seen["planning"].append((n, names)),
+                  jobs=seen["jobs"].append, done=seen["done"].append)  # fmt: skip
+    ev = disasm.evaluate(["c2"], analyzers="qs,qs+", mode="vanish", geometry=True, hooks=hooks)
+    trials = {t.block: t for t in ev.configs["c2"].trials}
+    assert trials["b10"].predicted_by["qs"] == ()  # the paper's QS calls b10 safe...
+    assert set(trials["b10"].observed) == {"b6", "b7"}  # ... and they fall (the paper's Fig. 4)
+    assert trials["b10"].predicted_by["qs+"]  # qs+ sees it
+    assert seen["planning"] == [(1, "qs, qs+")] and len(seen["done"]) == seen["jobs"][0]
+    assert list(tmp_path.iterdir()) == []  # out_dir=None: not a file written

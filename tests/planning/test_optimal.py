@@ -8,7 +8,7 @@ from disasm.planning import pile_dec
 from disasm.planning.optimal import optimal
 from disasm.reasoning import ANALYZERS
 
-from .conftest import dropped_piles, pile_of
+from ..conftest import dropped_piles, pile_of
 
 QS, LP = ANALYZERS["qs"], ANALYZERS["lp"]
 
@@ -48,7 +48,7 @@ def test_memoised_sets_need_fewer_calls_than_permutations(bundled):
 
 
 def test_a_budget_stops_the_search_and_says_which():
-    from .conftest import TOWER
+    from ..conftest import TOWER
 
     plan = optimal("b1", pile_of(TOWER), QS, max_calls=2)
     assert plan.exhausted and plan.sequence is None and plan.analyzer_calls == 2

@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from disasm.planning import paper_worst_case_calls, pile_dec, worst_case_calls
 from disasm.reasoning import ANALYZERS, QS
 
-from .conftest import BRIDGE, TOWER, dropped_piles, pile_of, scene_of
+from ..conftest import BRIDGE, TOWER, dropped_piles, examples, pile_of, scene_of
 
 QS_PAPER = QS()
 
@@ -99,7 +99,7 @@ def _shortest_over_all_blocks(pile, target, analyzer):
     return None
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(60), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(dropped_piles(2, 6))
 def test_pd_sequences_are_safe_step_by_step_and_shortest(scene):
     pile = pile_of(scene)
@@ -118,7 +118,7 @@ def test_pd_sequences_are_safe_step_by_step_and_shortest(scene):
             assert plan.analyzer_calls <= worst_case_calls(len(plan.falls))
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(dropped_piles(2, 6))
 def test_pd_is_deterministic(scene):
     pile = pile_of(scene)

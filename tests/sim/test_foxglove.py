@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 from disasm.cli import app
 from disasm.sim.log import SCHEMAS, TOPICS
 
-VENDORED = Path(__file__).resolve().parent.parent / "disasm" / "sim" / "foxglove"
+VENDORED = Path(__file__).resolve().parents[2] / "disasm" / "sim" / "foxglove"
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ from disasm.reasoning.statics import LP, interfaces, max_stable_falls
 from disasm.relations import Pile, relations_of
 from disasm.scene import Block, Scene
 
-from .conftest import BRIDGE, COUNTERWEIGHT, TOWER, dropped_piles, pile_of, scene_of
+from ..conftest import BRIDGE, COUNTERWEIGHT, TOWER, dropped_piles, examples, pile_of, scene_of
 
 LP_ROBUST, LP_NOMINAL = ANALYZERS["lp"], ANALYZERS["lp-nominal"]
 
@@ -109,7 +109,7 @@ def stable(rel, blocks: frozenset[str], mu: float) -> bool:
     return not max_stable_falls(rel, blocks, mu)[0]
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(dropped_piles(max_blocks=6))
 def test_falls_are_exactly_the_complement_of_the_largest_stable_subset(scene):
     # brute force over every subset: the survivors stand, and no larger set that contains
@@ -126,7 +126,7 @@ def test_falls_are_exactly_the_complement_of_the_largest_stable_subset(scene):
                 assert not stable(rel, survivors | set(extra), rel.friction), (b, extra)
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(dropped_piles(max_blocks=7))
 def test_the_margin_only_adds_falls(scene):
     pile = pile_of(scene)

@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 from disasm.cli import app
 
 runner = CliRunner()
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def run(*args: str):
@@ -115,6 +115,7 @@ def test_png_into_a_missing_folder_is_a_clear_error(tmp_path):
     assert result.stderr.count("\n") == 1
 
 
+@pytest.mark.sim
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -149,6 +150,47 @@ def test_plan_does_not_import_mujoco_or_opencv():
     assert "HEAVY []" in out.stdout
 
 
+def test_no_cli_module_loads_anything_heavy_at_import():
+    """cli/ parses, calls the library and prints: importing every one of its modules loads
+    neither MuJoCo, OpenCV, scipy nor even NumPy."""
+    code = (
+        "import importlib, pkgutil, sys\n"
+        "import disasm.cli\n"
+        "for m in pkgutil.iter_modules(disasm.cli.__path__):\n"
+        "    importlib.import_module('disasm.cli.' + m.name)\n"
+        "print(sorted(m for m in ('mujoco', 'cv2', 'scipy', 'numpy') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout == "[]\n"
+
+
+def test_completions_offer_exactly_what_the_library_knows():
+    from disasm.cli import generate, options
+    from disasm.experiment.generate import STYLES
+    from disasm.planning import PLANNERS
+    from disasm.reasoning import ANALYZERS
+    from disasm.scene_file import bundled_scene_names
+
+    assert tuple(ANALYZERS) == options.ANALYZERS and tuple(PLANNERS) == options.PLANNERS
+    assert (*STYLES, "mixed") == generate.STYLES
+    assert options._completing(*options.ANALYZERS)("qs") == ["qs", "qs-literal", "qs+"]
+    assert options._scene_names("c") == list(bundled_scene_names())
+    help_text = runner.invoke(app, ["plan", "--help"], terminal_width=200).stdout
+    assert all(name in help_text for name in (*ANALYZERS, *PLANNERS))
+
+
+def test_every_package_is_in_the_wheel_list():
+    """pyproject names the packages a wheel ships; a folder left out would be missing from
+    `pip install disasm` but not from this checkout."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+                 ["packages"])  # fmt: skip
+    folders = {".".join(p.parent.relative_to(ROOT).parts)
+               for p in (ROOT / "disasm").rglob("__init__.py")}  # fmt: skip
+    assert folders <= listed
+
+
 @pytest.mark.slow
 def test_bundled_scenes_ship_inside_the_wheel(tmp_path):
     subprocess.run(
@@ -158,17 +200,20 @@ def test_bundled_scenes_ship_inside_the_wheel(tmp_path):
     wheel = next(tmp_path.glob("disasm-*.whl"))
     contents = set(zipfile.ZipFile(wheel).namelist())
     assert {"disasm/scenes/c1.yaml", "disasm/scenes/c2.yaml", "disasm/scenes/c3.yaml"} <= contents
+    packages = {str(p.relative_to(ROOT)) for p in (ROOT / "disasm").rglob("__init__.py")}
+    assert packages <= contents  # every folder of the package
+    assert {"disasm/py.typed", "disasm/assets/iiwa14.xml"} <= contents
 
 
 def test_the_optimal_planner_answers_with_pds_json_shape_and_sequence(bundled):
-    for name in ("c1", "c2", "c3"):
-        for b in ("b1", "b5", "b10", "b11"):
-            pd = json.loads(run(name, "-t", b, "--json").stdout)
-            opt = json.loads(run(name, "-t", b, "--json", "--planner", "optimal").stdout)
-            assert set(opt) == set(pd) and opt["planner"] == "optimal"
-            for key in ("falls", "sequence", "safe", "exhausted"):
-                assert opt[key] == pd[key], (name, b, key)
-            assert opt["analyzer_calls"] <= pd["analyzer_calls"]
+    # the CLI's side of it; planning/test_optimal.py compares every bundled target
+    for name, b in (("c1", "b5"), ("c2", "b2"), ("c2", "b10"), ("c3", "b11")):
+        pd = json.loads(run(name, "-t", b, "--json").stdout)
+        opt = json.loads(run(name, "-t", b, "--json", "--planner", "optimal").stdout)
+        assert set(opt) == set(pd) and opt["planner"] == "optimal"
+        for key in ("falls", "sequence", "safe", "exhausted"):
+            assert opt[key] == pd[key], (name, b, key)
+        assert opt["analyzer_calls"] <= pd["analyzer_calls"]
 
 
 def test_a_planning_budget_gives_up_with_one_line_and_exit_1():
