@@ -28,6 +28,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+# the one place the version is written: pyproject reads it from here (importlib.metadata would
+# say the same, and cost every start of the CLI 30 ms)
 __version__ = "0.1.0"
 
 # public name -> the module that holds it

@@ -21,8 +21,15 @@ def test_every_exported_name_resolves_and_is_documented():
     for name in disasm.__all__:
         value = getattr(disasm, name)
         assert value is not None, name
-    for name in ("load_scene", "relations_of", "plan", "survey", "get_analyzer", "versions"):
+    for name in ("load_scene", "relations_of", "plan", "survey", "get_analyzer", "versions",
+                 "pile_of", "simulate", "evaluate"):  # fmt: skip
         assert getattr(disasm, name).__doc__, name
+    import pydoc
+
+    page = pydoc.render_doc(disasm, renderer=pydoc.plaintext)  # what help(disasm) shows
+    for name in ("plan", "survey", "simulate", "evaluate", "pile_of"):
+        assert f"    {name}(" in page, name
+    assert "Returns:" in page and "Raises:" in page
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):
         disasm.nothing  # noqa: B018
 

@@ -228,7 +228,14 @@ def test_view_without_a_display_says_what_to_open(tmp_path, monkeypatch):
 def test_interrupt_closes_the_log_and_exits_130(tmp_path):
     cmd = [sys.executable, "-m", "disasm", "simulate", "c2", "--sequence", "b13,b14,b15,b12",
            "--out", str(tmp_path)]  # fmt: skip
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    # a shell's background job (`make test &`) ignores SIGINT, and so would the child: Python
+    # turns SIGINT into KeyboardInterrupt only where it was not ignored at startup
+    def default_sigint() -> None:
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=default_sigint)  # fmt: skip
     # the process says when the first pull starts (the log is open by then); a pull takes
     # seconds, so the signal lands inside it however loaded the machine is
     seen = []
