@@ -251,6 +251,18 @@ def _solve(program: _Program, fixed_stay: bool) -> tuple[frozenset[str] | None, 
     return falls, residual, "stable" if fixed_stay else "solved"
 
 
+def equilibrium_exists(
+    rel: Relations, alive: frozenset[str], mu: float, side_mu: float = 0.0,
+    big_m: float = DEFAULT_BIG_M, delta: float = 0.0,
+) -> bool:  # fmt: skip
+    """Can every block of `alive` stay, held by admissible contact forces? (The LP.)"""
+    blocks = tuple(b for b in rel.names if b in alive)
+    if not blocks:
+        return True
+    faces = [_resized(f, delta) for f in interfaces(rel, alive, mu, side_mu)]
+    return _solve(_program(rel, blocks, faces, big_m), fixed_stay=True)[0] is not None
+
+
 def max_stable_falls(
     rel: Relations, alive: frozenset[str], mu: float, side_mu: float = 0.0,
     big_m: float = DEFAULT_BIG_M, delta: float = 0.0,

@@ -1,0 +1,81 @@
+"""The collapse mechanism (lp's kinematic side): the dual of the equilibrium LP, and fall sets
+that respect physics where the maximal stable subset does not."""
+
+from __future__ import annotations
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from disasm.reasoning.mechanism import MechanismLP, collapse
+from disasm.reasoning.statics import LP, equilibrium_exists
+
+from ..conftest import dropped_piles, examples, pile_of, scene_of
+
+# a post, a plank centred on it, a box on each end (issue 14's seesaw)
+SEESAW = scene_of(
+    [
+        ("post", -0.1, 0.0, 0.2, 0.3, 5),
+        ("plank", -0.5, 0.3, 1.0, 0.05, 2),
+        ("left", -0.5, 0.35, 0.2, 0.2, 2.5),
+        ("right", 0.3, 0.35, 0.2, 0.2, 2.5),
+    ]
+)
+# a beam held down on its base by a heavy weight, a light load at its free end
+CANTILEVER = scene_of(
+    [
+        ("base", 0.0, 0.0, 0.4, 0.3, 5),
+        ("beam", 0.1, 0.3, 1.0, 0.05, 2),
+        ("weight", 0.1, 0.35, 0.2, 0.2, 10),
+        ("load", 0.85, 0.35, 0.2, 0.2, 1),
+    ]
+)
+# a deck on two posts, a heavy load over the east post
+BRIDGE = scene_of(
+    [
+        ("west", 0.0, 0.0, 0.2, 0.4, 3),
+        ("east", 0.8, 0.0, 0.2, 0.4, 3),
+        ("deck", 0.0, 0.4, 1.0, 0.05, 2),
+        ("load", 0.8, 0.45, 0.2, 0.2, 10),
+    ]
+)
+
+
+@settings(max_examples=examples(60), deadline=None)
+@given(dropped_piles(min_blocks=2, max_blocks=7), st.data(), st.sampled_from([0.0, 0.25, 0.5]))
+def test_the_mechanism_lp_is_the_dual_of_the_equilibrium_lp(scene, data, mu):
+    """Farkas: the blocks can all stay under admissible forces exactly when no admissible motion
+    lowers them (same interfaces, same friction)."""
+    rel = pile_of(scene).relations
+    pulled = data.draw(st.sampled_from(scene.names))
+    alive = frozenset(scene.names) - {pulled}
+    stands = equilibrium_exists(rel, alive, mu, big_m=1000.0)
+    assert stands == (not collapse(rel, alive, mu).falls), (pulled, mu)
+
+
+def test_a_seesaw_drops_its_plank_with_the_other_box():
+    pile = pile_of(SEESAW)
+    assert MechanismLP().falls(pile, "left") == {"plank", "right"}
+    assert MechanismLP(robust=False).falls(pile, "right") == {"plank", "left"}
+    assert LP().falls(pile, "left") == {"right"}  # the maximal stable subset keeps the plank
+
+
+def test_a_cantilever_falls_without_its_counterweight_and_stands_without_its_load():
+    pile = pile_of(CANTILEVER)
+    assert MechanismLP().falls(pile, "weight") == {"beam", "load"}
+    assert MechanismLP().falls(pile, "load") == frozenset()
+
+
+def test_a_bridge_whose_load_sits_over_one_post_needs_only_that_post():
+    pile = pile_of(BRIDGE)
+    assert MechanismLP().falls(pile, "west") == frozenset()
+    assert MechanismLP().falls(pile, "east") == {"deck", "load"}
+
+
+def test_explain_names_who_moves_about_which_point_and_how_fast_the_pile_drops():
+    lines = MechanismLP().explain(pile_of(SEESAW), "left")
+    assert lines[0].startswith("lp-mech: without left the pile collapses; its mass centre drops")
+    # both turn about the post's right top corner, (0.1, 0.3), to a pixel
+    for line, block in zip(lines[1:], ("plank", "right"), strict=True):
+        x, z = (float(v) for v in line.split("(")[1].split(")")[0].split(", "))
+        assert line.startswith(f"  {block}: turns about") and abs(x - 0.1) < 2e-3 and z == 0.3
+    assert MechanismLP().explain(pile_of(CANTILEVER), "load")[0].endswith(": it stands")
