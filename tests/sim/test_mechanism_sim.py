@@ -1,0 +1,28 @@
+"""The collapse mechanism's fall sets are the ones MuJoCo shows (issue 14's three piles)."""
+
+from __future__ import annotations
+
+import pytest
+
+import disasm
+from disasm.reasoning.mechanism import MechanismLP
+
+from ..conftest import pile_of
+from ..reasoning.test_mechanism import BRIDGE, CANTILEVER, SEESAW
+
+
+@pytest.mark.parametrize(
+    ("scene", "pulled"),
+    [
+        (SEESAW, "left"),
+        (SEESAW, "right"),
+        (CANTILEVER, "weight"),
+        (CANTILEVER, "load"),
+        (BRIDGE, "west"),
+        (BRIDGE, "east"),
+    ],
+)
+def test_the_mechanism_predicts_what_falls_in_mujoco(scene, pulled):
+    seen = disasm.simulate(scene, pulled, mode="vanish").moved
+    assert MechanismLP().falls(pile_of(scene), pulled) == frozenset(seen)
+    assert MechanismLP(robust=False).falls(pile_of(scene), pulled) == frozenset(seen)
