@@ -15,7 +15,15 @@ import typer
 
 from ..errors import InputError, Problem
 
-ANALYZERS = ("qs", "qs-literal", "qs+", "lp", "lp-nominal")  # as reasoning.ANALYZERS (tested)
+ANALYZERS = (
+    "qs",
+    "qs-literal",
+    "qs+",
+    "lp",
+    "lp-nominal",
+    "lp-mech",
+    "lp-mech-nominal",
+)  # as reasoning.ANALYZERS (tested)
 PLANNERS = ("pd", "optimal")
 MODES = ("arm", "vanish")
 
@@ -59,7 +67,8 @@ AnalyzerOpt = Annotated[
     str,
     typer.Option(
         help="Stability analyzer: qs (the paper), qs-literal, qs+ (QS with more rules), "
-        "lp (exact statics with a margin) or lp-nominal (exact statics, no margin).",
+        "lp (exact statics with a margin), lp-nominal (exact statics, no margin), lp-mech and "
+        "lp-mech-nominal (the same statics, the fall set from the collapse mechanism).",
         autocompletion=_completing(*ANALYZERS),
     ),
 ]

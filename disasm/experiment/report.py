@@ -154,9 +154,13 @@ def _comparison_section(ev: Evaluation) -> list[str]:
         "",
         "![analyzers compared](analyzers.png)",
         "",
-        "| analyzer | trials | exact | dangerous | over-cautious | µs per call | "
-        "PD: planned and run | clean | no sequence | over budget |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "*fewer than seen*: a collapse predicted, but not every block that fell; *cascades*: of "
+        "those, the trials whose other falling blocks would stand by statics once the predicted "
+        "ones are gone (knocked down by them, which no statics can know).",
+        "",
+        "| analyzer | trials | exact | dangerous | over-cautious | fewer than seen | cascades | "
+        "µs per call | PD: planned and run | clean | no sequence | over budget |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, c in ev.comparison().items():
         pd = c["pd"]
@@ -164,7 +168,8 @@ def _comparison_section(ev: Evaluation) -> list[str]:
             f"| {name} | {c['trials']} | {c['exact']} ({_pct(c['exact'], c['trials'])}) | "
             f"{c['dangerous']} ({_pct(c['dangerous'], c['trials'])}) | "
             f"{c['over_cautious']} ({_pct(c['over_cautious'], c['trials'])}) | "
-            f"{c['us_per_call']:.0f} | {pd['executed']} | {pd['clean']} | {pd['no_sequence']} | "
+            f"{c['fewer_than_seen']} | {c['cascades']} | {c['us_per_call']:.0f} | "
+            f"{pd['executed']} | {pd['clean']} | {pd['no_sequence']} | "
             f"{pd['over_budget']} |"
         )
     for name, c in ev.comparison().items():

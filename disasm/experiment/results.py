@@ -29,6 +29,9 @@ class Trial:
     run_dir: str = ""  # relative to the evaluation's folder
     error: str | None = None  # the run could not be completed (block out of reach, ...)
     predicted_by: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # every analyzer's
+    # per analyzer that predicted a collapse but fewer blocks than fell: were the others knocked?
+    # (they stand, by statics, once the blocks predicted are gone: a cascade statics cannot see)
+    cascade_by: Mapping[str, bool] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -58,6 +61,8 @@ class Counts:
     over_cautious: int  # predicted a fall, nothing fell
     exact: int  # the predicted fall set is the observed one
     errors: int = 0  # trials that did not complete (left out of the other counts)
+    fewer: int = 0  # a collapse predicted and seen, but fewer blocks predicted than fell ...
+    cascades: int = 0  # ... of which the others stand without the predicted ones (knocked)
 
     @classmethod
     def of(cls, trials: Sequence[Trial], analyzer: str | None = None) -> Counts:
@@ -75,6 +80,13 @@ class Counts:
             over_cautious=sum(b and not a for a, b in zip(p, o, strict=True)),
             exact=sum(set(x) == set(t.observed) for x, t in zip(predicted, done, strict=True)),
             errors=len(trials) - len(done),
+            fewer=sum(
+                bool(x) and bool(set(t.observed) - set(x))
+                for x, t in zip(predicted, done, strict=True)
+            ),
+            cascades=sum(
+                t.cascade_by.get(analyzer or next(iter(t.predicted_by), ""), False) for t in done
+            ),
         )
 
     def to_json(self) -> dict[str, int]:
@@ -121,6 +133,7 @@ class Evaluation:
             out[name] = {
                 "trials": c.trials, "exact": c.exact, "dangerous": c.dangerous,
                 "over_cautious": c.over_cautious, "correct_safe": c.correct_safe,
+                "fewer_than_seen": c.fewer, "cascades": c.cascades,
                 "us_per_call": round(self.us_per_call.get(name, 0.0), 1),
                 "pd": pd_counts(self.pd_of(name)),
                 "pd_collapses": [_collapse(r) for r in self.pd_of(name) if r.collapsed],

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..planning import Plan
 from ..reasoning import Analyzer
-from ..relations import Relations, relations_of
+from ..relations import Pile, Relations, relations_of
 from ..scene import Scene
 from .jobs import Job, RunSettings, pd_jobs, run_all, runs_to_make, trial_jobs
 from .paper import PD_TARGETS, paper_pd
@@ -133,7 +133,8 @@ def evaluate(request: Request, hooks: Hooks = Hooks()) -> Evaluation:
     done = run_all(jobs, settings, request.workers, hooks.done, request.cluster)
     results = {j.run_dir: r for j, r in zip(jobs, done, strict=True)}
     configs = {s.name: Config(s, tuple(
-        _trial(j, {n: plans_by[n][s.name][j.target].falls for n in names}, results[j.run_dir])
+        _with_cascades(_trial(j, {n: plans_by[n][s.name][j.target].falls for n in names},
+                              results[j.run_dir]), relations[s.name])
         for j in trials if j.scene is s), matches[s.name]) for s in request.scenes}  # fmt: skip
     pd_runs = tuple(
         _pd_run(j, plans_by[n][j.scene.name][j.target], n,
@@ -160,6 +161,23 @@ def _relations(request: Request) -> tuple[dict[str, Relations], dict[str, bool]]
         relations[s.name] = rel
         matches[s.name] = set(rel.pairs()) == set(geometric.pairs())
     return relations, matches
+
+
+def _with_cascades(trial: Trial, rel: Relations) -> Trial:
+    """Mark, per analyzer that predicted a collapse but fewer blocks than fell, whether the
+    others would stand once the predicted ones are gone (by the exact statics, lp-nominal's
+    mechanism): then they were knocked down, which no statics can predict."""
+    from ..reasoning.mechanism import MechanismLP
+
+    reference = MechanismLP(robust=False)
+    pile = Pile.of(rel)
+    cascade = {}
+    for name, predicted in trial.predicted_by.items():
+        missed = set(trial.observed) - set(predicted)
+        if predicted and missed and not trial.error:
+            rest = reference.falls(pile.without(frozenset(predicted)), trial.block)
+            cascade[name] = not (rest & missed)
+    return replace(trial, cascade_by=cascade) if cascade else trial
 
 
 def _trial(job: Job, predicted_by: dict[str, tuple[str, ...]], result: dict[str, Any]) -> Trial:

@@ -15,6 +15,7 @@ from typing import Protocol
 
 from ..errors import InputError, Problem, pick
 from ..relations import Pile
+from .mechanism import MechanismLP
 from .qs import LITERAL, PAPER, QSReading, qual_stab
 from .qs_plus import QSPlus
 from .statics import LP
@@ -57,6 +58,8 @@ ANALYZERS: dict[str, Analyzer] = {
     "qs+": QSPlus(),
     "lp": LP(),
     "lp-nominal": LP(name="lp-nominal", robust=False),
+    "lp-mech": MechanismLP(),
+    "lp-mech-nominal": MechanismLP(name="lp-mech-nominal", robust=False),
 }
 
 

@@ -49,29 +49,30 @@ class Mechanism:
 
 def _rows(rel: Relations, blocks: tuple[str, ...], faces: list[Interface], scale: float
           ) -> tuple[np.ndarray, int]:  # fmt: skip
-    """A_ub of the admissibility rows (A x <= 0), x = (vx, vz, wL) per block."""
+    """A_ub of the admissibility rows (A x <= 0), x = (vx, vz, wL) per block: per segment end,
+    -n.dv + mu t.dv <= 0 and, with friction, -n.dv - mu t.dv <= 0."""
     index = {b: i for i, b in enumerate(blocks)}
-    rows: list[np.ndarray] = []
     n = 3 * len(blocks)
-    for f in faces:
+    ends = [(f, p) for f in faces for p in f.ends]
+    if not ends:
+        return np.zeros((0, n)), n
+    normal = np.zeros((len(ends), n))
+    tangent = np.zeros((len(ends), n))
+    for r, (f, (px, pz)) in enumerate(ends):
         (nx, nz), (tx, tz) = f.normal, (-f.normal[1], f.normal[0])
-        for px, pz in f.ends:
-            normal, tangent = np.zeros(n), np.zeros(n)
-            for body, sign in ((f.b, 1.0), (f.a, -1.0)):  # dv = v_b(p) - v_a(p)
-                if body == GROUND:
-                    continue
-                k = 3 * index[body]
-                dx = (px - rel.centre[body]) / scale
-                dz = (pz - rel.centre_z[body]) / scale
-                # v(p) = (vx - w dz, vz + w dx), w in units of 1/scale
-                for coeffs, (ux, uz) in ((normal, (nx, nz)), (tangent, (tx, tz))):
-                    coeffs[k] += sign * ux
-                    coeffs[k + 1] += sign * uz
-                    coeffs[k + 2] += sign * (-dz * ux + dx * uz)
-            rows.append(-normal + f.mu * tangent)  # n.dv >= mu t.dv
-            if f.mu > 0:
-                rows.append(-normal - f.mu * tangent)  # n.dv >= -mu t.dv
-    return (np.array(rows) if rows else np.zeros((0, n))), n
+        for body, sign in ((f.b, 1.0), (f.a, -1.0)):  # dv = v_b(p) - v_a(p)
+            if body == GROUND:
+                continue
+            k = 3 * index[body]
+            dx = (px - rel.centre[body]) / scale
+            dz = (pz - rel.centre_z[body]) / scale
+            # v(p) = (vx - w dz, vz + w dx), w in units of 1/scale
+            normal[r, k : k + 3] += sign * np.array((nx, nz, nx * -dz + nz * dx))
+            tangent[r, k : k + 3] += sign * np.array((tx, tz, tx * -dz + tz * dx))
+    mu = np.array([f.mu for f, _ in ends])[:, None]
+    rubbing = mu[:, 0] > 0
+    rows = np.vstack([-normal + mu * tangent, (-normal - mu * tangent)[rubbing]])
+    return rows, n
 
 
 def collapse(
