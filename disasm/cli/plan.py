@@ -97,9 +97,9 @@ def plan(
                                              all_solutions)))  # fmt: skip
         falls = result.falls
     if png is not None:
-        from ..figures.pile import draw_pile
+        from ..figures.mechanism import draw_verdict
 
-        draw_pile(spec, png, target=target, falls=falls)
+        draw_verdict(spec, pile, chosen, png, target, falls)
         say(f"wrote {png}")
     if target is not None and result.sequence is None:
         if result.exhausted:

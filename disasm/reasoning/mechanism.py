@@ -23,7 +23,8 @@ does not count as falling. The fall set is every block that still moves.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import OrderedDict
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -149,6 +150,8 @@ class MechanismLP:
     friction_factor: float = 0.5
     delta_px: float = 1.0
     side_mu: float = 0.0
+    cache_size: int = 200_000  # PD asks for the same remaining set in many orders
+    _cache: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
 
     def mechanism(self, pile: Any, block: str, exact: bool = False, longer: bool = False
                   ) -> Mechanism:  # fmt: skip
@@ -158,7 +161,17 @@ class MechanismLP:
             mu, delta = rel.friction * self.friction_factor, -step
         else:
             mu, delta = rel.friction, (step if longer else 0.0)
-        return collapse(rel, pile.present - {block}, mu, self.side_mu, delta)
+        alive = pile.present - {block}
+        key = (id(rel), alive, mu, delta)
+        hit = self._cache.get(key)
+        if hit is not None and hit[0] is rel:  # an id can be reused once its object is gone
+            self._cache.move_to_end(key)
+            return hit[1]
+        found = collapse(rel, alive, mu, self.side_mu, delta)
+        self._cache[key] = (rel, found)
+        if len(self._cache) > self.cache_size:
+            self._cache.popitem(last=False)
+        return found
 
     def falls(self, pile: Any, block: str) -> frozenset[str]:
         return self.mechanism(pile, block).falls

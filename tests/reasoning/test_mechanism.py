@@ -79,3 +79,19 @@ def test_explain_names_who_moves_about_which_point_and_how_fast_the_pile_drops()
         x, z = (float(v) for v in line.split("(")[1].split(")")[0].split(", "))
         assert line.startswith(f"  {block}: turns about") and abs(x - 0.1) < 2e-3 and z == 0.3
     assert MechanismLP().explain(pile_of(CANTILEVER), "load")[0].endswith(": it stands")
+
+
+def test_plan_png_draws_the_mechanism_arrows_and_pivots(tmp_path):
+    import cv2
+    import numpy as np
+
+    from disasm.figures.mechanism import VELOCITY_COLOR, draw_verdict
+
+    pile = pile_of(SEESAW)
+    for analyzer, expect_arrows in ((MechanismLP(), True), (LP(), False)):
+        path = tmp_path / f"{analyzer.name}.png"
+        falls = tuple(sorted(analyzer.falls(pile, "left")))
+        draw_verdict(SEESAW, pile, analyzer, path, "left", falls)
+        img = cv2.imread(str(path))
+        arrows = int(np.all(img == VELOCITY_COLOR, axis=2).sum())
+        assert (arrows > 50) == expect_arrows, analyzer.name
