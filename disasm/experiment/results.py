@@ -32,6 +32,7 @@ class Trial:
     # per analyzer that predicted a collapse but fewer blocks than fell: were the others knocked?
     # (they stand, by statics, once the blocks predicted are gone: a cascade statics cannot see)
     cascade_by: Mapping[str, bool] = field(default_factory=dict)
+    cascade: bool = False  # the same, for the trial's own prediction (the first analyzer's)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -85,7 +86,7 @@ class Counts:
                 for x, t in zip(predicted, done, strict=True)
             ),
             cascades=sum(
-                t.cascade_by.get(analyzer or next(iter(t.predicted_by), ""), False) for t in done
+                t.cascade_by.get(analyzer, False) if analyzer else t.cascade for t in done
             ),
         )
 
@@ -247,6 +248,7 @@ def _config_json(c: Config) -> dict[str, Any]:
             "run": t.run_dir,
             **({"error": t.error} if t.error else {}),
             **({"arm_contacts": list(t.arm_contacts)} if t.arm_contacts else {}),
+            **({"cascade": True} if t.cascade else {}),
         }
         for t in c.trials
     }

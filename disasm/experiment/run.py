@@ -177,7 +177,8 @@ def _with_cascades(trial: Trial, rel: Relations) -> Trial:
         if predicted and missed and not trial.error:
             rest = reference.falls(pile.without(frozenset(predicted)), trial.block)
             cascade[name] = not (rest & missed)
-    return replace(trial, cascade_by=cascade) if cascade else trial
+    own = cascade.get(next(iter(trial.predicted_by), ""), False)
+    return replace(trial, cascade_by=cascade, cascade=own) if cascade else trial
 
 
 def _trial(job: Job, predicted_by: dict[str, tuple[str, ...]], result: dict[str, Any]) -> Trial:

@@ -165,7 +165,13 @@ def test_c2_in_vanish_mode_gives_a_matrix_of_15_trials_and_the_papers_b10_collap
     }  # fmt: skip
     assert c2["trials"]["b2"]["predicted"] == ["b5", "b6", "b7"]
     trials = [
-        Trial(config="c2", block=b, predicted=tuple(t["predicted"]), observed=tuple(t["observed"]))
+        Trial(
+            config="c2",
+            block=b,
+            predicted=tuple(t["predicted"]),
+            observed=tuple(t["observed"]),
+            cascade=t.get("cascade", False),
+        )
         for b, t in c2["trials"].items()
     ]
     assert c2["counts"] == Counts.of(trials).to_json()
