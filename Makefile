@@ -56,9 +56,10 @@ bench: setup  ## speed targets, printed as times and ratios
 
 # The analyzers on 200 random piles nobody tuned for (seed 0): about 15 minutes on 2 cores.
 BENCHMARK := runs/benchmark
-benchmark: setup  ## qs, qs+, lp and lp-nominal against simulation on 200 random piles
+benchmark: setup  ## all six analyzers against simulation on 200 random piles
 	$(BIN)/disasm generate --n 200 --seed 0 --blocks 8..20 --out $(BENCHMARK)/piles
-	$(BIN)/disasm evaluate '$(BENCHMARK)/piles/*.yaml' --analyzer qs,qs+,lp,lp-nominal \
+	$(BIN)/disasm evaluate '$(BENCHMARK)/piles/*.yaml' \
+		--analyzer qs,qs+,lp,lp-nominal,lp-mech,lp-mech-nominal \
 		--mode vanish --geometry --pd-budget 2000 --out $(BENCHMARK)/evaluation
 
 lint: setup  ## ruff (style) and mypy (types; a `# type: ignore` that hides nothing fails too)

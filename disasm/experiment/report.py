@@ -155,8 +155,9 @@ def _comparison_section(ev: Evaluation) -> list[str]:
         "![analyzers compared](analyzers.png)",
         "",
         "*fewer than seen*: a collapse predicted, but not every block that fell; *cascades*: of "
-        "those, the trials whose other falling blocks would stand by statics once the predicted "
-        "ones are gone (knocked down by them, which no statics can know).",
+        "those, the trials where every block missed is one the exact statics (lp-mech-nominal's "
+        "collapse mechanism) keeps standing: knocked down by the falling ones, which no statics "
+        "can know.",
         "",
         "| analyzer | trials | exact | dangerous | over-cautious | fewer than seen | cascades | "
         "µs per call | PD: planned and run | clean | no sequence | over budget |",

@@ -30,7 +30,7 @@ class Trial:
     error: str | None = None  # the run could not be completed (block out of reach, ...)
     predicted_by: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # every analyzer's
     # per analyzer that predicted a collapse but fewer blocks than fell: were the others knocked?
-    # (they stand, by statics, once the blocks predicted are gone: a cascade statics cannot see)
+    # (exact statics keeps them standing: a cascade, which statics cannot see)
     cascade_by: Mapping[str, bool] = field(default_factory=dict)
     cascade: bool = False  # the same, for the trial's own prediction (the first analyzer's)
 
@@ -63,7 +63,7 @@ class Counts:
     exact: int  # the predicted fall set is the observed one
     errors: int = 0  # trials that did not complete (left out of the other counts)
     fewer: int = 0  # a collapse predicted and seen, but fewer blocks predicted than fell ...
-    cascades: int = 0  # ... of which the others stand without the predicted ones (knocked)
+    cascades: int = 0  # ... of which every missed block stands by exact statics (knocked)
 
     @classmethod
     def of(cls, trials: Sequence[Trial], analyzer: str | None = None) -> Counts:

@@ -164,19 +164,18 @@ def _relations(request: Request) -> tuple[dict[str, Relations], dict[str, bool]]
 
 
 def _with_cascades(trial: Trial, rel: Relations) -> Trial:
-    """Mark, per analyzer that predicted a collapse but fewer blocks than fell, whether the
-    others would stand once the predicted ones are gone (by the exact statics, lp-nominal's
-    mechanism): then they were knocked down, which no statics can predict."""
+    """Mark, per analyzer that predicted a collapse but fewer blocks than fell, whether every
+    block it missed is one the exact statics keeps standing (lp-mech-nominal's collapse
+    mechanism leaves it at rest): then it was knocked down by the falling ones, a cascade no
+    statics can predict. A missed block that the mechanism moves is the analyzer's own error."""
     from ..reasoning.mechanism import MechanismLP
 
     reference = MechanismLP(robust=False)
-    pile = Pile.of(rel)
     cascade = {}
     for name, predicted in trial.predicted_by.items():
         missed = set(trial.observed) - set(predicted)
         if predicted and missed and not trial.error:
-            rest = reference.falls(pile.without(frozenset(predicted)), trial.block)
-            cascade[name] = not (rest & missed)
+            cascade[name] = not (reference.falls(Pile.of(rel), trial.block) & missed)
     own = cascade.get(next(iter(trial.predicted_by), ""), False)
     return replace(trial, cascade_by=cascade, cascade=own) if cascade else trial
 
