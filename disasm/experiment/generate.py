@@ -307,10 +307,6 @@ class PileFiles:
         return {f: sum(p["features"][f] > 0 for p in self.piles) for f in FEATURES}
 
 
-def _pile(index: int, seed: int, draw: Draw, max_attempts: int) -> Generated:
-    return pile_at_rest(seed, index, draw, max_attempts)
-
-
 def generate_piles(
     out_dir: Path, n: int, seed: int = 0, draw: Draw = Draw(), max_attempts: int = 200,
     workers: int = 1, on_done: Callable[[int], None] | None = None,
@@ -320,8 +316,8 @@ def generate_piles(
     the workers."""
     pile_folder(out_dir)
     try:
-        piles = parallel_map(partial(_pile, seed=seed, draw=draw, max_attempts=max_attempts),
-                             range(n), workers, on_done)  # fmt: skip
+        pile_k = partial(pile_at_rest, seed, draw=draw, max_attempts=max_attempts)
+        piles = parallel_map(pile_k, range(n), workers, on_done)
         return _write(out_dir, piles, seed, draw)
     except OSError as exc:
         raise InputError([Problem("out_dir", "", f"{out_dir}: cannot write: "

@@ -149,6 +149,13 @@ class Evaluation:
         source = " (perceived)" if self.prediction == "perceived" else ""
         return compare_all(trials, self.moved_cm, source)
 
+    @property
+    def runs(self) -> int:
+        """The simulated runs made: one per trial, one per distinct PD sequence (analyzers that
+        planned the same sequence share its run)."""
+        trials = sum(len(c.trials) for c in self.configs.values())
+        return trials + len({r.run_dir for r in self.pd if r.run_dir})
+
     def pd_clean(self) -> tuple[int, int]:
         """The evaluation's own PD sequences: how many ran clean, of how many attempted."""
         own = [r for r in self.pd_of(self.analyzer) if r.sequence]

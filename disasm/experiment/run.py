@@ -87,19 +87,12 @@ def run_evaluation(request: Request, command: str = "", hooks: Hooks = Hooks()) 
             hooks.say(f"removed what an earlier evaluation left in {request.folder}: "
                       f"{', '.join(stale)}")  # fmt: skip
     start = time.perf_counter()
-    runs: list[int] = []
-
-    def count(n: int) -> None:
-        runs.append(n)
-        if hooks.jobs:
-            hooks.jobs(n)
-
-    evaluation = evaluate(request, replace(hooks, jobs=count))
+    evaluation = evaluate(request, hooks)
     if request.folder is not None:
         from .report import write_report
 
-        write_report(evaluation, request.folder, time.perf_counter() - start, runs[0], command,
-                     request.workers, request.params.manifest())  # fmt: skip
+        write_report(evaluation, request.folder, time.perf_counter() - start, evaluation.runs,
+                     command, request.workers, request.params.manifest())  # fmt: skip
     return evaluation
 
 
@@ -168,16 +161,16 @@ def _with_cascades(trial: Trial, rel: Relations) -> Trial:
     block it missed is one the exact statics keeps standing (lp-mech-nominal's collapse
     mechanism leaves it at rest): then it was knocked down by the falling ones, a cascade no
     statics can predict. A missed block that the mechanism moves is the analyzer's own error."""
-    from ..reasoning.mechanism import MechanismLP
+    short = {name: set(trial.observed) - set(p) for name, p in trial.predicted_by.items()
+             if p and set(trial.observed) - set(p)}  # fmt: skip
+    if trial.error or not short:
+        return trial
+    from ..reasoning import ANALYZERS
 
-    reference = MechanismLP(robust=False)
-    cascade = {}
-    for name, predicted in trial.predicted_by.items():
-        missed = set(trial.observed) - set(predicted)
-        if predicted and missed and not trial.error:
-            cascade[name] = not (reference.falls(Pile.of(rel), trial.block) & missed)
-    own = cascade.get(next(iter(trial.predicted_by), ""), False)
-    return replace(trial, cascade_by=cascade, cascade=own) if cascade else trial
+    moves = ANALYZERS["lp-mech-nominal"].falls(Pile.of(rel), trial.block)  # once per trial
+    cascade = {name: not (moves & missed) for name, missed in short.items()}
+    own = cascade.get(next(iter(trial.predicted_by)), False)
+    return replace(trial, cascade_by=cascade, cascade=own)
 
 
 def _trial(job: Job, predicted_by: dict[str, tuple[str, ...]], result: dict[str, Any]) -> Trial:

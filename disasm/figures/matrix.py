@@ -33,17 +33,17 @@ def draw_matrix(config: Config, title: str, path: Path) -> None:
     width = LABEL_PX + n * CELL_PX + OUTCOME_PX
     height = TITLE_PX + LABEL_PX + n * CELL_PX + LEGEND_PX
     img = np.full((height, width, 3), 255, np.uint8)
-    _ink(img, title, (12, 28), 0.6, 1)
+    text(img, title, (12, 28), 0.6, INK, 1)
     top = TITLE_PX + LABEL_PX
-    _ink(img, "row: the block pulled out; column: a block predicted to fall or seen falling",
-          (12, TITLE_PX + 12), 0.42)  # fmt: skip
+    text(img, "row: the block pulled out; column: a block predicted to fall or seen falling",
+         (12, TITLE_PX + 12), 0.42, INK)  # fmt: skip
     colours = {"hit": HIT, "miss": MISS, "over": OVER, "pulled": PULLED}
     for j, name in enumerate(names):
         x = LABEL_PX + j * CELL_PX
-        _ink_centred(img, name, (x + CELL_PX // 2, top - 14), 0.45)
+        centred(img, name, (x + CELL_PX // 2, top - 14), 0.45, INK)
     for i, trial in enumerate(config.trials):
         y = top + i * CELL_PX
-        _ink_centred(img, trial.block, (LABEL_PX // 2, y + CELL_PX // 2), 0.45)
+        centred(img, trial.block, (LABEL_PX // 2, y + CELL_PX // 2), 0.45, INK)
         for j, name in enumerate(names):
             x = LABEL_PX + j * CELL_PX
             kind = "error" if trial.error and name != trial.block else cell(trial, name)
@@ -53,10 +53,8 @@ def draw_matrix(config: Config, title: str, path: Path) -> None:
             cv2.rectangle(img, (x, y), (x + CELL_PX - 1, y + CELL_PX - 1), GRID, 1)
             symbol = {"hit": "+", "miss": "-"}.get(kind)
             if symbol:
-                _ink_centred(
-                    img, symbol, (x + CELL_PX // 2, y + CELL_PX // 2), 0.6, (255, 255, 255), 2
-                )
-        _ink(img, outcome(trial), (LABEL_PX + n * CELL_PX + 10, y + CELL_PX // 2 + 5), 0.45)
+                centred(img, symbol, (x + CELL_PX // 2, y + CELL_PX // 2), 0.6, (255, 255, 255), 2)
+        text(img, outcome(trial), (LABEL_PX + n * CELL_PX + 10, y + CELL_PX // 2 + 5), 0.45, INK)
     _legend(img, top + n * CELL_PX + 20)
     write_png(img, path)
 
@@ -68,7 +66,7 @@ def draw_comparison(ev: Evaluation, path: Path) -> None:
     rows = ev.comparison()
     width, bar_h, left, panel = 1180, 34, 150, 880
     img = np.full((TITLE_PX + len(rows) * (bar_h + 14) + LEGEND_PX, width, 3), 255, np.uint8)
-    _ink(img, f"{ev.suite}: analyzers vs MuJoCo ({ev.mode})", (12, 28), 0.6, 2)
+    text(img, f"{ev.suite}: analyzers vs MuJoCo ({ev.mode})", (12, 28), 0.6, INK, 2)
     parts = (
         ("exact", HIT), ("fall, other set", GRID), ("over-cautious", OVER), ("dangerous", MISS),
     )  # fmt: skip
@@ -76,21 +74,21 @@ def draw_comparison(ev: Evaluation, path: Path) -> None:
         y = TITLE_PX + i * (bar_h + 14)
         other = c["trials"] - c["exact"] - c["over_cautious"] - c["dangerous"]
         values = (c["exact"], other, c["over_cautious"], c["dangerous"])
-        _ink(img, name, (12, y + 23), 0.55, 1)
+        text(img, name, (12, y + 23), 0.55, INK, 1)
         x = float(left)
         for (_, colour), v in zip(parts, values, strict=True):
             w = (panel - left - 20) * v / max(c["trials"], 1)
             cv2.rectangle(img, (round(x), y), (round(x + w), y + bar_h), colour, -1)
             x += w
         note = f"{c['exact']} exact of {c['trials']}"
-        _ink(img, note, (left + 8, y + 22), 0.45, 1)
+        text(img, note, (left + 8, y + 22), 0.45, INK, 1)
         _error_bars(img, c, y, bar_h, panel, width, rows)
-    _ink(img, "errors (count)", (panel, TITLE_PX - 4), 0.45, 1)
+    text(img, "errors (count)", (panel, TITLE_PX - 4), 0.45, INK, 1)
     y = img.shape[0] - LEGEND_PX + 24
     x = left
     for label, colour in parts:
         cv2.rectangle(img, (x, y - 12), (x + 16, y + 4), colour, -1)
-        _ink(img, label, (x + 22, y + 2), 0.45, 1)
+        text(img, label, (x + 22, y + 2), 0.45, INK, 1)
         x += 40 + 9 * len(label)
     write_png(img, path)
 
@@ -106,7 +104,7 @@ def _error_bars(
         yy = y + k * (bar_h // 2)
         w = round(span * c[key] / top)
         cv2.rectangle(img, (x0, yy + 1), (x0 + w, yy + bar_h // 2 - 1), colour, -1)
-        _ink(img, str(c[key]), (x0 + w + 6, yy + bar_h // 2 - 3), 0.45, 1)
+        text(img, str(c[key]), (x0 + w + 6, yy + bar_h // 2 - 3), 0.45, INK, 1)
 
 
 def _legend(img: np.ndarray, y: int) -> None:
@@ -118,16 +116,5 @@ def _legend(img: np.ndarray, y: int) -> None:
         (PULLED, "pulled block"),
     ):
         cv2.rectangle(img, (x, y), (x + 16, y + 16), colour, -1)
-        _ink(img, label, (x + 22, y + 13), 0.42)
+        text(img, label, (x + 22, y + 13), 0.42, INK)
         x += 30 + cv2.getTextSize(label, FONT, 0.42, 1)[0][0]
-
-
-def _ink(img: np.ndarray, words: str, org: tuple[int, int], size: float, thick: int = 1) -> None:
-    text(img, words, org, size, INK, thick)
-
-
-def _ink_centred(
-    img: np.ndarray, words: str, centre: tuple[int, int], size: float,
-    colour: tuple[int, int, int] = INK, thick: int = 1,
-) -> None:  # fmt: skip
-    centred(img, words, centre, size, colour, thick)

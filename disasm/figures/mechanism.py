@@ -4,7 +4,6 @@ centre, and a ring on the point each one turns about."""
 
 from __future__ import annotations
 
-import tempfile
 from pathlib import Path
 
 import cv2
@@ -14,7 +13,7 @@ from ..bitmap import rasterize
 from ..reasoning.mechanism import Mechanism
 from ..scene import Scene
 from .draw import text, write_png
-from .pile import MARGIN_PX, MAX_WIDTH_PX, draw_pile
+from .pile import MARGIN_PX, MAX_WIDTH_PX, draw_pile, pile_image
 
 VELOCITY_COLOR = (160, 40, 40)  # BGR dark blue
 PIVOT_COLOR = (20, 20, 20)
@@ -25,12 +24,7 @@ def draw_mechanism(scene: Scene, mechanism: Mechanism, path: Path, target: str) 
     """Write the picture of `mechanism` (what pulling `target` sets in motion) to `path`."""
     bitmap = rasterize(scene)
     scale = min(1.0, MAX_WIDTH_PX / bitmap.labels.shape[1])
-    with tempfile.TemporaryDirectory() as tmp:
-        base = Path(tmp) / "pile.png"
-        draw_pile(scene, base, target=target, falls=mechanism.falls)
-        read = cv2.imread(str(base))
-    assert read is not None, "the picture just written could not be read back"
-    img = read
+    img = pile_image(scene, target, mechanism.falls)
 
     def px(x: float, z: float) -> tuple[int, int]:
         col = (x - bitmap.x0) * bitmap.px_per_m * scale + MARGIN_PX

@@ -32,12 +32,16 @@ def draw_pile(
     scene: Scene, path: Path, target: str | None = None, falls: Iterable[str] = ()
 ) -> None:
     """Write a picture of the scene's bitmap, its relations, the target and its fall set."""
+    write_png(pile_image(scene, target, falls), path)
+
+
+def pile_image(scene: Scene, target: str | None = None, falls: Iterable[str] = ()) -> np.ndarray:
+    """`draw_pile`'s picture, as a BGR image."""
     bitmap = rasterize(scene)
     rel = relations_from_bitmap(bitmap, {b.name: b.mass for b in scene.blocks}, scene.tolerance_px)
     colors = {b.name: bgr(b.color) for b in scene.blocks}
-    draw_bitmap(
-        bitmap, rel, colors, path, _caption_text(scene.name, target, falls, rel), target, falls
-    )
+    caption = _caption_text(scene.name, target, falls, rel)
+    return bitmap_image(bitmap, rel, colors, caption, target, falls)
 
 
 def draw_bitmap(
@@ -50,6 +54,19 @@ def draw_bitmap(
     falls: Iterable[str] = (),
     background: np.ndarray | None = None,
 ) -> None:
+    """Write `bitmap_image`'s picture to `path`."""
+    write_png(bitmap_image(bitmap, rel, colors, caption, target, falls, background), path)
+
+
+def bitmap_image(
+    bitmap: LabelBitmap,
+    rel: Relations,
+    colors: dict[str, tuple[int, int, int]],
+    caption: str,
+    target: str | None = None,
+    falls: Iterable[str] = (),
+    background: np.ndarray | None = None,
+) -> np.ndarray:
     """Draw a label bitmap: blocks in their colours (over `background`, an RGB image on the
     same pixel grid, when given), names, lies_on arrows, the target and the fall set."""
     falls = set(falls)
@@ -95,7 +112,7 @@ def draw_bitmap(
     cv2.putText(
         img, caption, (MARGIN_PX, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (0, 0, 0), 1, cv2.LINE_AA
     )
-    write_png(img, path)
+    return img
 
 
 def _col(bitmap: LabelBitmap, x: float, scale: float) -> int:

@@ -122,7 +122,8 @@ def table(cells: list[Cell]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write(cells: list[Cell], folder: Path, scenes: Sequence[Scene]) -> None:
+def write(cells: list[Cell], folder: Path, scenes: Sequence[Scene]) -> str:
+    """sweep.png, sweep.md and sweep.json into `folder`; returns sweep.md's text."""
     from ..figures.sweep import draw  # the picture imports this module's axes
 
     folder.mkdir(parents=True, exist_ok=True)
@@ -131,10 +132,12 @@ def write(cells: list[Cell], folder: Path, scenes: Sequence[Scene]) -> None:
     intro = (f"# Perception robustness ({names}; {len(SEEDS)} noise seeds per cell)\n\n"
              "exact: the perceived lies_on relation equals the geometric one (every block found);\n"
              "verdicts: blocks whose QS fall set equals the geometric one.\n\n")  # fmt: skip
-    (folder / "sweep.md").write_text(intro + table(cells))
+    markdown = intro + table(cells)
+    (folder / "sweep.md").write_text(markdown)
     (folder / "sweep.json").write_text(
         json.dumps([dataclasses.asdict(c) for c in cells], indent=1) + "\n"
     )
+    return markdown
 
 
 def sweep_into(
@@ -143,5 +146,4 @@ def sweep_into(
 ) -> str:  # fmt: skip
     """The whole study, written into `out_dir` (sweep.png, sweep.md, sweep.json); returns
     sweep.md's text."""
-    write(sweep(scenes, progress, params), out_dir, scenes)
-    return (out_dir / "sweep.md").read_text()
+    return write(sweep(scenes, progress, params), out_dir, scenes)

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..relations import Relations
 from ..scene import GROUND
-from .statics import Interface, _resized, _scale, interfaces
+from .statics import Interface, _resized, _scale, interfaces, memoised, pixels_m
 
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion
 DROP_TOL = 1e-9  # an energy rate below -DROP_TOL (of the pile's weight x unit speed) is a collapse
@@ -150,28 +150,20 @@ class MechanismLP:
     friction_factor: float = 0.5
     delta_px: float = 1.0
     side_mu: float = 0.0
-    cache_size: int = 200_000  # PD asks for the same remaining set in many orders
+    cache_size: int = 200_000
     _cache: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
 
     def mechanism(self, pile: Any, block: str, exact: bool = False, longer: bool = False
                   ) -> Mechanism:  # fmt: skip
         rel = pile.relations
-        step = self.delta_px / rel.px_per_m if rel.px_per_m else 0.0
+        step = pixels_m(rel, self.delta_px)
         if self.robust and not exact:
             mu, delta = rel.friction * self.friction_factor, -step
         else:
             mu, delta = rel.friction, (step if longer else 0.0)
         alive = pile.present - {block}
-        key = (id(rel), alive, mu, delta)
-        hit = self._cache.get(key)
-        if hit is not None and hit[0] is rel:  # an id can be reused once its object is gone
-            self._cache.move_to_end(key)
-            return hit[1]
-        found = collapse(rel, alive, mu, self.side_mu, delta)
-        self._cache[key] = (rel, found)
-        if len(self._cache) > self.cache_size:
-            self._cache.popitem(last=False)
-        return found
+        return memoised(self._cache, self.cache_size, rel, (alive, mu, delta),
+                        lambda: collapse(rel, alive, mu, self.side_mu, delta))  # fmt: skip
 
     def falls(self, pile: Any, block: str) -> frozenset[str]:
         return self.mechanism(pile, block).falls

@@ -340,18 +340,32 @@ class LP:
         ]
 
     def _delta(self, rel: Relations) -> float:
-        return self.delta_px / rel.px_per_m if rel.px_per_m else 0.0
+        return pixels_m(rel, self.delta_px)
 
     def _falls(
         self, rel: Relations, alive: frozenset[str], mu: float, delta: float
     ) -> tuple[frozenset[str], float, str]:
-        key = (id(rel), alive, mu, delta)
-        hit = self._cache.get(key)
-        if hit is not None and hit[0] is rel:  # an id can be reused once its object is gone
-            self._cache.move_to_end(key)
-            return hit[1]
-        result = max_stable_falls(rel, alive, mu, self.side_mu, self.big_m, delta)
-        self._cache[key] = (rel, result)
-        if len(self._cache) > self.cache_size:
-            self._cache.popitem(last=False)
-        return result
+        def solve() -> tuple[frozenset[str], float, str]:
+            return max_stable_falls(rel, alive, mu, self.side_mu, self.big_m, delta)
+
+        return memoised(self._cache, self.cache_size, rel, (alive, mu, delta), solve)
+
+
+def pixels_m(rel: Relations, px: float) -> float:
+    """`px` pixels of the bitmap, in metres."""
+    return px / rel.px_per_m if rel.px_per_m else 0.0
+
+
+def memoised(cache: OrderedDict, size: int, rel: Relations, key: tuple, compute: Any) -> Any:
+    """compute(), remembered per (rel, key) in `cache`, the least recently used dropped beyond
+    `size`: PD asks for the same remaining set in many orders."""
+    full = (id(rel), *key)
+    hit = cache.get(full)
+    if hit is not None and hit[0] is rel:  # an id can be reused once its object is gone
+        cache.move_to_end(full)
+        return hit[1]
+    value = compute()
+    cache[full] = (rel, value)
+    if len(cache) > size:
+        cache.popitem(last=False)
+    return value

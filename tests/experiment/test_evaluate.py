@@ -287,4 +287,5 @@ def test_evaluate_runs_in_memory_and_reports_progress_through_hooks(tmp_path, mo
     assert set(trials["b10"].observed) == {"b6", "b7"}  # ... and they fall (the paper's Fig. 4)
     assert trials["b10"].predicted_by["qs+"]  # qs+ sees it
     assert seen["planning"] == [(1, "qs, qs+")] and len(seen["done"]) == seen["jobs"][0]
+    assert ev.runs == seen["jobs"][0]  # what the report counts, derived from the results
     assert list(tmp_path.iterdir()) == []  # out_dir=None: not a file written

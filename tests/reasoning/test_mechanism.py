@@ -9,35 +9,8 @@ from hypothesis import strategies as st
 from disasm.reasoning.mechanism import MechanismLP, collapse
 from disasm.reasoning.statics import LP, equilibrium_exists
 
-from ..conftest import dropped_piles, examples, pile_of, scene_of
-
-# a post, a plank centred on it, a box on each end (issue 14's seesaw)
-SEESAW = scene_of(
-    [
-        ("post", -0.1, 0.0, 0.2, 0.3, 5),
-        ("plank", -0.5, 0.3, 1.0, 0.05, 2),
-        ("left", -0.5, 0.35, 0.2, 0.2, 2.5),
-        ("right", 0.3, 0.35, 0.2, 0.2, 2.5),
-    ]
-)
-# a beam held down on its base by a heavy weight, a light load at its free end
-CANTILEVER = scene_of(
-    [
-        ("base", 0.0, 0.0, 0.4, 0.3, 5),
-        ("beam", 0.1, 0.3, 1.0, 0.05, 2),
-        ("weight", 0.1, 0.35, 0.2, 0.2, 10),
-        ("load", 0.85, 0.35, 0.2, 0.2, 1),
-    ]
-)
-# a deck on two posts, a heavy load over the east post
-BRIDGE = scene_of(
-    [
-        ("west", 0.0, 0.0, 0.2, 0.4, 3),
-        ("east", 0.8, 0.0, 0.2, 0.4, 3),
-        ("deck", 0.0, 0.4, 1.0, 0.05, 2),
-        ("load", 0.8, 0.45, 0.2, 0.2, 10),
-    ]
-)
+from ..conftest import BRIDGE_LOADED as BRIDGE
+from ..conftest import CANTILEVER, SEESAW, dropped_piles, examples, pile_of
 
 
 @settings(max_examples=examples(60), deadline=None)

@@ -7,8 +7,8 @@ import pytest
 import disasm
 from disasm.reasoning.mechanism import MechanismLP
 
-from ..conftest import pile_of
-from ..reasoning.test_mechanism import BRIDGE, CANTILEVER, SEESAW
+from ..conftest import BRIDGE_LOADED as BRIDGE
+from ..conftest import CANTILEVER, SEESAW, pile_of
 
 
 @pytest.mark.parametrize(
