@@ -59,7 +59,7 @@ BENCHMARK := runs/benchmark
 benchmark: setup  ## all six analyzers against simulation on 200 random piles
 	$(BIN)/disasm generate --n 200 --seed 0 --blocks 8..20 --out $(BENCHMARK)/piles
 	$(BIN)/disasm evaluate '$(BENCHMARK)/piles/*.yaml' \
-		--analyzer qs,qs+,lp,lp-nominal,lp-mech,lp-mech-nominal \
+		--analyzer qs,qs+,lp,lp-nominal,lp-maxset,lp-maxset-nominal \
 		--mode vanish --geometry --pd-budget 2000 --out $(BENCHMARK)/evaluation
 
 lint: setup  ## ruff (style) and mypy (types; a `# type: ignore` that hides nothing fails too)

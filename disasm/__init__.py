@@ -38,6 +38,7 @@ _HOMES = {
     "relations_of": "relations", "Relations": "relations", "Pile": "relations",
     "get_analyzer": "reasoning", "get_analyzers": "reasoning", "Analyzer": "reasoning",
     "ANALYZERS": "reasoning", "QS": "reasoning", "QSPlus": "reasoning", "LP": "reasoning",
+    "MaxSetLP": "reasoning",
     "plan": "api", "survey": "api", "pile_of": "api", "simulate": "api", "evaluate": "api",
     "Plan": "planning", "Survey": "planning",
     "RunOutcome": "sim.runner", "Evaluation": "experiment",

@@ -42,7 +42,7 @@ def plan(
         pile: the pile, e.g. `Pile.of(relations_of(load_scene("c2")))`.
         target: the block to pull out.
         analyzer: `"qs"` (the paper's QS), `"qs-literal"`, `"qs+"`, `"lp"`, `"lp-nominal"`,
-            `"lp-mech"`, `"lp-mech-nominal"`, or an analyzer object.
+            `"lp-maxset"`, `"lp-maxset-nominal"`, or an analyzer object.
         planner: `"pd"` (the paper's brute force over orderings) or `"optimal"` (a search over
             sets: the same answer, far fewer calls).
         all_solutions: also collect every other shortest sequence (`Plan.solutions`).

@@ -34,8 +34,8 @@ def evaluate(
         str,
         typer.Option(
             help="Analyzer, or a comma list compared on the same simulated trials (the first "
-            "one's predictions fill the matrices): qs, qs-literal, qs+, lp, lp-nominal, lp-mech, "
-            "lp-mech-nominal."
+            "one's predictions fill the matrices): qs, qs-literal, qs+, lp, lp-nominal, lp-maxset, "
+            "lp-maxset-nominal."
         ),
     ] = "qs",
     pd_budget: Annotated[

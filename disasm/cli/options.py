@@ -21,8 +21,8 @@ ANALYZERS = (
     "qs+",
     "lp",
     "lp-nominal",
-    "lp-mech",
-    "lp-mech-nominal",
+    "lp-maxset",
+    "lp-maxset-nominal",
 )  # as reasoning.ANALYZERS (tested)
 PLANNERS = ("pd", "optimal")
 MODES = ("arm", "vanish")
@@ -67,8 +67,9 @@ AnalyzerOpt = Annotated[
     str,
     typer.Option(
         help="Stability analyzer: qs (the paper), qs-literal, qs+ (QS with more rules), "
-        "lp (exact statics with a margin), lp-nominal (exact statics, no margin), lp-mech and "
-        "lp-mech-nominal (the same statics, the fall set from the collapse mechanism).",
+        "lp (rigid-block statics with a margin; what falls is the collapse mechanism), "
+        "lp-nominal (the same, no margin), lp-maxset and lp-maxset-nominal (the same "
+        "statics; what falls is all but the largest set that can stand).",
         autocompletion=_completing(*ANALYZERS),
     ),
 ]

@@ -155,7 +155,7 @@ def _comparison_section(ev: Evaluation) -> list[str]:
         "![analyzers compared](analyzers.png)",
         "",
         "*fewer than seen*: a collapse predicted, but not every block that fell; *cascades*: of "
-        "those, the trials where every block missed is one the exact statics (lp-mech-nominal's "
+        "those, the trials where every block missed is one the exact statics (lp-nominal's "
         "collapse mechanism) keeps standing: knocked down by the falling ones, which no statics "
         "can know.",
         "",

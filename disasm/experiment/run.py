@@ -158,7 +158,7 @@ def _relations(request: Request) -> tuple[dict[str, Relations], dict[str, bool]]
 
 def _with_cascades(trial: Trial, rel: Relations) -> Trial:
     """Mark, per analyzer that predicted a collapse but fewer blocks than fell, whether every
-    block it missed is one the exact statics keeps standing (lp-mech-nominal's collapse
+    block it missed is one the exact statics keeps standing (lp-nominal's collapse
     mechanism leaves it at rest): then it was knocked down by the falling ones, a cascade no
     statics can predict. A missed block that the mechanism moves is the analyzer's own error."""
     short = {name: set(trial.observed) - set(p) for name, p in trial.predicted_by.items()
@@ -167,7 +167,7 @@ def _with_cascades(trial: Trial, rel: Relations) -> Trial:
         return trial
     from ..reasoning import ANALYZERS
 
-    moves = ANALYZERS["lp-mech-nominal"].falls(Pile.of(rel), trial.block)  # once per trial
+    moves = ANALYZERS["lp-nominal"].falls(Pile.of(rel), trial.block)  # once per trial
     cascade = {name: not (moves & missed) for name, missed in short.items()}
     own = cascade.get(next(iter(trial.predicted_by)), False)
     return replace(trial, cascade_by=cascade, cascade=own)

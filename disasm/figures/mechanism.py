@@ -37,8 +37,12 @@ def draw_mechanism(scene: Scene, mechanism: Mechanism, path: Path, target: str) 
         vx, vz, _ = mechanism.velocity[name]
         start = px(b.x + b.w / 2, b.z + b.h / 2)
         end = px(b.x + b.w / 2 + ARROW_M * vx, b.z + b.h / 2 + ARROW_M * vz)
-        length = max(1.0, float(np.hypot(end[0] - start[0], end[1] - start[1])))
-        cv2.arrowedLine(img, start, end, VELOCITY_COLOR, 3, cv2.LINE_AA, tipLength=14 / length)
+        length = float(np.hypot(end[0] - start[0], end[1] - start[1]))
+        if length < 2:  # too slow to show a direction (it moves only because others do)
+            cv2.circle(img, start, 4, VELOCITY_COLOR, -1, cv2.LINE_AA)
+        else:  # the head 14 px long, or the whole of a short arrow
+            tip = min(1.0, 14 / length)
+            cv2.arrowedLine(img, start, end, VELOCITY_COLOR, 3, cv2.LINE_AA, tipLength=tip)
         pivot = mechanism.pivots.get(name)
         if pivot is not None:
             cv2.circle(img, px(*pivot), 9, PIVOT_COLOR, 2, cv2.LINE_AA)
@@ -53,9 +57,9 @@ def draw_verdict(scene: Scene, pile: object, analyzer: object, path: Path,
                  target: str | None, falls: tuple[str, ...]) -> None:  # fmt: skip
     """`disasm plan --png`: the pile, the target and its fall set; for a mechanism analyzer
     with a target that brings something down, the mechanism too."""
-    from ..reasoning.mechanism import MechanismLP
+    from ..reasoning.mechanism import LP
 
-    if target is not None and falls and isinstance(analyzer, MechanismLP):
+    if target is not None and falls and isinstance(analyzer, LP):
         draw_mechanism(scene, analyzer.mechanism(pile, target), path, target)
     else:
         draw_pile(scene, path, target=target, falls=falls)

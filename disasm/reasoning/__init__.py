@@ -15,10 +15,10 @@ from typing import Protocol
 
 from ..errors import InputError, Problem, pick
 from ..relations import Pile
-from .mechanism import MechanismLP
+from .mechanism import LP
 from .qs import LITERAL, PAPER, QSReading, qual_stab
 from .qs_plus import QSPlus
-from .statics import LP
+from .statics import MaxSetLP
 
 
 class Analyzer(Protocol):
@@ -58,8 +58,8 @@ ANALYZERS: dict[str, Analyzer] = {
     "qs+": QSPlus(),
     "lp": LP(),
     "lp-nominal": LP(name="lp-nominal", robust=False),
-    "lp-mech": MechanismLP(),
-    "lp-mech-nominal": MechanismLP(name="lp-mech-nominal", robust=False),
+    "lp-maxset": MaxSetLP(),
+    "lp-maxset-nominal": MaxSetLP(name="lp-maxset-nominal", robust=False),
 }
 
 
@@ -79,6 +79,6 @@ def get_analyzers(names: str | Sequence[str], parameter: str = "analyzer") -> tu
 
 
 __all__ = [
-    "ANALYZERS", "LP", "QS", "Analyzer", "QSPlus", "QSReading", "get_analyzer", "get_analyzers",
-    "qual_stab",
+    "ANALYZERS", "LP", "QS", "Analyzer", "MaxSetLP", "QSPlus", "QSReading", "get_analyzer",
+    "get_analyzers", "qual_stab",
 ]  # fmt: skip

@@ -1,4 +1,4 @@
-"""The collapse mechanism: which blocks fall, from the kinematic side of the statics `lp` solves.
+"""`lp`: what falls is the collapse mechanism, the kinematic side of rigid-block statics.
 
 Limit analysis (Livesley 1978; the "upper bound" of Blum, Griffith & Neumann's rigid-block
 statics): a pile collapses if and only if some small motion of its blocks that no contact
@@ -19,10 +19,22 @@ the equilibrium is feasible exactly when this optimum is 0 (Farkas; checked on r
 the tests). Where the optimum is negative, a second LP keeps that rate and asks for the least
 motion (sum of |components|), so that a block whose motion changes nothing (a degenerate vertex)
 does not count as falling. The fall set is every block that still moves.
+
+The margin (`LP.robust`, the default): every interface one pixel shorter at both ends and 0.6 of
+the scene's friction, the largest share (in steps of 0.05) that still calls the paper's C2/b10
+unsafe (0.65 does not). It was checked on 100 held-out piles (`disasm generate --seed 1`), not
+tuned on the benchmark's: no dangerous verdict there, over-cautious 27 times (0.5, lp-maxset's
+share: 35; the full friction let 2 dangerous pulls through). `lp-nominal` reads the bitmap and
+the friction exactly; docs/algorithms.md "lp".
+
+The LPs are HiGHS models built once per pile and reading (`Kinematics`) and re-solved with new
+bounds for each remaining set, from the intact pile's optimal basis.
 """
 
 from __future__ import annotations
 
+import os
+import sys
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
@@ -36,6 +48,7 @@ from .statics import Interface, _resized, _scale, interfaces, memoised, pixels_m
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion
 DROP_TOL = 1e-9  # an energy rate below -DROP_TOL (of the pile's weight x unit speed) is a collapse
 KEEP_RATE = 1 - 1e-7  # the second LP keeps this share of the optimal rate
+_INF = float("inf")
 
 
 @dataclass(frozen=True)
@@ -48,15 +61,16 @@ class Mechanism:
     pivots: dict[str, tuple[float, float] | None]  # block -> the point it turns about; None: slides
 
 
+STANDS = Mechanism(frozenset(), 0.0, {}, {})
+
+
 def _rows(rel: Relations, blocks: tuple[str, ...], faces: list[Interface], scale: float
-          ) -> tuple[np.ndarray, int]:  # fmt: skip
+          ) -> tuple[np.ndarray, list[tuple[str, str]]]:  # fmt: skip
     """A_ub of the admissibility rows (A x <= 0), x = (vx, vz, wL) per block: per segment end,
-    -n.dv + mu t.dv <= 0 and, with friction, -n.dv - mu t.dv <= 0."""
+    -n.dv + mu t.dv <= 0 and, with friction, -n.dv - mu t.dv <= 0; and each row's two bodies."""
     index = {b: i for i, b in enumerate(blocks)}
     n = 3 * len(blocks)
     ends = [(f, p) for f in faces for p in f.ends]
-    if not ends:
-        return np.zeros((0, n)), n
     normal = np.zeros((len(ends), n))
     tangent = np.zeros((len(ends), n))
     for r, (f, (px, pz)) in enumerate(ends):
@@ -73,7 +87,154 @@ def _rows(rel: Relations, blocks: tuple[str, ...], faces: list[Interface], scale
     mu = np.array([f.mu for f, _ in ends])[:, None]
     rubbing = mu[:, 0] > 0
     rows = np.vstack([-normal + mu * tangent, (-normal - mu * tangent)[rubbing]])
-    return rows, n
+    pairs = [(f.a, f.b) for f, _ in ends]
+    return rows, pairs + [p for p, rub in zip(pairs, rubbing, strict=True) if rub]
+
+
+_CORE: list[Any] = []  # highspy's core module, once imported quietly
+
+
+def _highs() -> Any:
+    """A fresh, silent HiGHS instance. HiGHS prints a banner to the C stdout when a process
+    makes its first one, which would corrupt `--json` output: that one is made with fd 1 on
+    /dev/null."""
+    if not _CORE:
+        from highspy import _core
+
+        sys.stdout.flush()
+        saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(null, 1)
+            _core._Highs()
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+            os.close(null)
+        _CORE.append(_core)
+    core = _CORE[0]
+    h = core._Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("presolve", "off")  # a few hundred rows: presolve costs more than it saves
+    return h
+
+
+def _model(cost: np.ndarray, upper: np.ndarray, a: np.ndarray) -> Any:
+    """A HiGHS instance holding min cost.x, -upper <= x <= upper, a x <= 0 (bounds change per
+    query)."""
+    h = _highs()
+    core = _CORE[0]
+    lp = core.HighsLp()
+    lp.num_col_, lp.num_row_ = a.shape[1], a.shape[0]
+    lp.col_cost_, lp.col_lower_, lp.col_upper_ = cost, -upper, upper
+    lp.row_lower_ = np.full(a.shape[0], -_INF)
+    lp.row_upper_ = np.zeros(a.shape[0])
+    cols = [np.flatnonzero(a[:, j]) for j in range(a.shape[1])]
+    lp.a_matrix_.format_ = core.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.cumsum([0] + [len(c) for c in cols]).astype(np.int32)
+    lp.a_matrix_.index_ = np.concatenate([*cols, np.zeros(0, int)]).astype(np.int32)
+    lp.a_matrix_.value_ = np.concatenate([*(a[c, j] for j, c in enumerate(cols)), np.zeros(0)])
+    h.passModel(lp)
+    return h
+
+
+class Kinematics:
+    """The two mechanism LPs of one pile and reading, built once as HiGHS models and asked
+    about any subset of its blocks (PD asks hundreds of questions of one pile, each with a few
+    blocks removed).
+
+    A query changes bounds only: a removed block's velocities are fixed at 0, and a contact
+    row that touches it is switched off. Lengths are scaled by the whole pile's size and masses
+    by its whole weight (the rate is rescaled to the remaining weight afterwards). Every solve
+    starts from the same basis, the intact pile's optimum, never from the previous query's, so
+    that an answer does not depend on which questions came before it (tested against a model
+    built for the remaining set alone).
+    """
+
+    def __init__(self, rel: Relations, mu: float, side_mu: float = 0.0, delta: float = 0.0,
+                 blocks: frozenset[str] | None = None):  # fmt: skip
+        self.rel = rel
+        self.blocks = tuple(b for b in rel.names if blocks is None or b in blocks)
+        faces = [_resized(f, delta) for f in interfaces(rel, frozenset(self.blocks), mu, side_mu)]
+        self.scale = _scale(rel, self.blocks, faces)
+        a, self._pairs = _rows(rel, self.blocks, faces, self.scale)
+        n = 3 * len(self.blocks)
+        self._total = sum(rel.mass[b] for b in self.blocks)
+        self._c = np.zeros(n)
+        self._c[1::3] = [rel.mass[b] / self._total for b in self.blocks]
+        self._drop = _model(self._c, np.ones(n), a)
+        eye, zeros = np.eye(n), np.zeros((len(a), n))
+        least = np.vstack([
+            np.hstack([a, zeros]),
+            np.hstack([self._c[None, :], np.zeros((1, n))]),  # keep the rate (row len(a))
+            np.hstack([eye, -eye]), np.hstack([-eye, -eye]),  # |x| <= u
+        ])  # fmt: skip
+        cost = np.concatenate([np.zeros(n), np.ones(n)])
+        self._least = _model(cost, np.ones(2 * n), least)
+        self._least.changeColsBounds(n, np.arange(n, 2 * n, dtype=np.int32), np.zeros(n),
+                                     np.ones(n))  # fmt: skip
+        self._n, self._m = n, len(a)
+        self._index = {b: i for i, b in enumerate(self.blocks)}
+        self._bodies = np.array([[self._index.get(x, -1) for x in p] for p in self._pairs],
+                                dtype=int).reshape(-1, 2)  # fmt: skip
+        # the intact pile's optima: every query starts from these bases
+        every, rows = np.ones(n), np.zeros(self._m)
+        self._basis = [
+            self._start(self._drop, every, rows),
+            self._start(self._least, np.ones(2 * n), np.zeros(self._m + 1 + 2 * n)),
+        ]
+
+    def collapse(self, alive: frozenset[str]) -> Mechanism:
+        """The collapse mechanism of the blocks `alive`, or STANDS."""
+        weight = sum(self.rel.mass[b] for b in alive if b in self.rel.mass)
+        if not weight:
+            return STANDS
+        present = np.array([b in alive for b in self.blocks] + [True])  # [-1]: the ground
+        on = np.repeat(present[:-1], 3).astype(float)
+        row_upper = np.where(present[self._bodies].all(axis=1), 0.0, _INF)
+        rate = self._solve(self._drop, on, row_upper) * self._total / weight
+        if rate >= -DROP_TOL:
+            return STANDS
+        least_upper = np.concatenate([row_upper, [rate * weight / self._total * KEEP_RATE],
+                                      np.zeros(2 * self._n)])  # fmt: skip
+        x = self._solve(self._least, np.concatenate([on, on]), least_upper, values=True)
+        return self._mechanism(x[: self._n], rate)
+
+    def _solve(self, h: Any, upper: np.ndarray, row_upper: np.ndarray, values: bool = False
+               ) -> Any:  # fmt: skip
+        self._bound(h, upper, row_upper)
+        h.setBasis(self._basis[0 if h is self._drop else 1])
+        return self._run(h, values)
+
+    def _start(self, h: Any, upper: np.ndarray, row_upper: np.ndarray) -> Any:
+        self._bound(h, upper, row_upper)
+        h.clearSolver()
+        self._run(h, False)
+        return h.getBasis()
+
+    def _bound(self, h: Any, upper: np.ndarray, row_upper: np.ndarray) -> None:
+        n = len(upper)
+        lower = -upper
+        lower[self._n :] = 0.0  # the second LP's |x| bounds u
+        h.changeColsBounds(n, np.arange(n, dtype=np.int32), lower, upper)
+        rows = len(row_upper)
+        h.changeRowsBounds(rows, np.arange(rows, dtype=np.int32), np.full(rows, -_INF), row_upper)
+
+    @staticmethod
+    def _run(h: Any, values: bool) -> Any:
+        h.run()
+        status = h.getModelStatus()
+        if status != _CORE[0].HighsModelStatus.kOptimal:  # the zero motion is always admissible
+            raise RuntimeError(f"mechanism LP failed: {h.modelStatusToString(status)}")
+        if values:
+            return np.asarray(h.getSolution().col_value)
+        return float(h.getInfo().objective_function_value)
+
+    def _mechanism(self, x: np.ndarray, rate: float) -> Mechanism:
+        velocity = {b: (float(x[3 * i]), float(x[3 * i + 1]), float(x[3 * i + 2]))
+                    for i, b in enumerate(self.blocks)}  # fmt: skip
+        moving = {b: v for b, v in velocity.items() if max(map(abs, v)) > MOVES_TOL}
+        pivots = {b: _pivot(self.rel, b, v, self.scale) for b, v in moving.items()}
+        return Mechanism(frozenset(moving), rate, moving, pivots)
 
 
 def collapse(
@@ -81,51 +242,9 @@ def collapse(
 ) -> Mechanism:  # fmt: skip
     """The collapse mechanism of the blocks `alive` (a pile with some blocks pulled), or the
     empty one when they stand. mu, side_mu and delta as for `statics.max_stable_falls`."""
-    from scipy.optimize import linprog
-
-    blocks = tuple(b for b in rel.names if b in alive)
-    if not blocks:
-        return Mechanism(frozenset(), 0.0, {}, {})
-    faces = [_resized(f, delta) for f in interfaces(rel, alive, mu, side_mu)]
-    scale = _scale(rel, blocks, faces)
-    a_ub, n = _rows(rel, blocks, faces, scale)
-    total = sum(rel.mass[b] for b in blocks)
-    c = np.zeros(n)
-    c[1::3] = [rel.mass[b] / total for b in blocks]
-    first = _linprog(linprog, c, a_ub, np.zeros(len(a_ub)), [(-1.0, 1.0)] * n)
-    if first.fun >= -DROP_TOL:
-        return Mechanism(frozenset(), 0.0, {}, {})
-    x = _least_motion(linprog, c, a_ub, first.fun, n)
-    velocity = {b: (float(x[3 * i]), float(x[3 * i + 1]), float(x[3 * i + 2]))
-                for i, b in enumerate(blocks)}  # fmt: skip
-    moving = {b: v for b, v in velocity.items() if max(map(abs, v)) > MOVES_TOL}
-    pivots = {b: _pivot(rel, b, v, scale) for b, v in moving.items()}
-    return Mechanism(frozenset(moving), float(first.fun), moving, pivots)
-
-
-def _least_motion(linprog: Any, c: np.ndarray, a_ub: np.ndarray, rate: float, n: int
-                  ) -> np.ndarray:  # fmt: skip
-    """The mechanism with the optimal rate (within KEEP_RATE) and the least total motion:
-    x = (velocities, u) with u >= |velocities|, minimise sum u."""
-    eye = np.eye(n)
-    zeros = np.zeros((len(a_ub), n))
-    a = np.vstack([
-        np.hstack([a_ub, zeros]),
-        np.hstack([c[None, :], np.zeros((1, n))]),  # keep the rate
-        np.hstack([eye, -eye]), np.hstack([-eye, -eye]),  # |x| <= u
-    ])  # fmt: skip
-    b = np.concatenate([np.zeros(len(a_ub)), [rate * KEEP_RATE], np.zeros(2 * n)])
-    cost = np.concatenate([np.zeros(n), np.ones(n)])
-    res = _linprog(linprog, cost, a, b, [(-1.0, 1.0)] * n + [(0.0, 1.0)] * n)
-    return np.asarray(res.x[:n])
-
-
-def _linprog(linprog: Any, c: np.ndarray, a: np.ndarray, b: np.ndarray, bounds: list) -> Any:
-    res = linprog(c, A_ub=a if len(a) else None, b_ub=b if len(a) else None, bounds=bounds,
-                  method="highs")  # fmt: skip
-    if res.status != 0:  # the zero motion is always admissible: this is a solver failure
-        raise RuntimeError(f"mechanism LP failed: {res.message}")
-    return res
+    if not alive & set(rel.names):
+        return STANDS
+    return Kinematics(rel, mu, side_mu, delta, blocks=alive).collapse(alive)
 
 
 def _pivot(rel: Relations, block: str, v: tuple[float, float, float], scale: float
@@ -140,18 +259,20 @@ def _pivot(rel: Relations, block: str, v: tuple[float, float, float], scale: flo
 
 
 @dataclass
-class MechanismLP:
-    """An `lp` analyzer whose fall set is the collapse mechanism's movers (module docstring),
-    with the same margin as `statics.LP`: interfaces `delta_px` shorter at both ends and the
-    scene's friction times `friction_factor` when `robust`."""
+class LP:
+    """The `lp` analyzers: the fall set is the collapse mechanism's movers (module docstring).
+    When `robust`, interfaces are `delta_px` shorter at both ends and the scene's friction is
+    scaled by `friction_factor`; a verdict that the exact reading (or a pixel longer interface)
+    changes is marginal."""
 
-    name: str = "lp-mech"
+    name: str = "lp"
     robust: bool = True
-    friction_factor: float = 0.5
+    friction_factor: float = 0.6  # the share of the scene's friction the verdict relies on
     delta_px: float = 1.0
     side_mu: float = 0.0
     cache_size: int = 200_000
     _cache: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
+    _models: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
 
     def mechanism(self, pile: Any, block: str, exact: bool = False, longer: bool = False
                   ) -> Mechanism:  # fmt: skip
@@ -162,8 +283,13 @@ class MechanismLP:
         else:
             mu, delta = rel.friction, (step if longer else 0.0)
         alive = pile.present - {block}
-        return memoised(self._cache, self.cache_size, rel, (alive, mu, delta),
-                        lambda: collapse(rel, alive, mu, self.side_mu, delta))  # fmt: skip
+
+        def solve() -> Mechanism:
+            model = memoised(self._models, 64, rel, (mu, delta),
+                             lambda: Kinematics(rel, mu, self.side_mu, delta))  # fmt: skip
+            return model.collapse(alive)
+
+        return memoised(self._cache, self.cache_size, rel, (alive, mu, delta), solve)
 
     def falls(self, pile: Any, block: str) -> frozenset[str]:
         return self.mechanism(pile, block).falls
@@ -176,11 +302,14 @@ class MechanismLP:
 
     def explain(self, pile: Any, block: str) -> list[str]:
         m = self.mechanism(pile, block)
+        how = (f"interfaces {self.delta_px:g} px shorter, {self.friction_factor:g} of the "
+               "friction" if self.robust else "the exact bitmap and friction")  # fmt: skip
+        marginal = "marginal" if self.marginal(pile, block) else "not marginal"
         if not m.falls:
             return [f"{self.name}: without {block} no motion the contacts allow lowers the pile: "
-                    "it stands"]  # fmt: skip
-        lines = [f"{self.name}: without {block} the pile collapses; its mass centre drops "
-                 f"{-m.rate:.3g} (pile size per unit of motion)"]  # fmt: skip
+                    f"it stands ({how}; {marginal})"]  # fmt: skip
+        lines = [f"{self.name}: without {block} the pile collapses ({how}; {marginal}); its mass "
+                 f"centre drops {-m.rate:.3g} (pile size per unit of motion)"]  # fmt: skip
         for b in pile.ordered(m.falls):
             vx, vz, _ = m.velocity[b]
             about = m.pivots[b]

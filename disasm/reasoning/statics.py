@@ -1,7 +1,10 @@
-"""`lp`: rigid-block statics (Blum, Griffith & Neumann 1970, the method the paper cites).
+"""Rigid-block statics (Blum, Griffith & Neumann 1970, the method the paper cites): the contact
+interfaces both `lp` readings share, and `lp-maxset`, the first reading of what falls.
 
-After the pull, which blocks can no longer be held in equilibrium by any admissible set of
-contact forces? The blocks that can form the *maximal stable subset* U of the pile: a set is
+`lp` (`mechanism.py`) answers "does the pile stand?" with the same statics and takes what falls
+from the collapse mechanism. `lp-maxset` asks instead: which blocks can no longer be held in
+equilibrium by any admissible set of contact forces? The blocks outside the *maximal stable
+subset* U of the pile: a set is
 stable when its blocks balance under gravity with compressive, Coulomb-bounded forces at their
 contacts with each other and the ground. Stable sets are closed under union (set the forces
 between them to zero), so U is unique and the blocks that fall are exactly the rest. U is found
@@ -23,10 +26,11 @@ After solving, the equilibrium residual with z rounded is re-checked (1e-6 of th
 
 Statics says what *can* stand, not what will: with friction the program may hold a tipping
 block through a frame of neighbours that compliant real contacts never load that way, and a
-mass centre exactly over an edge is balanced on paper only. So `lp` asks for a margin: every
-interface one pixel shorter at both ends and half the scene's friction (`LP.robust`). The exact
-reading ships beside it as `lp-nominal`; a verdict the two readings (or a pixel longer
-interface) disagree on is *marginal*. docs/algorithms.md shows the cases behind these choices.
+mass centre exactly over an edge is balanced on paper only. So `lp-maxset` asks for a
+margin: every interface one pixel shorter at both ends and half the scene's friction
+(`MaxSetLP.robust`). The exact reading ships beside it as `lp-maxset-nominal`; a verdict the
+two readings (or a pixel longer interface) disagree on is *marginal*. docs/algorithms.md shows
+the cases behind these choices.
 """
 
 from __future__ import annotations
@@ -288,8 +292,10 @@ def max_stable_falls(
 
 
 @dataclass
-class LP:
-    """The `lp` analyzers: the complement of the maximal stable subset after the pull.
+class MaxSetLP:
+    """The `lp-maxset` analyzers: the complement of the maximal stable subset after the pull.
+    (A block may "fall" here while it rests wholly on one that stays, when without it that one
+    would balance: the seesaw of docs/algorithms.md. `lp` reads the fall set correctly.)
 
     The verdict asks for stability with a margin (`robust`, the default): every interface
     shortened by `delta_px` pixels at both ends and friction scaled by `friction_factor`. A block
@@ -298,7 +304,7 @@ class LP:
     falling. `robust=False` reads the bitmap and the scene's friction exactly.
     """
 
-    name: str = "lp"
+    name: str = "lp-maxset"
     robust: bool = True
     friction_factor: float = 0.5  # the share of the scene's friction the verdict relies on
     delta_px: float = 1.0  # interfaces shortened / lengthened by this many pixels

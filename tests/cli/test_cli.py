@@ -94,6 +94,10 @@ def test_explain_names_the_rule_or_the_statics_that_decided():
     assert "qs+ P2-P5: b6 (with no load) tips" in result.stderr
     assert "pulled now, it would drop: b6" in result.stdout
     result = run("c2", "-t", "b10", "--analyzer", "lp", "--explain")
+    assert "lp: without b10 the pile collapses (interfaces 1 px shorter" in result.stderr
+    # the two blocks MuJoCo drops, each with the point it turns about
+    assert "    b6: turns about (" in result.stderr and "    b7: turns about (" in result.stderr
+    result = run("c2", "-t", "b10", "--analyzer", "lp-maxset", "--explain")
     assert "falls: b6; marginal" in result.stderr
 
 
@@ -230,6 +234,12 @@ def test_a_planning_budget_gives_up_with_one_line_and_exit_1():
 
 def test_the_statics_table_flags_marginal_verdicts():
     doc = json.loads(run("c2", "--analyzer", "lp", "--json").stdout)
-    assert doc["blocks"]["b10"] == {"safe": False, "falls": ["b6"], "marginal": True}
+    b10 = doc["blocks"]["b10"]
+    # unsafe only with the margin (lp-nominal calls it safe), and b6, b7 go as in MuJoCo
+    assert b10["safe"] is False and b10["marginal"] is True and {"b6", "b7"} <= set(b10["falls"])
     assert doc["blocks"]["b11"] == {"safe": False, "falls": ["b13", "b14", "b15"]}
-    assert "b10    no    b6  (marginal)" in run("c2", "--analyzer", "lp").stdout
+    row = f"b10    no    {', '.join(b10['falls'])}  (marginal)"
+    assert row in run("c2", "--analyzer", "lp").stdout
+    assert json.loads(run("c2", "--analyzer", "lp-nominal", "--json").stdout)["blocks"]["b10"][
+        "safe"
+    ]

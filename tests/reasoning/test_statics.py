@@ -10,13 +10,13 @@ from hypothesis import given, settings
 
 from disasm.planning import pile_dec
 from disasm.reasoning import ANALYZERS
-from disasm.reasoning.statics import LP, interfaces, max_stable_falls
+from disasm.reasoning.statics import MaxSetLP, interfaces, max_stable_falls
 from disasm.relations import Pile, relations_of
 from disasm.scene import Block, Scene
 
 from ..conftest import BRIDGE, COUNTERWEIGHT, TOWER, dropped_piles, examples, pile_of, scene_of
 
-LP_ROBUST, LP_NOMINAL = ANALYZERS["lp"], ANALYZERS["lp-nominal"]
+LP_ROBUST, LP_NOMINAL = ANALYZERS["lp-maxset"], ANALYZERS["lp-maxset-nominal"]
 
 
 def unchecked(rows, px_per_m=1000.0) -> Scene:
@@ -25,7 +25,7 @@ def unchecked(rows, px_per_m=1000.0) -> Scene:
     return Scene(name="t", blocks=blocks, px_per_m=px_per_m)
 
 
-@pytest.mark.parametrize("lp", [LP_ROBUST, LP_NOMINAL], ids=["lp", "lp-nominal"])
+@pytest.mark.parametrize("lp", [LP_ROBUST, LP_NOMINAL], ids=["lp-maxset", "lp-maxset-nominal"])
 @pytest.mark.parametrize(
     ("scene", "block", "falls"),
     [
@@ -94,7 +94,7 @@ def test_side_contacts_are_frictionless_by_default_no_squeeze():
 def test_verdicts_do_not_depend_on_the_force_cap(bundled):
     for scene in bundled.values():
         pile = pile_of(scene)
-        capped = LP(big_m=1000.0)
+        capped = MaxSetLP(big_m=1000.0)
         for b in scene.names:
             assert LP_ROBUST.falls(pile, b) == capped.falls(pile, b), (scene.name, b)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 import disasm
-from disasm.reasoning.mechanism import MechanismLP
+from disasm.reasoning.mechanism import LP
 
 from ..conftest import BRIDGE_LOADED as BRIDGE
 from ..conftest import CANTILEVER, SEESAW, pile_of
@@ -24,5 +24,5 @@ from ..conftest import CANTILEVER, SEESAW, pile_of
 )
 def test_the_mechanism_predicts_what_falls_in_mujoco(scene, pulled):
     seen = disasm.simulate(scene, pulled, mode="vanish").moved
-    assert MechanismLP().falls(pile_of(scene), pulled) == frozenset(seen)
-    assert MechanismLP(robust=False).falls(pile_of(scene), pulled) == frozenset(seen)
+    assert LP().falls(pile_of(scene), pulled) == frozenset(seen)
+    assert LP(robust=False).falls(pile_of(scene), pulled) == frozenset(seen)
