@@ -53,6 +53,7 @@ bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_vision.py
 	$(BIN)/python bench/bench_evaluate.py
 	$(BIN)/python bench/bench_planners.py
+	$(BIN)/python bench/bench_statics.py
 
 # The analyzers on 200 random piles nobody tuned for (seed 0): about 15 minutes on 2 cores.
 BENCHMARK := runs/benchmark

@@ -21,6 +21,7 @@ LIBRARIES = {
     "numpy": "numpy",
     "opencv": "opencv-python-headless",
     "scipy": "scipy",
+    "highspy": "highspy",
     "mcap": "mcap",
 }
 
@@ -49,7 +50,7 @@ def version_text() -> str:
     """One line a person reads: `disasm 0.1.0 (Python 3.11.7, MuJoCo 4.1.0, ...)`."""
     v = versions()
     labels = {"mujoco": "MuJoCo", "numpy": "NumPy", "opencv": "OpenCV", "scipy": "SciPy",
-              "mcap": "mcap"}  # fmt: skip
+              "highspy": "highspy", "mcap": "mcap"}  # fmt: skip
     parts = [f"Python {v['python']}"]
     parts += [f"{label} {v[name] or 'not installed'}" for name, label in labels.items()]
     return f"disasm {v['disasm']} ({', '.join(parts)}; {v['platform']})"

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
@@ -176,6 +177,7 @@ class Kinematics:
         self._index = {b: i for i, b in enumerate(self.blocks)}
         self._bodies = np.array([[self._index.get(x, -1) for x in p] for p in self._pairs],
                                 dtype=int).reshape(-1, 2)  # fmt: skip
+        self.solver_seconds = 0.0  # inside HiGHS's run(), summed
         # the intact pile's optima: every query starts from these bases
         every, rows = np.ones(n), np.zeros(self._m)
         self._basis = [
@@ -219,9 +221,10 @@ class Kinematics:
         rows = len(row_upper)
         h.changeRowsBounds(rows, np.arange(rows, dtype=np.int32), np.full(rows, -_INF), row_upper)
 
-    @staticmethod
-    def _run(h: Any, values: bool) -> Any:
+    def _run(self, h: Any, values: bool) -> Any:
+        start = time.perf_counter()
         h.run()
+        self.solver_seconds += time.perf_counter() - start  # make bench: the call's limit
         status = h.getModelStatus()
         if status != _CORE[0].HighsModelStatus.kOptimal:  # the zero motion is always admissible
             raise RuntimeError(f"mechanism LP failed: {h.modelStatusToString(status)}")
