@@ -56,11 +56,15 @@ def test_vanish_json_shape(tmp_path):
 
 
 def test_version_names_disasm_and_its_libraries():
+    from importlib.metadata import version
+
+    highspy_version = version("highspy")
     result = runner.invoke(app, ["--version"])
     assert result.exit_code == 0
     assert re.fullmatch(
         rf"disasm 0\.1\.0 \(Python [\d.]+, MuJoCo {re.escape(mujoco.__version__)}, NumPy "
-        rf"{re.escape(np.__version__)}, OpenCV [\d.]+, SciPy [\d.]+, mcap [\d.]+; \S+\)\n",
+        rf"{re.escape(np.__version__)}, OpenCV [\d.]+, SciPy [\d.]+, highspy "
+        rf"{re.escape(highspy_version)}, mcap [\d.]+; \S+\)\n",
         result.stdout,
     )
 
