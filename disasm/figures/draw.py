@@ -32,6 +32,18 @@ def write_png(img: np.ndarray, path: Path) -> None:
         ) from None
 
 
+def arrow(img: np.ndarray, start: tuple[int, int], end: tuple[int, int],
+          colour: tuple[int, int, int], thick: int, head_px: float) -> None:  # fmt: skip
+    """An arrow whose head is `head_px` long however long the arrow (the whole of a shorter
+    one; cv2 rejects a head longer than its arrow); a dot where the two ends meet."""
+    length = float(np.hypot(end[0] - start[0], end[1] - start[1]))
+    if length < 2:
+        cv2.circle(img, start, thick + 1, colour, -1, cv2.LINE_AA)
+    else:
+        tip = min(1.0, head_px / length)
+        cv2.arrowedLine(img, start, end, colour, thick, cv2.LINE_AA, tipLength=tip)
+
+
 def text(
     img: np.ndarray, words: str, org: tuple[int, int], size: float,
     colour: tuple[int, int, int] = BLACK, thick: int = 1,

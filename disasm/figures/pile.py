@@ -16,10 +16,11 @@ import numpy as np
 from ..bitmap import GROUND_LABEL, LabelBitmap, rasterize
 from ..relations import Relations, relations_from_bitmap
 from ..scene import Scene
-from .draw import bgr, write_png
+from .draw import arrow, bgr, write_png
 
 MAX_WIDTH_PX = 1400  # pictures wider than this are scaled down
 MARGIN_PX = 40
+CAPTION_PX = 30  # above the margin, for the caption
 BACKGROUND = (250, 250, 250)
 GROUND_COLOR = (150, 150, 150)
 TARGET_COLOR = (30, 30, 220)  # BGR red
@@ -35,9 +36,11 @@ def draw_pile(
     write_png(pile_image(scene, target, falls), path)
 
 
-def pile_image(scene: Scene, target: str | None = None, falls: Iterable[str] = ()) -> np.ndarray:
-    """`draw_pile`'s picture, as a BGR image."""
-    bitmap = rasterize(scene)
+def pile_image(scene: Scene, target: str | None = None, falls: Iterable[str] = (),
+               bitmap: LabelBitmap | None = None) -> np.ndarray:  # fmt: skip
+    """`draw_pile`'s picture, as a BGR image (of `bitmap`, the scene's, when the caller has
+    rasterised it already)."""
+    bitmap = bitmap or rasterize(scene)
     rel = relations_from_bitmap(bitmap, {b.name: b.mass for b in scene.blocks}, scene.tolerance_px)
     colors = {b.name: bgr(b.color) for b in scene.blocks}
     caption = _caption_text(scene.name, target, falls, rel)
@@ -99,15 +102,12 @@ def bitmap_image(
         left, right = rel.border[(upper, lower)]
         start = (_col(bitmap, rel.centre[upper], scale), round(centre_row))
         end = (_col(bitmap, (left + right) / 2, scale), int(bottom_row))
-        length = max(1.0, float(np.hypot(end[0] - start[0], end[1] - start[1])))
-        cv2.arrowedLine(
-            img, start, end, ARROW_COLOR, 1, cv2.LINE_AA, tipLength=ARROW_TIP_PX / length
-        )
+        arrow(img, start, end, ARROW_COLOR, 1, ARROW_TIP_PX)
     for k, name in enumerate(bitmap.names):
         present = labels == k + 1
         row = int(np.nonzero(present.any(axis=1))[0].mean())
         _label(img, name, (_col(bitmap, rel.centre[name], scale), row), bold=name == target)
-    img = cv2.copyMakeBorder(img, MARGIN_PX + 30, MARGIN_PX, MARGIN_PX, MARGIN_PX,
+    img = cv2.copyMakeBorder(img, MARGIN_PX + CAPTION_PX, MARGIN_PX, MARGIN_PX, MARGIN_PX,
                              cv2.BORDER_CONSTANT, value=BACKGROUND)  # fmt: skip
     cv2.putText(
         img, caption, (MARGIN_PX, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (0, 0, 0), 1, cv2.LINE_AA
@@ -117,6 +117,13 @@ def bitmap_image(
 
 def _col(bitmap: LabelBitmap, x: float, scale: float) -> int:
     return round((x - bitmap.x0) * bitmap.px_per_m * scale)
+
+
+def image_point(bitmap: LabelBitmap, x: float, z: float) -> tuple[int, int]:
+    """Where the point (x, z), in metres, lands in `bitmap_image`'s picture of `bitmap`."""
+    scale = min(1.0, MAX_WIDTH_PX / bitmap.labels.shape[1])
+    row = (bitmap.labels.shape[0] - (z - bitmap.z0) * bitmap.px_per_m) * scale
+    return _col(bitmap, x, scale) + MARGIN_PX, round(row) + MARGIN_PX + CAPTION_PX
 
 
 def _hatch(img: np.ndarray, mask: np.ndarray) -> None:

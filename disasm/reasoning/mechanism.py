@@ -44,7 +44,7 @@ import numpy as np
 
 from ..relations import Relations
 from ..scene import GROUND
-from .statics import Interface, _resized, _scale, interfaces, memoised, pixels_m
+from .statics import Interface, _resized, _scale, interfaces, memoised, reading
 
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion
 DROP_TOL = 1e-9  # an energy rate below -DROP_TOL (of the pile's weight x unit speed) is a collapse
@@ -124,16 +124,18 @@ def _model(cost: np.ndarray, upper: np.ndarray, a: np.ndarray) -> Any:
     query)."""
     h = _highs()
     core = _CORE[0]
+    from scipy.sparse import csc_array
+
     lp = core.HighsLp()
     lp.num_col_, lp.num_row_ = a.shape[1], a.shape[0]
     lp.col_cost_, lp.col_lower_, lp.col_upper_ = cost, -upper, upper
     lp.row_lower_ = np.full(a.shape[0], -_INF)
     lp.row_upper_ = np.zeros(a.shape[0])
-    cols = [np.flatnonzero(a[:, j]) for j in range(a.shape[1])]
+    columns = csc_array(a)
     lp.a_matrix_.format_ = core.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = np.cumsum([0] + [len(c) for c in cols]).astype(np.int32)
-    lp.a_matrix_.index_ = np.concatenate([*cols, np.zeros(0, int)]).astype(np.int32)
-    lp.a_matrix_.value_ = np.concatenate([*(a[c, j] for j, c in enumerate(cols)), np.zeros(0)])
+    lp.a_matrix_.start_ = columns.indptr.astype(np.int32)
+    lp.a_matrix_.index_ = columns.indices.astype(np.int32)
+    lp.a_matrix_.value_ = columns.data
     h.passModel(lp)
     return h
 
@@ -157,54 +159,51 @@ class Kinematics:
         self.blocks = tuple(b for b in rel.names if blocks is None or b in blocks)
         faces = [_resized(f, delta) for f in interfaces(rel, frozenset(self.blocks), mu, side_mu)]
         self.scale = _scale(rel, self.blocks, faces)
-        a, self._pairs = _rows(rel, self.blocks, faces, self.scale)
-        n = 3 * len(self.blocks)
+        a, pairs = _rows(rel, self.blocks, faces, self.scale)
+        n, m = 3 * len(self.blocks), len(a)
         self._total = sum(rel.mass[b] for b in self.blocks)
-        self._c = np.zeros(n)
-        self._c[1::3] = [rel.mass[b] / self._total for b in self.blocks]
-        self._drop = _model(self._c, np.ones(n), a)
-        eye, zeros = np.eye(n), np.zeros((len(a), n))
+        c = np.zeros(n)
+        c[1::3] = [rel.mass[b] / self._total for b in self.blocks]
+        self._drop = _model(c, np.ones(n), a)
+        eye, zeros = np.eye(n), np.zeros((m, n))
         least = np.vstack([
             np.hstack([a, zeros]),
-            np.hstack([self._c[None, :], np.zeros((1, n))]),  # keep the rate (row len(a))
+            np.hstack([c[None, :], np.zeros((1, n))]),  # keep the rate (row m)
             np.hstack([eye, -eye]), np.hstack([-eye, -eye]),  # |x| <= u
         ])  # fmt: skip
-        cost = np.concatenate([np.zeros(n), np.ones(n)])
-        self._least = _model(cost, np.ones(2 * n), least)
-        self._least.changeColsBounds(n, np.arange(n, 2 * n, dtype=np.int32), np.zeros(n),
-                                     np.ones(n))  # fmt: skip
-        self._n, self._m = n, len(a)
-        self._index = {b: i for i, b in enumerate(self.blocks)}
-        self._bodies = np.array([[self._index.get(x, -1) for x in p] for p in self._pairs],
+        self._least = _model(np.concatenate([np.zeros(n), np.ones(n)]), np.ones(2 * n), least)
+        self._n = n
+        index = {b: i for i, b in enumerate(self.blocks)}
+        # each row's two bodies as block indices, -1 for the ground
+        self._bodies = np.array([[index.get(x, -1) for x in p] for p in pairs],
                                 dtype=int).reshape(-1, 2)  # fmt: skip
         self.solver_seconds = 0.0  # inside HiGHS's run(), summed
         # the intact pile's optima: every query starts from these bases
-        every, rows = np.ones(n), np.zeros(self._m)
-        self._basis = [
-            self._start(self._drop, every, rows),
-            self._start(self._least, np.ones(2 * n), np.zeros(self._m + 1 + 2 * n)),
-        ]
+        self._basis = {
+            id(self._drop): self._start(self._drop, np.ones(n), np.zeros(m)),
+            id(self._least): self._start(self._least, np.ones(2 * n), np.zeros(m + 1 + 2 * n)),
+        }
 
     def collapse(self, alive: frozenset[str]) -> Mechanism:
         """The collapse mechanism of the blocks `alive`, or STANDS."""
-        weight = sum(self.rel.mass[b] for b in alive if b in self.rel.mass)
+        weight = sum(self.rel.mass[b] for b in self.blocks if b in alive)
         if not weight:
             return STANDS
         present = np.array([b in alive for b in self.blocks] + [True])  # [-1]: the ground
         on = np.repeat(present[:-1], 3).astype(float)
         row_upper = np.where(present[self._bodies].all(axis=1), 0.0, _INF)
-        rate = self._solve(self._drop, on, row_upper) * self._total / weight
+        drop = self._solve(self._drop, on, row_upper)  # per the whole pile's weight
+        rate = drop * self._total / weight
         if rate >= -DROP_TOL:
             return STANDS
-        least_upper = np.concatenate([row_upper, [rate * weight / self._total * KEEP_RATE],
-                                      np.zeros(2 * self._n)])  # fmt: skip
+        least_upper = np.concatenate([row_upper, [drop * KEEP_RATE], np.zeros(2 * self._n)])
         x = self._solve(self._least, np.concatenate([on, on]), least_upper, values=True)
         return self._mechanism(x[: self._n], rate)
 
     def _solve(self, h: Any, upper: np.ndarray, row_upper: np.ndarray, values: bool = False
                ) -> Any:  # fmt: skip
         self._bound(h, upper, row_upper)
-        h.setBasis(self._basis[0 if h is self._drop else 1])
+        h.setBasis(self._basis[id(h)])
         return self._run(h, values)
 
     def _start(self, h: Any, upper: np.ndarray, row_upper: np.ndarray) -> Any:
@@ -277,15 +276,12 @@ class LP:
     _cache: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
     _models: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
 
-    def mechanism(self, pile: Any, block: str, exact: bool = False, longer: bool = False
-                  ) -> Mechanism:  # fmt: skip
-        rel = pile.relations
-        step = pixels_m(rel, self.delta_px)
-        if self.robust and not exact:
-            mu, delta = rel.friction * self.friction_factor, -step
-        else:
-            mu, delta = rel.friction, (step if longer else 0.0)
-        alive = pile.present - {block}
+    def mechanism(self, pile: Any, block: str, kind: str | None = None) -> Mechanism:
+        """The mechanism pulling `block` sets off, in the analyzer's own reading or in `kind`
+        ("robust", "exact", "longer": `statics.reading`)."""
+        rel, alive = pile.relations, pile.present - {block}
+        kind = kind or ("robust" if self.robust else "exact")
+        mu, delta = reading(rel, kind, self.friction_factor, self.delta_px)
 
         def solve() -> Mechanism:
             model = memoised(self._models, 64, rel, (mu, delta),
@@ -299,8 +295,8 @@ class LP:
 
     def marginal(self, pile: Any, block: str) -> bool:
         falls = self.falls(pile, block)
-        others = {self.mechanism(pile, block, exact=True).falls,
-                  self.mechanism(pile, block, exact=True, longer=True).falls}  # fmt: skip
+        others = {self.mechanism(pile, block, "exact").falls,
+                  self.mechanism(pile, block, "longer").falls}  # fmt: skip
         return others != {falls}
 
     def explain(self, pile: Any, block: str) -> list[str]:

@@ -314,20 +314,14 @@ class MaxSetLP:
     _cache: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]:
-        rel = pile.relations
-        if self.robust:
-            mu, delta = rel.friction * self.friction_factor, -self._delta(rel)
-        else:
-            mu, delta = rel.friction, 0.0
-        return self._falls(rel, pile.present - {block}, mu, delta)[0]
+        return self._falls(pile, block, "robust" if self.robust else "exact")[0]
 
     def analyze(self, pile: Pile, block: str) -> StaticsResult:
         """The verdict, flagged marginal when the exact reading (or a pixel more of every
         interface) says otherwise."""
-        rel, alive = pile.relations, pile.present - {block}
         falls = self.falls(pile, block)
-        exact, residual, status = self._falls(rel, alive, rel.friction, 0.0)
-        longer = self._falls(rel, alive, rel.friction, self._delta(rel))[0]
+        exact, residual, status = self._falls(pile, block, "exact")
+        longer = self._falls(pile, block, "longer")[0]
         return StaticsResult(falls, {exact, longer} != {falls}, residual, status)
 
     def marginal(self, pile: Pile, block: str) -> bool:
@@ -345,16 +339,25 @@ class MaxSetLP:
             f"residual {r.residual:.1e} of the weight",
         ]
 
-    def _delta(self, rel: Relations) -> float:
-        return pixels_m(rel, self.delta_px)
+    def _falls(self, pile: Pile, block: str, kind: str) -> tuple[frozenset[str], float, str]:
+        rel, alive = pile.relations, pile.present - {block}
+        mu, delta = reading(rel, kind, self.friction_factor, self.delta_px)
 
-    def _falls(
-        self, rel: Relations, alive: frozenset[str], mu: float, delta: float
-    ) -> tuple[frozenset[str], float, str]:
         def solve() -> tuple[frozenset[str], float, str]:
             return max_stable_falls(rel, alive, mu, self.side_mu, self.big_m, delta)
 
         return memoised(self._cache, self.cache_size, rel, (alive, mu, delta), solve)
+
+
+def reading(rel: Relations, kind: str, friction_factor: float, delta_px: float
+            ) -> tuple[float, float]:  # fmt: skip
+    """(mu, delta) of one reading of the bitmap, for both lp analyzers: "robust" (the margin:
+    friction scaled, interfaces `delta_px` shorter at both ends), "exact", or "longer" (the
+    exact friction, interfaces `delta_px` longer: with "exact", what a marginal verdict is
+    told from)."""
+    step = pixels_m(rel, delta_px)
+    return {"robust": (rel.friction * friction_factor, -step), "exact": (rel.friction, 0.0),
+            "longer": (rel.friction, step)}[kind]  # fmt: skip
 
 
 def pixels_m(rel: Relations, px: float) -> float:
