@@ -33,14 +33,14 @@ demo: setup  ## plan the paper's running example, C2, draw it, and prove one ver
 	@echo "# QS calls b10 safe; in MuJoCo pulling it drops b6 and b7 (so simulate exits 1: blocks moved)"
 	$(BIN)/disasm simulate c2 --block b10 --mode vanish; test $$? -eq 1
 
-test: setup  ## every test, the slow ones included
-	DISASM_REQUIRE_LOCK=1 $(BIN)/pytest
+test: setup  ## every test, the slow ones included (on 2 cores: pytest-xdist)
+	DISASM_REQUIRE_LOCK=1 $(BIN)/pytest -n 2
 
 test-fast: setup  ## everything but the slow tier
 	$(BIN)/pytest -m "not slow"
 
 test-core: setup  ## the reasoning, the scene model, the CLI's parsing: no MuJoCo, no GL (< 30 s)
-	DISASM_CORE_ONLY=1 $(BIN)/pytest -n 2 -m core --ignore=tests/sim --ignore=tests/experiment \
+	DISASM_CORE_ONLY=1 $(BIN)/pytest -n 2 -m "core and not slow" --ignore=tests/sim --ignore=tests/experiment \
 		--ignore=tests/perception
 
 # The quick tier at both ends of pyproject's ranges, each in a venv of its own (not the lock).

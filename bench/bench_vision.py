@@ -23,7 +23,9 @@ def main() -> None:
         times = []
         for _ in range(10):
             t = time.perf_counter()
-            vision.segment(image.rgb, vision.seam_px(image.view), vision.inset_px(image.view))
+            vision.segment(
+                image.rgb, vision.seam_px(image.view.px_per_m), vision.inset_px(image.view.px_per_m)
+            )
             times.append(time.perf_counter() - t)
         best, median = min(times), sorted(times)[len(times) // 2]
         verdict = "ok" if median < TARGET_S else "MISSED"

@@ -16,6 +16,7 @@ DEFAULT_DEPTH_M = 0.3
 DEFAULT_PX_PER_M = 1000.0
 DEFAULT_TOLERANCE_PX = 3
 DEFAULT_FRICTION = 0.5
+DEFAULT_DENSITY = 100.0  # kg/m^3 of a carton of goods, where only sizes are known (C1-C3: 40-600)
 CONTACT_EPS_M = 1e-6  # faces closer than this touch; overlaps thinner than this are not overlaps
 MAX_BITMAP_PIXELS = 40_000_000  # beyond this the bitmap would not fit comfortably in memory
 MAX_FILE_BYTES = 5_000_000  # a scene of 10 000 blocks is 1 MB; more is not a pile but a mistake

@@ -126,6 +126,20 @@ def resolution(text: str) -> tuple[int, int]:
     return int(match[1]), int(match[2])
 
 
+def point(text: str | None, option: str) -> tuple[float, float] | None:
+    """'X,Z' in metres -> (x, z); None stays None."""
+    if text is None:
+        return None
+    try:
+        x, z = (float(v) for v in text.split(","))
+    except ValueError:
+        x = z = float("nan")
+    if not (abs(x) <= 1000 and abs(z) <= 1000):  # NaN fails this too
+        raise InputError([Problem(option, "", f"expected X,Z in metres (each -1000 to 1000), "
+                                  f"such as 0,1.2; got {text!r}")])  # fmt: skip
+    return x, z
+
+
 def sequence(block: str | None, blocks: str | None) -> list[str]:
     """--block B or --sequence B1,B2,...: the blocks to take off, each once."""
     if (block is None) == (blocks is None):

@@ -1,29 +1,43 @@
-"""`disasm perceive`: render the front camera, segment it, compare what it sees with the scene."""
+"""`disasm perceive`: render the front camera, segment it, compare what it sees with the scene;
+or read a picture alone into a scene file."""
 
 from __future__ import annotations
 
 import json
+import re
+from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from ..errors import EXIT_NO, InputError, Problem
+from ..provenance import SCHEMA_VERSION
+from ..scene import DEFAULT_DENSITY, DEFAULT_DEPTH_M
 from . import options as o
 from .output import command, say
 from .plan import camera
 
 if TYPE_CHECKING:
-    from pathlib import Path
-
     from ..scene import Scene
 
 
 @command()
 def perceive(
     scenes: Annotated[
-        list[str], typer.Argument(help="A scene file or bundled scene; several with --sweep.")
+        list[str],
+        typer.Argument(
+            help="A scene file or bundled scene (several with --sweep), or a "
+            "front picture of a pile (.png, .jpg) to read into a scene file."
+        ),
     ],
-    out: o.SceneOutOpt = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            help="Output folder (default runs/<time>_<scene>/); for a picture, the "
+            "scene file to write (default: print it).",
+            show_default=False,
+        ),
+    ] = None,
     as_json: o.JsonOpt = False,
     noise: Annotated[
         float,
@@ -44,8 +58,46 @@ def perceive(
         bool, typer.Option("--sweep", help="Measure relation accuracy over noise, blur and c.")
     ] = False,
     resolution: o.ResolutionOpt = None,
+    px_per_m: Annotated[
+        float | None,
+        typer.Option(
+            help="A picture's scale: pixels per metre (required for a picture).",
+            callback=o.within(1.0, 1e6, "pixels per metre"),
+            show_default=False,
+        ),
+    ] = None,
+    origin: Annotated[
+        str | None,
+        typer.Option(
+            help="World X,Z (metres) of the picture's top-left corner (default: its "
+            "left edge is x = 0, the lowest block stands on z = 0).",
+            show_default=False,
+        ),
+    ] = None,
+    density: Annotated[
+        float,
+        typer.Option(
+            help="The goods' density for a picture's masses (kg/m^3).",
+            callback=o.within(1e-3, 1e5, "kg/m^3"),
+        ),
+    ] = DEFAULT_DENSITY,
+    depth: Annotated[
+        float,
+        typer.Option(
+            help="The pile's depth, which a front picture cannot show (metres).",
+            callback=o.within(1e-3, 100.0, "m"),
+        ),
+    ] = DEFAULT_DEPTH_M,
 ) -> None:
-    """Render the front camera, segment it, and compare what it sees with the scene."""
+    """Render the front camera, segment it, and compare what it sees with the scene; or read a
+    front picture of a pile into a scene file every command accepts."""
+    from ..perception.picture import is_picture
+
+    if scenes and is_picture(scenes[0]):
+        if len(scenes) > 1 or sweep:
+            raise InputError([Problem("SCENES", "", "one picture at a time, without --sweep")])
+        read_picture(Path(scenes[0]), out, as_json, px_per_m, origin, density, depth)
+        return
     from ..scene_file import load_scene
 
     specs = [load_scene(s) for s in scenes]
@@ -67,6 +119,43 @@ def perceive(
     typer.echo(json.dumps(summary) if as_json else "\n".join(lines(specs[0], summary, folder)))
     if not summary["relations_match"] or summary["missing"]:
         raise typer.Exit(EXIT_NO)
+
+
+def read_picture(path: Path, out: Path | None, as_json: bool, px_per_m: float | None,
+                 origin: str | None, density: float, depth: float) -> None:  # fmt: skip
+    from ..atomic import write_text
+    from ..perception.blocks import SceneSettings
+    from ..perception.picture import scene_from_picture
+    from ..scene_write import scene_yaml
+
+    if px_per_m is None:
+        raise InputError([Problem("--px-per-m", "", "a picture needs its scale: how many "
+                                  "pixels one metre spans")])  # fmt: skip
+    settings = SceneSettings(name=_name(path.stem), density=density, depth=depth,
+                             description=f"read from {path.name} at {px_per_m:g} px/m")  # fmt: skip
+    picture = scene_from_picture(path, px_per_m, o.point(origin, "--origin"), settings)
+    text = scene_yaml(picture.scene, f"read by disasm perceive from {path.name}", digits=6)
+    for w in picture.warnings:
+        say(f"warning: {w}")
+    if out is not None:
+        write_text(out, text)
+    if as_json:
+        cal, n = picture.calibration, len(picture.scene.blocks)
+        typer.echo(json.dumps({
+            "schema_version": SCHEMA_VERSION, "image": str(path), "blocks": n,
+            "px_per_m": cal.px_per_m, "origin": [cal.x_left, cal.z_top],
+            "scene": str(out) if out else None, "warnings": list(picture.warnings),
+        }))  # fmt: skip
+    elif out is None:
+        typer.echo(text, nl=False)
+    else:
+        say(f"{path}: {len(picture.scene.blocks)} blocks; wrote {out}")
+
+
+def _name(stem: str) -> str:
+    """A scene name from a file name: letters, digits, - and _, starting with a letter."""
+    name = re.sub(r"[^A-Za-z0-9_\-]", "-", stem)[:64]
+    return name if name[:1].isalpha() else f"p{name}"[:64]
 
 
 def lines(spec: Scene, summary: dict[str, Any], folder: Path) -> list[str]:

@@ -30,6 +30,7 @@ from ..errors import EXIT_NO, DisasmError, InputError, Problem
 from ..provenance import SCHEMA_VERSION
 from ..relations import Relations, pivots, projection, relations_of
 from ..scene import PALETTE, Block, Scene, scene_problems
+from ..scene_write import scene_yaml
 from .parallel import parallel_map
 
 STYLES = ("packed", "shifted", "irregular")
@@ -226,26 +227,6 @@ def _widest_row(scene: Scene) -> int:
     for b in scene.blocks:
         rows[round(b.z, 3)] = rows.get(round(b.z, 3), 0) + 1
     return max(rows.values(), default=0)
-
-
-def scene_yaml(scene: Scene) -> str:
-    """The scene as a file `load_scene` reads back to an equal Scene."""
-    lines = [
-        "# written by disasm generate",
-        f"name: {scene.name}",
-        f'description: "{scene.description}"',
-        f"depth: {scene.depth}",
-        f"px_per_m: {scene.px_per_m:g}",
-        f"tolerance_px: {scene.tolerance_px}",
-        f"friction: {scene.friction}",
-        "blocks:",
-    ]
-    for b in scene.blocks:
-        lines.append(
-            f"  - {{name: {b.name}, x: {b.x:.3f}, z: {b.z:.3f}, w: {b.w:.3f}, h: {b.h:.3f}, "
-            f"mass: {b.mass:.2f}, color: '{b.color}'}}"
-        )
-    return "\n".join(lines) + "\n"
 
 
 def attempts(seed: int, index: int, draw: Draw = Draw()) -> Iterator[Scene]:

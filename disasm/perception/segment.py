@@ -66,14 +66,14 @@ class Perception:
     segments: np.ndarray = field(repr=False)  # raw segment labels, image grid
 
 
-def seam_px(view: FrontView) -> int:
+def seam_px(px_per_m: float) -> int:
     """The widest dark run that is still a seam between touching blocks, in pixels."""
-    return max(2, math.ceil(SEAM_M * view.px_per_m) + 1)
+    return max(2, math.ceil(SEAM_M * px_per_m) + 1)
 
 
-def inset_px(view: FrontView) -> int:
+def inset_px(px_per_m: float) -> int:
     """How far inside a block's true outline the camera draws its face, in whole pixels."""
-    return max(1, round(SEAM_M / 2 * view.px_per_m))
+    return max(1, round(SEAM_M / 2 * px_per_m))
 
 
 def coarse_view_warning(scene: Scene, params: SimParams = DEFAULT) -> str | None:
@@ -114,7 +114,7 @@ def perceive(
     With `oracle`, the image also carries MuJoCo's segmentation, for scoring only."""
     image = render_front(scene, params, oracle=oracle)
     rgb = degrade(image.rgb, noise_sigma, blur, np.random.default_rng(seed))
-    segments = segment(rgb, seam_px(image.view), inset_px(image.view))
+    segments = segment(rgb, seam_px(image.view.px_per_m), inset_px(image.view.px_per_m))
     return identify(segments, scene, image.view), replace(image, rgb=rgb)
 
 

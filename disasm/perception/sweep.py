@@ -60,7 +60,9 @@ def sweep(
                 progress(f"{scene.name}: noise {noise:g}, blur {blur}, seed {seed}")
             rgb = degrade(image.rgb, noise, blur, np.random.default_rng(seed))
             perception = identify(
-                segment(rgb, seam_px(image.view), inset_px(image.view)), scene, image.view
+                segment(rgb, seam_px(image.view.px_per_m), inset_px(image.view.px_per_m)),
+                scene,
+                image.view,
             )
             for c in TOLERANCE:
                 rel = (

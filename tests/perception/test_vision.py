@@ -91,7 +91,9 @@ def test_something_in_view_that_is_no_block_is_reported_extra(bundled):
         r.update_scene(world.data, camera=FRONT_CAMERA)
         rgb = r.render()
     perception = vision.identify(
-        vision.segment(rgb, vision.seam_px(image.view), vision.inset_px(image.view)),
+        vision.segment(
+            rgb, vision.seam_px(image.view.px_per_m), vision.inset_px(image.view.px_per_m)
+        ),
         scene,
         image.view,
     )

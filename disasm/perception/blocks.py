@@ -1,0 +1,152 @@
+"""Blocks from the picture alone: every segment becomes a rectangle in metres, named by where it is.
+
+Nothing here knows the scene. What the camera's calibration gives (`Calibration`: the scale and
+where the image's top-left corner is in the world) turns pixels into metres; a segment's edges
+are the first and last columns (rows) that hold at least half of its widest row (column), so
+a stray pixel a closed seam gave it does not widen it. Names come from position (bottom to top,
+then left to right: b1, b2, ...), masses from a density; `track` carries names from one look
+to the next.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..scene import (
+    DEFAULT_DENSITY,
+    DEFAULT_DEPTH_M,
+    DEFAULT_FRICTION,
+    DEFAULT_PX_PER_M,
+    DEFAULT_TOLERANCE_PX,
+    Block,
+    Scene,
+)  # fmt: skip
+from .segment import inset_px, seam_px, segment
+
+EDGE_SHARE = 0.5  # a column belongs to the block when it holds this share of its tallest column
+SNAP_PX = 1.5  # a bottom this close to a top (or to z = 0) rests on it: the camera's pixel grid
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Where a fronto-parallel image sits in the world: pixels map to metres by one scale."""
+
+    px_per_m: float
+    x_left: float  # world x of the image's left edge
+    z_top: float  # world z of the image's top edge
+
+    def x(self, col: float) -> float:
+        return self.x_left + col / self.px_per_m
+
+    def z(self, row: float) -> float:
+        return self.z_top - row / self.px_per_m
+
+
+@dataclass(frozen=True)
+class SeenBlock:
+    """One segment read as an axis-aligned rectangle (metres), before it has a name. The edges
+    are kept, not the sizes, so blocks that share a pixel edge share it exactly."""
+
+    label: int  # its label in the segment image
+    x: float
+    right: float
+    z: float
+    top: float
+    color: str  # "#rrggbb", the segment's median colour
+    area_px: int
+    fill: float  # the segment's pixels over its rectangle's: well below 1, no upright box
+
+    @property
+    def w(self) -> float:
+        return self.right - self.x
+
+    @property
+    def h(self) -> float:
+        return self.top - self.z
+
+
+def see(rgb: np.ndarray, cal: Calibration) -> tuple[np.ndarray, list[SeenBlock]]:
+    """Segment a fronto-parallel picture of a pile and read each segment as a block."""
+    segments = segment(rgb, seam_px(cal.px_per_m), inset_px(cal.px_per_m))
+    return segments, read_blocks(segments, rgb, cal)
+
+
+def read_blocks(segments: np.ndarray, rgb: np.ndarray, cal: Calibration) -> list[SeenBlock]:
+    """Every segment (label > 0) as a rectangle, in label order."""
+    out = []
+    for label in np.unique(segments[segments > 0]).tolist():
+        rows, cols = np.nonzero(segments == label)
+        c0, c1 = _span(cols)
+        r0, r1 = _span(rows)
+        colour = np.median(rgb[rows, cols], axis=0).astype(int)
+        fill = rows.size / ((c1 - c0) * (r1 - r0))
+        edges = (_um(cal.x(c0)), _um(cal.x(c1)), _um(cal.z(r1)), _um(cal.z(r0)))
+        out.append(SeenBlock(label, *edges, _hex(colour), rows.size, fill))
+    return out
+
+
+def _span(index: np.ndarray) -> tuple[int, int]:
+    """[first, last + 1) of the indices that occur at least EDGE_SHARE as often as the most."""
+    counts = np.bincount(index - index.min())
+    full = np.flatnonzero(counts >= EDGE_SHARE * counts.max())
+    return int(index.min() + full[0]), int(index.min() + full[-1] + 1)
+
+
+def _hex(rgb: np.ndarray) -> str:
+    return "#" + "".join(f"{int(v):02x}" for v in rgb)
+
+
+def snapped(blocks: Sequence[SeenBlock], px_per_m: float) -> list[SeenBlock]:
+    """Bottoms within SNAP_PX of a top below (or of z = 0) moved onto it, lowest first, so that
+    a pile read from pixels rests as the pile did (scene files reject floating blocks)."""
+    tol = SNAP_PX / px_per_m
+    done: list[SeenBlock] = []
+    for b in sorted(blocks, key=lambda s: (s.z, s.x)):
+        below = [o.top for o in done if _overlap(o, b) > tol and o.top <= b.z + tol]
+        rest = max(below, default=0.0)
+        if abs(b.z - rest) <= tol:
+            b = replace(b, z=rest)
+        done.append(b)
+    return sorted(done, key=lambda s: s.label)
+
+
+def _overlap(a: SeenBlock, b: SeenBlock) -> float:
+    return min(a.right, b.right) - max(a.x, b.x)
+
+
+def by_position(blocks: Sequence[SeenBlock], px_per_m: float) -> list[SeenBlock]:
+    """Bottom to top, then left to right (bottoms within a pixel count as one course)."""
+    return sorted(blocks, key=lambda s: (round(s.z * px_per_m), s.x))
+
+
+@dataclass(frozen=True)
+class SceneSettings:
+    """What a picture cannot tell: the pile's depth, the goods' density and the reasoning's
+    bitmap (scale, tolerance) and friction."""
+
+    name: str = "perceived"
+    density: float = DEFAULT_DENSITY  # kg/m^3
+    depth: float = DEFAULT_DEPTH_M
+    px_per_m: float = DEFAULT_PX_PER_M
+    tolerance_px: int = DEFAULT_TOLERANCE_PX
+    friction: float = DEFAULT_FRICTION
+    description: str = ""
+
+
+def as_scene(blocks: Sequence[SeenBlock], names: Sequence[str], settings: SceneSettings,
+             masses: dict[str, float] | None = None) -> Scene:  # fmt: skip
+    """A Scene of the seen blocks: masses from `masses` by name, else density x volume."""
+    masses = masses or {}
+    out = []
+    for b, name in zip(blocks, names, strict=True):
+        mass = masses.get(name, settings.density * b.w * b.h * settings.depth)
+        out.append(Block(name, b.x, b.z, b.w, b.h, mass, b.color))
+    return Scene(settings.name, tuple(out), settings.depth, settings.px_per_m,
+                 settings.tolerance_px, settings.friction, settings.description)  # fmt: skip
+
+
+def _um(metres: float) -> float:
+    return round(metres, 6)  # a micrometre: far below any camera's pixel, above float noise

@@ -1,0 +1,30 @@
+"""Scenes to files: the writing half of `scene_file` (which only reads), so that a generated or a
+perceived pile becomes a file every command accepts."""
+
+from __future__ import annotations
+
+import json
+
+from .scene import Scene
+
+
+def scene_yaml(scene: Scene, comment: str = "written by disasm generate", digits: int = 3) -> str:
+    """The scene as a file `load_scene` reads back to an equal Scene (lengths to `digits`
+    decimals of a metre: 3 for piles drawn on a millimetre grid, 6 for ones read from pixels)."""
+    lines = [
+        f"# {comment}",
+        f"name: {scene.name}",
+        f"description: {json.dumps(scene.description, ensure_ascii=False)}",
+        f"depth: {scene.depth}",
+        f"px_per_m: {scene.px_per_m:g}",
+        f"tolerance_px: {scene.tolerance_px}",
+        f"friction: {scene.friction}",
+        "blocks:",
+    ]
+    d = digits
+    for b in scene.blocks:
+        lines.append(
+            f"  - {{name: {b.name}, x: {b.x:.{d}f}, z: {b.z:.{d}f}, w: {b.w:.{d}f}, "
+            f"h: {b.h:.{d}f}, mass: {b.mass:.2f}, color: '{b.color}'}}"
+        )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,125 @@
+"""Perception without the scene: a picture alone, read back into a scene file (issue 15)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import cv2
+import pytest
+from typer.testing import CliRunner
+
+from disasm.cli import app
+from disasm.experiment.generate import Draw, draw_scene
+from disasm.perception.blocks import SeenBlock
+from disasm.perception.picture import scene_from_picture
+from disasm.perception.track import track
+from disasm.relations import relations_of
+from disasm.scene_file import load_scene
+from disasm.sim.camera import render_front
+
+pytestmark = pytest.mark.render
+runner = CliRunner()
+
+GENERATED = 50
+
+
+def _scene(name):
+    if name.startswith("s0_"):
+        return draw_scene(0, int(name[3:]), Draw())
+    scene = load_scene(name.removesuffix("-brown"))
+    if name.endswith("-brown"):
+        blocks = tuple(dataclasses.replace(b, color="#c8a064") for b in scene.blocks)
+        scene = dataclasses.replace(scene, name=scene.name + "-brown", blocks=blocks)
+    return scene
+
+
+def _photo(scene, folder):
+    """The front camera's render, saved as a PNG a user could have taken; and its scale."""
+    image = render_front(scene)
+    path = folder / f"{scene.name}.png"
+    cv2.imwrite(str(path), image.rgb[:, :, ::-1])
+    return path, image.view
+
+
+def _read(scene, folder):
+    path, view = _photo(scene, folder)
+    picture = scene_from_picture(path, view.px_per_m, (view.x_left, view.z_top))
+    return picture.scene, view
+
+
+@pytest.mark.parametrize(
+    "name", ["c1", "c2", "c3", "c2-brown", *(f"s0_{i:03d}" for i in range(GENERATED))]
+)
+def test_a_picture_alone_reads_back_as_the_pile(name, tmp_path):
+    truth = _scene(name)
+    seen, view = _read(truth, tmp_path)
+    # the test alone knows the truth: it names what was seen after the scene, by overlap
+    tracked = track({b.name: b for b in truth.blocks}, [_as_seen(i, b) for i, b in
+                                                       enumerate(seen.blocks)])  # fmt: skip
+    assert tracked.missing == () and tracked.new == ()
+    rename = {seen.blocks[i].name: n for i, n in tracked.names.items()}
+    for i, name_of in tracked.names.items():
+        got, want = seen.blocks[i], truth.block(name_of)
+        for a, b in ((got.x, want.x), (got.right, want.right), (got.z, want.z),
+                     (got.top, want.top)):  # fmt: skip
+            assert abs(a - b) <= 1 / view.px_per_m + 1e-6, (name_of, a, b)  # 1 um: rounding
+    pairs = {(rename[a], rename.get(b, b)) for a, b in relations_of(seen).pairs()}
+    assert pairs == set(relations_of(truth).pairs())
+
+
+def _as_seen(label, block):
+    return SeenBlock(label, block.x, block.right, block.z, block.top, block.color, 0, 1.0)
+
+
+def test_without_an_origin_the_lowest_block_stands_on_the_ground(tmp_path):
+    truth = load_scene("c2")
+    path, view = _photo(truth, tmp_path)
+    picture = scene_from_picture(path, view.px_per_m)
+    seen = picture.scene
+    assert min(b.z for b in seen.blocks) == 0.0 and min(b.x for b in seen.blocks) > 0
+    shift = min(b.x for b in truth.blocks) - min(b.x for b in seen.blocks)
+    assert sorted(round(b.x + shift, 3) for b in seen.blocks) == sorted(b.x for b in truth.blocks)
+
+
+def test_perceive_writes_a_scene_file_every_command_reads(tmp_path):
+    truth = load_scene("c2")
+    path, view = _photo(truth, tmp_path)
+    out = tmp_path / "c2-seen.yaml"
+    origin = f"{view.x_left},{view.z_top}"
+    args = ["perceive", str(path), "--px-per-m", f"{view.px_per_m:g}", "--origin", origin,
+            "--density", "200", "--out", str(out), "--json"]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["blocks"] == len(truth.blocks) and doc["scene"] == str(out) and doc["warnings"] == []
+    seen = load_scene(out)
+    b1 = seen.block("b1")  # the lowest, leftmost carton: 0.2 x 0.2 m, 0.3 m deep
+    assert b1.mass == pytest.approx(200 * b1.w * b1.h * 0.3, abs=0.005)
+    planned = runner.invoke(app, ["plan", str(out), "--target", "b1", "--json"])
+    assert planned.exit_code in (0, 1), planned.output
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        ((), "--px-per-m: a picture needs its scale: how many pixels one metre spans"),
+        (("--px-per-m", "500", "--origin", "1"),
+         "--origin: expected X,Z in metres (each -1000 to 1000), such as 0,1.2; got '1'"),
+        (("--px-per-m", "500", "--origin", "0,-5"),
+         "blocks[0].z: block 'b1' is below the ground"),
+    ],
+)  # fmt: skip
+def test_bad_picture_options_get_one_clear_line(tmp_path, args, message):
+    path, _ = _photo(load_scene("c3"), tmp_path)
+    result = runner.invoke(app, ["perceive", str(path), *args])
+    assert result.exit_code == 2
+    assert message in result.stderr.splitlines()[0] and "Traceback" not in result.output
+
+
+def test_a_file_that_is_no_picture_is_named(tmp_path):
+    bad = tmp_path / "notes.png"
+    bad.write_text("not an image")
+    result = runner.invoke(app, ["perceive", str(bad), "--px-per-m", "500"])
+    assert result.exit_code == 2
+    assert result.stderr.strip() == f"{bad}: cannot read it as an image (PNG, JPEG, ...)"
