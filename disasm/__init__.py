@@ -40,6 +40,8 @@ _HOMES = {
     "ANALYZERS": "reasoning", "QS": "reasoning", "QSPlus": "reasoning", "LP": "reasoning",
     "MaxSetLP": "reasoning",
     "plan": "api", "survey": "api", "pile_of": "api", "simulate": "api", "evaluate": "api",
+    "unload": "api", "unload_order": "planning.unload", "UnloadPlan": "planning.unload",
+    "Episode": "unload",
     "Plan": "planning", "Survey": "planning",
     "RunOutcome": "sim.runner", "Evaluation": "experiment",
     "DisasmError": "errors", "InputError": "errors", "SceneError": "errors",

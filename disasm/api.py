@@ -24,6 +24,7 @@ if TYPE_CHECKING:  # annotations only: these load MuJoCo
     from .experiment import Evaluation, Hooks
     from .sim.params import SimParams
     from .sim.runner import RunOutcome
+    from .unload import Episode, Nudge
 
 MODES = ("arm", "vanish")
 
@@ -187,3 +188,62 @@ def evaluate(
         images=images, pd_budget=pd_budget, planner=planner, cluster=cluster,
     )  # fmt: skip
     return run_evaluation(request, command, hooks or Hooks())
+
+
+def unload(
+    scene: Scene, target: str | None = None, analyzer: str | Analyzer = "lp",
+    planner: str = "pd", mode: str = "vanish", *, max_pulls: int | None = None,
+    accept_risk: bool = False, nudges: Sequence[Nudge] = (), density: float | None = None,
+    out_dir: Path | None = None, params: SimParams | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Episode:  # fmt: skip
+    """Take a pile apart from the camera in MuJoCo: look, decide, pull, look again.
+
+    Args:
+        scene: the pile as it stands at the start (what the robot is told).
+        target: the block to get out (the planner's sequence, replanned after every pull);
+            None unloads everything (an order searched over what remains).
+        analyzer, planner: as for `plan`; they reason on what the camera sees.
+        mode: `"vanish"` or `"arm"`, as for `simulate`.
+        max_pulls: stop after this many pulls.
+        accept_risk: when no block is safe, pull the one with the smallest predicted fall set.
+        nudges: test hooks that shift a block between two steps (`disasm.unload.Nudge`).
+        density: kg/m^3 for blocks the camera finds that the scene does not name.
+        out_dir: the episode's folder (episode.json, report.md, strip.png); None writes nothing.
+        params: simulation settings; progress: where the news goes.
+
+    Returns:
+        The `Episode`: its steps (pulled, predicted, moved, seen, replanned), `stop`, `clean`.
+
+    Raises:
+        InputError: an unknown target, analyzer, planner or mode; SimulationError: the pile is
+        not at rest.
+    """
+    from .scene import DEFAULT_DENSITY
+    from .sim.params import DEFAULT
+    from .unload import Settings
+    from .unload import unload as run
+
+    check_mode(mode)
+    if target is not None:
+        check_block_names(scene, "target", [target])
+    for n in nudges:
+        check_block_names(scene, "nudge", [n.block])
+    settings = Settings(
+        analyzer=_analyzer(analyzer), planner=get_planner(planner, "planner"),
+        analyzer_name=analyzer if isinstance(analyzer, str) else type(analyzer).__name__,
+        planner_name=planner, target=target, mode=mode, max_pulls=max_pulls,
+        accept_risk=accept_risk, nudges=tuple(nudges), density=density or DEFAULT_DENSITY,
+        params=params or DEFAULT,
+    )  # fmt: skip
+    if out_dir is not None:
+        from .sim.runner import prepare_out_dir
+        from .unload.report import EPISODE_FILES
+
+        prepare_out_dir(out_dir, EPISODE_FILES)
+    episode = run(scene, settings, progress)
+    if out_dir is not None:
+        from .unload.report import write_episode
+
+        write_episode(episode, out_dir)
+    return episode

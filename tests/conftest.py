@@ -41,7 +41,7 @@ def _lock_mismatch() -> list[str]:
 
 
 # the tier of a folder's tests; elsewhere a test that needs MuJoCo or GL is marked one by one
-FOLDER_TIER = {"sim": "sim", "experiment": "sim", "perception": "render"}
+FOLDER_TIER = {"sim": "sim", "experiment": "sim", "perception": "render", "unload": "render"}
 TIERS = ("sim", "render", "slow")
 
 

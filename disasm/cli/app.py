@@ -20,6 +20,7 @@ from .log import log
 from .perceive import perceive
 from .plan import plan
 from .simulate import simulate
+from .unload import unload
 from .view import view
 
 app = typer.Typer(
@@ -28,7 +29,7 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
 )
-for _command in (plan, simulate, perceive, evaluate, generate, log, view):
+for _command in (plan, simulate, unload, perceive, evaluate, generate, log, view):
     app.command()(_command)
 
 

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy import ndimage
 
 from ..scene import (
     DEFAULT_DENSITY,
@@ -77,8 +78,11 @@ def see(rgb: np.ndarray, cal: Calibration) -> tuple[np.ndarray, list[SeenBlock]]
 def read_blocks(segments: np.ndarray, rgb: np.ndarray, cal: Calibration) -> list[SeenBlock]:
     """Every segment (label > 0) as a rectangle, in label order."""
     out = []
-    for label in np.unique(segments[segments > 0]).tolist():
-        rows, cols = np.nonzero(segments == label)
+    for label, where in enumerate(ndimage.find_objects(segments), 1):
+        if where is None:
+            continue
+        rows, cols = np.nonzero(segments[where] == label)
+        rows, cols = rows + where[0].start, cols + where[1].start
         c0, c1 = _span(cols)
         r0, r1 = _span(rows)
         colour = np.median(rgb[rows, cols], axis=0).astype(int)

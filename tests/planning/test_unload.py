@@ -89,3 +89,22 @@ def test_an_order_is_found_whenever_one_exists(scene):
     assert plan.complete == exists
     if plan.complete:
         assert each_pull_is_safe(pile, plan.order, QS)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(dropped_piles(max_blocks=6))
+def test_separate_piles_do_not_feel_each_others_pulls(scene):
+    """What the search's split by parts relies on: once a safe pull has been made (so what
+    remains stands), a verdict reads the block's own part only."""
+    from disasm.planning.unload import components
+
+    pile = pile_of(scene)
+    for analyzer in (QS, LP):
+        first = next((b for b in pile.ordered(pile.present) if not analyzer.falls(pile, b)), None)
+        if first is None:
+            continue
+        state = pile.without([first])
+        for part in components(pile, state.present):
+            alone = pile.without(pile.present - part)
+            for b in part:
+                assert analyzer.falls(state, b) == analyzer.falls(alone, b), (b, part)

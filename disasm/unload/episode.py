@@ -1,0 +1,236 @@
+"""One unload episode: look, decide, pull, let the pile settle, look again.
+
+The reasoning sees only what the camera saw (`look.Eye`); the world is told only where to pull:
+the gripper takes whatever block is at the place the chosen segment was seen, so a wrong name
+would pull the wrong block, as it would for a real robot. What moved is measured in the world
+(the simulation's truth, as `simulate` reports it) and, separately, seen by the camera: the
+camera's changes decide whether to replan, the world's decide whether the episode went clean.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..perception.blocks import Calibration
+from ..planning import Planner
+from ..provenance import SCHEMA_VERSION
+from ..reasoning import Analyzer
+from ..relations import Pile
+from ..scene import DEFAULT_DENSITY, Scene
+from ..sim.params import DEFAULT, SimParams
+from ..sim.runner import start_world
+from ..sim.world import World
+from .decide import Decider, Decision
+from .look import Eye, Look, changes
+
+STOPS = ("done", "no safe block", "max pulls", "target gone")
+
+
+@dataclass(frozen=True)
+class Nudge:
+    """A test hook: after pull `after`, shift `block` sideways by `dx` metres in the world."""
+
+    block: str
+    dx: float
+    after: int = 1
+
+
+@dataclass(frozen=True)
+class Step:
+    block: str
+    predicted: tuple[str, ...]  # what the analyzer said would fall with it
+    moved: tuple[str, ...]  # what else moved in the world when it was pulled
+    seen: tuple[str, ...]  # what the camera saw change next, beyond the pull itself, in words
+    replanned: bool  # the decision was made on a new plan, not the one being followed
+    risk: bool = False  # pulled with --accept-risk although something was predicted to fall
+    nudged: str = ""  # what the --nudge hook did after this pull
+
+    def to_json(self) -> dict[str, Any]:
+        doc = {"block": self.block, "predicted": list(self.predicted), "moved": list(self.moved),
+               "seen": list(self.seen), "replanned": self.replanned}  # fmt: skip
+        if self.risk:
+            doc["risk"] = True
+        if self.nudged:
+            doc["nudged"] = self.nudged
+        return doc
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Episode:
+    scene: str
+    target: str | None
+    analyzer: str
+    planner: str
+    mode: str
+    steps: tuple[Step, ...]
+    remaining: tuple[str, ...]  # what the last look saw
+    stop: str  # one of STOPS
+    blocked_by: dict[str, tuple[str, ...]]  # when stopped for want of a safe block
+    sim_s: float
+    wall_s: float
+    looks: tuple[Look, ...] = field(repr=False, default=())  # before each step, and the last
+    calibration: Calibration | None = field(repr=False, default=None)  # the camera's
+
+    @property
+    def pulled(self) -> tuple[str, ...]:
+        return tuple(s.block for s in self.steps)
+
+    @property
+    def clean(self) -> bool:
+        """The goal was met and nothing moved that was not expected to."""
+        return self.stop == "done" and not any(s.moved or s.seen for s in self.steps)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "schema_version": SCHEMA_VERSION, "scene": self.scene, "target": self.target,
+            "analyzer": self.analyzer, "planner": self.planner, "mode": self.mode,
+            "steps": [s.to_json() for s in self.steps], "pulled": list(self.pulled),
+            "remaining": list(self.remaining), "stop": self.stop,
+            "blocked_by": {b: list(f) for b, f in self.blocked_by.items()},
+            "clean": self.clean, "sim_s": round(self.sim_s, 3), "wall_s": round(self.wall_s, 3),
+        }  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
+class Settings:
+    analyzer: Analyzer
+    planner: Planner
+    analyzer_name: str
+    planner_name: str
+    target: str | None = None
+    mode: str = "vanish"
+    max_pulls: int | None = None
+    accept_risk: bool = False
+    nudges: Sequence[Nudge] = ()
+    density: float = DEFAULT_DENSITY
+    params: SimParams = DEFAULT
+    max_calls: int | None = 200_000
+
+
+def unload(scene: Scene, settings: Settings,
+           progress: Callable[[str], None] | None = None) -> Episode:  # fmt: skip
+    """Run one episode (module docstring): until the goal is met, nothing is safe, or the pulls
+    run out."""
+    s = settings
+    say = progress or (lambda _: None)
+    start = time.perf_counter()
+    world, _ = start_world(scene, s.params, arm=s.mode == "arm")
+    world.check_at_rest()
+    eye = Eye(world, s.density, scene.depth)
+    decider = Decider(s.analyzer, s.planner, s.target, s.accept_risk, s.max_calls)
+    steps: list[Step] = []
+    looks: list[Look] = []
+    try:
+        seen = eye.look({b.name: b for b in scene.blocks})
+        surprised, stop, blocked = False, "done", {}
+        while True:
+            stop = _goal_met(seen, s.target, steps)
+            if stop or (s.max_pulls is not None and len(steps) >= s.max_pulls):
+                stop = stop or "max pulls"
+                break
+            decision = decider.next(Pile.of(seen.relations), surprised)
+            if decision.block is None:
+                stop, blocked = "no safe block", decision.blocked_by
+                break
+            say(f"[{len(steps) + 1}] pulling {decision.block}"
+                + (" (replanned)" if decision.replanned else ""))  # fmt: skip
+            looks.append(seen)
+            step, seen = _pull(world, eye, seen, decision, s, len(steps) + 1)
+            steps.append(step)
+            surprised = bool(step.seen)
+            if step.seen:
+                say(f"    saw: {'; '.join(step.seen)}")
+        looks.append(seen)
+    finally:
+        eye.close()
+    return Episode(scene=scene.name, target=s.target, analyzer=s.analyzer_name,
+                   planner=s.planner_name, mode=s.mode, steps=tuple(steps),
+                   remaining=tuple(sorted(seen.blocks, key=_scene_order(scene))), stop=stop,
+                   blocked_by=blocked, sim_s=world.time, wall_s=time.perf_counter() - start,
+                   looks=tuple(looks), calibration=eye.calibration)  # fmt: skip
+
+
+def _goal_met(seen: Look, target: str | None, steps: list[Step]) -> str:
+    if target is None:
+        return "done" if not seen.blocks else ""
+    if any(st.block == target for st in steps):
+        return "done"
+    return "" if target in seen.blocks else "target gone"
+
+
+def _pull(world: World, eye: Eye, before: Look, decision: Decision, s: Settings, k: int
+          ) -> tuple[Step, Look]:  # fmt: skip
+    block = decision.block
+    assert block is not None
+    body = block_at(world, before.blocks[block])
+    poses = world.poses()
+    if s.mode == "vanish":
+        world.vanish(body)
+    else:
+        world.pull(body)
+    world.settle(world.params.settle_max_s, world.params.settle_min_s)
+    moved = world.motion_since(poses).moved
+    nudged = ""
+    for n in s.nudges:
+        if n.after == k and n.block in world.present():
+            nudged = nudge(world, n)
+    expected = {n: b for n, b in before.blocks.items() if n != block}
+    after = eye.look(expected)
+    seen = tuple(changes(before, after, block, world.params.moved_m))
+    step = Step(block, decision.predicted, moved, seen, decision.replanned, decision.risk, nudged)
+    return step, after
+
+
+def block_at(world: World, seen: Any) -> str:
+    """The world's block whose mass centre is nearest the centre of a seen rectangle: what a
+    gripper sent to that place would take."""
+    cx, cz = (seen.x + seen.right) / 2, (seen.z + seen.top) / 2
+    poses = world.poses()
+    present = world.present()
+    return min(present, key=lambda n: (poses[n].pos[0] - cx) ** 2 + (poses[n].pos[2] - cz) ** 2)
+
+
+def nudge(world: World, n: Nudge) -> str:
+    """Shift a block sideways in the world (the --nudge hook) and let the pile settle. The shift
+    stops where another block is in the way (a teleport into a neighbour would explode)."""
+    import mujoco
+
+    room = _room(world, n.block, n.dx)
+    dx = max(-room, min(room, n.dx))
+    i = world.body_id(n.block)
+    adr = world.model.jnt_qposadr[world.model.body_jntadr[i]]
+    world.data.qpos[adr] += dx
+    mujoco.mj_forward(world.model, world.data)
+    world.settle(world.params.settle_max_s, world.params.settle_min_s)
+    asked = f" of {n.dx * 100:+.1f} cm asked: a block is in the way" if dx != n.dx else ""
+    return f"{n.block} shifted {dx * 100:+.1f} cm{asked}"
+
+
+def _room(world: World, block: str, dx: float) -> float:
+    """How far `block` can go along x in the direction of dx before it touches another."""
+    poses = world.poses()
+
+    def box(name: str) -> tuple[float, float, float, float]:
+        spec, (x, _, z) = world.scene.block(name), poses[name].pos
+        return x - spec.w / 2, x + spec.w / 2, z - spec.h / 2, z + spec.h / 2
+
+    x0, x1, z0, z1 = box(block)
+    room = abs(dx)
+    for other in world.present():
+        if other == block:
+            continue
+        a0, a1, b0, b1 = box(other)
+        if min(z1, b1) - max(z0, b0) <= 1e-3:  # not beside it
+            continue
+        gap = a0 - x1 if dx > 0 else x0 - a1
+        if gap >= -1e-6:
+            room = min(room, max(gap, 0.0))
+    return room
+
+
+def _scene_order(scene: Scene) -> Callable[[str], tuple[int, str]]:
+    index = {n: i for i, n in enumerate(scene.names)}
+    return lambda n: (index.get(n, len(index)), n)

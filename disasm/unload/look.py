@@ -1,0 +1,115 @@
+"""The episode's eye: the fixed front camera on the live world, and what it sees, named by tracking.
+
+Each look renders the world as it is now, segments the picture (`perception.blocks.see`) and
+carries the names of the previous look over (`perception.track`); the first look's previous
+state is the pile as specified, the one thing the robot was told. The relations the analyzers
+read come from the segments' pixels, as `plan --from-render` reads them; masses come from the
+scene by name, and a segment nothing carried a name over to gets a new name (new1, ...) and a
+mass from the density.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..bitmap import GROUND_LABEL, LabelBitmap
+from ..perception.blocks import Calibration, SeenBlock, see
+from ..perception.track import Box, track
+from ..relations import Relations, relations_from_bitmap
+from ..scene import Scene
+from ..sim.mjcf import FRONT_CAMERA, FrontView, front_view
+from ..sim.recorder import open_renderer
+from ..sim.world import World
+
+
+@dataclass(frozen=True, eq=False)
+class Look:
+    """What one look saw."""
+
+    rgb: np.ndarray = field(repr=False)
+    blocks: dict[str, SeenBlock]  # name -> its rectangle now
+    missing: tuple[str, ...]  # names the previous look had and this one does not
+    new: tuple[str, ...]  # names given now to segments that carry no earlier name
+    relations: Relations
+
+    @property
+    def names(self) -> frozenset[str]:
+        return frozenset(self.blocks)
+
+
+class Eye:
+    """One renderer for a whole episode (making one takes longer than a look)."""
+
+    def __init__(self, world: World, density: float, depth: float):
+        self.world = world
+        scene = world.scene
+        self.view: FrontView = front_view(scene, world.params)
+        self.calibration = Calibration(self.view.px_per_m, self.view.x_left, self.view.z_top)
+        self.renderer = open_renderer(world.model, self.view.width_px, self.view.height_px)
+        self.masses = {b.name: b.mass for b in scene.blocks}
+        self.density, self.depth = density, depth
+        self.news = 0
+
+    def close(self) -> None:
+        self.renderer.close()
+
+    def render(self) -> np.ndarray:
+        self.renderer.update_scene(self.world.data, camera=FRONT_CAMERA)
+        return self.renderer.render().copy()
+
+    def look(self, previous: Mapping[str, Box]) -> Look:
+        rgb = self.render()
+        segments, seen = see(rgb, self.calibration)
+        tracked = track(previous, seen)
+        names = dict(tracked.names)
+        new = []
+        for s in tracked.new:
+            self.news += 1
+            names[s.label] = f"new{self.news}"
+            new.append(names[s.label])
+            self.masses[names[s.label]] = self.density * s.w * s.h * self.depth
+        blocks = {names[s.label]: s for s in seen}
+        relations = self._relations(segments, names)
+        return Look(rgb, blocks, tracked.missing, tuple(new), relations)
+
+    def _relations(self, segments: np.ndarray, names: dict[int, str]) -> Relations:
+        scene: Scene = self.world.scene
+        order = [n for n in scene.names if n in names.values()]
+        order += sorted(n for n in names.values() if n not in scene.names)
+        labels = np.zeros(segments.shape, np.int32)
+        for label, name in names.items():
+            labels[segments == label] = order.index(name) + 1
+        v = self.view
+        ground = math.floor(v.z_top * v.px_per_m + 0.5)  # rows from here down lie below z = 0
+        below = labels[ground:, :]
+        below[below == 0] = GROUND_LABEL
+        z0 = v.z_top - v.height_px / v.px_per_m
+        bitmap = LabelBitmap(labels, tuple(order), v.px_per_m, v.x_left, z0)
+        masses = {n: self.masses[n] for n in order}
+        return relations_from_bitmap(bitmap, masses, scene.tolerance_px, scene.friction)
+
+
+def changes(before: Look, after: Look, pulled: str, moved_m: float) -> list[str]:
+    """What the camera saw change that pulling `pulled` alone would not change, in words."""
+    out = []
+    if pulled in after.blocks:
+        out.append(f"{pulled} is still there")
+    out += [f"{n} is gone" for n in after.missing if n != pulled]
+    for n in after.new:
+        s = after.blocks[n]
+        out.append(f"something new ({n}) at x = {(s.x + s.right) / 2:.2f} m, z = {s.z:.2f} m")
+    for n, s in after.blocks.items():
+        if n in before.blocks and n != pulled:
+            shift = _shift(before.blocks[n], s)
+            if shift > moved_m:
+                out.append(f"{n} moved {shift * 100:.1f} cm")
+    return out
+
+
+def _shift(a: SeenBlock, b: SeenBlock) -> float:
+    """How far a rectangle's corners went, the farthest of the four edges (a turn shows too)."""
+    return max(abs(a.x - b.x), abs(a.right - b.right), abs(a.z - b.z), abs(a.top - b.top))

@@ -1,0 +1,95 @@
+"""Unload episodes: look, decide, pull, look again, in MuJoCo with the camera (issue 15)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from disasm import api
+from disasm.cli import app
+from disasm.scene_file import load_scene
+from disasm.unload import Nudge
+
+from ..conftest import SEESAW
+
+runner = CliRunner()
+
+
+def test_getting_c2s_b2_out_pulls_pds_sequence_with_nothing_else_moving(tmp_path):
+    result = runner.invoke(
+        app, ["unload", "c2", "--target", "b2", "--out", str(tmp_path), "--json"]
+    )
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["pulled"] == ["b6", "b7", "b5", "b2"] and doc["stop"] == "done"
+    assert all(s["moved"] == [] and s["seen"] == [] and not s["replanned"] for s in doc["steps"])
+    assert set(doc) >= {"schema_version", "scene", "target", "analyzer", "steps", "pulled",
+                        "remaining", "stop"}  # fmt: skip
+    assert sorted(doc["remaining"]) == sorted(set(load_scene("c2").names) - set(doc["pulled"]))
+    assert json.loads((tmp_path / "episode.json").read_text())["pulled"] == doc["pulled"]
+    assert (tmp_path / "strip.png").stat().st_size > 0 and "| 1 | b6 |" in (
+        tmp_path / "report.md").read_text()  # fmt: skip
+
+
+def test_a_nudged_block_is_noticed_and_the_episode_replans_and_goes_on():
+    episode = api.unload(load_scene("c2"), "b2", nudges=[Nudge("b7", -0.05)])
+    first, second = episode.steps[:2]
+    assert first.block == "b6" and first.moved == () and first.nudged == "b7 shifted -5.0 cm"
+    assert first.seen == ("b7 moved 5.0 cm",)  # what the camera saw, not what the hook did
+    assert second.replanned and episode.stop == "done" and episode.pulled[-1] == "b2"
+    assert not episode.clean  # something moved that no pull explains
+
+
+def test_a_nudge_stops_where_a_neighbour_is_in_the_way():
+    episode = api.unload(load_scene("c2"), "b2", nudges=[Nudge("b7", 0.05)])
+    assert episode.steps[0].nudged == "b7 shifted +1.0 cm of +5.0 cm asked: a block is in the way"
+
+
+def test_a_seesaw_holding_two_weights_stops_at_once_and_says_why():
+    episode = api.unload(SEESAW, analyzer="lp")
+    assert episode.pulled == () and episode.stop == "no safe block"
+    assert episode.blocked_by["left"] == ("plank", "right")
+    risky = api.unload(SEESAW, analyzer="lp", accept_risk=True, max_pulls=1)
+    assert risky.steps[0].risk and risky.steps[0].predicted and risky.stop == "max pulls"
+
+
+@pytest.mark.slow
+def test_lp_nominal_unloads_c2_and_its_b10_step_drops_b6_and_b7_as_the_paper_says():
+    episode = api.unload(load_scene("c2"), analyzer="lp-nominal")
+    b10 = next(s for s in episode.steps if s.block == "b10")
+    assert set(b10.moved) == {"b6", "b7"} and b10.predicted == ()
+    assert {"b6 moved", "b7 moved"} <= {" ".join(w.split()[:2]) for w in b10.seen}
+    after = episode.steps[episode.steps.index(b10) + 1]
+    assert after.replanned  # the camera's surprise made it search again
+    assert episode.stop == "done" and not episode.clean
+
+
+@pytest.mark.slow
+def test_lp_cannot_empty_c2_and_names_the_step_that_blocks_it():
+    episode = api.unload(load_scene("c2"), analyzer="lp")
+    assert episode.stop == "no safe block" and not episode.clean
+    assert all(s.moved == () for s in episode.steps)  # every pull it did make was safe
+    assert set(episode.blocked_by) == set(episode.remaining) and all(episode.blocked_by.values())
+
+
+def test_the_same_episode_twice_is_the_same_episode():
+    a, b = (api.unload(load_scene("c3"), "b11", analyzer="qs").to_json() for _ in range(2))
+    a.pop("wall_s"), b.pop("wall_s")
+    assert a == b
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--nudge", "b7"), "--nudge: expected B:DX[@K] such as b7:0.05 or b7:-0.05@2"),
+        (("--nudge", "zz:0.1"), "--nudge: unknown block 'zz'"),
+        (("--target", "b99"), "--target: unknown block 'b99'"),
+        (("--mode", "fly"), "--mode: unknown mode 'fly'; use arm or vanish"),
+    ],
+)
+def test_bad_unload_options_get_one_clear_line(args, message, tmp_path):
+    result = runner.invoke(app, ["unload", "c2", "--out", str(tmp_path), *args])
+    assert result.exit_code == 2
+    assert result.stderr.splitlines()[0].startswith(message) and "Traceback" not in result.output
