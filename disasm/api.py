@@ -194,8 +194,8 @@ def unload(
     scene: Scene, target: str | None = None, analyzer: str | Analyzer = "lp",
     planner: str = "pd", mode: str = "vanish", *, max_pulls: int | None = None,
     accept_risk: bool = False, nudges: Sequence[Nudge] = (), density: float | None = None,
-    out_dir: Path | None = None, params: SimParams | None = None,
-    progress: Callable[[str], None] | None = None,
+    out_dir: Path | None = None, log: bool = True, params: SimParams | None = None,
+    command: str = "", progress: Callable[[str], None] | None = None,
 ) -> Episode:  # fmt: skip
     """Take a pile apart from the camera in MuJoCo: look, decide, pull, look again.
 
@@ -209,8 +209,10 @@ def unload(
         accept_risk: when no block is safe, pull the one with the smallest predicted fall set.
         nudges: test hooks that shift a block between two steps (`disasm.unload.Nudge`).
         density: kg/m^3 for blocks the camera finds that the scene does not name.
-        out_dir: the episode's folder (episode.json, report.md, strip.png); None writes nothing.
-        params: simulation settings; progress: where the news goes.
+        out_dir: the episode's folder (episode.json, report.md, strip.png, episode.mcap unless
+            `log` is off); None writes nothing.
+        params: simulation settings; command, progress: what started it (for the log's
+            manifest) and where its news goes.
 
     Returns:
         The `Episode`: its steps (pulled, predicted, moved, seen, replanned), `stop`, `clean`.
@@ -234,7 +236,8 @@ def unload(
         analyzer_name=analyzer if isinstance(analyzer, str) else type(analyzer).__name__,
         planner_name=planner, target=target, mode=mode, max_pulls=max_pulls,
         accept_risk=accept_risk, nudges=tuple(nudges), density=density or DEFAULT_DENSITY,
-        params=params or DEFAULT,
+        params=params or DEFAULT, command=command,
+        log=out_dir / "episode.mcap" if out_dir is not None and log else None,
     )  # fmt: skip
     if out_dir is not None:
         from .sim.runner import prepare_out_dir

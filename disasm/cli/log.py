@@ -14,7 +14,9 @@ from .output import command, echo_lines, say, table
 
 @command()
 def log(
-    path: Annotated[Path, typer.Argument(help="An .mcap file written by disasm simulate.")],
+    path: Annotated[
+        Path, typer.Argument(help="An .mcap file written by disasm simulate or unload.")
+    ],
     as_json: o.JsonOpt = False,
 ) -> None:
     """Channels, message counts, events and the outcome of a run's MCAP log."""
@@ -31,6 +33,15 @@ def log(
     echo_lines(table(None, rows, "llrl", min_width=(16, 26, 6), sep=" ", indent="  "))
     for t, message in summary.events:
         typer.echo(f"  {t:8.2f} s  {message}")
-    if summary.outcome is not None:
+    if summary.episode:
+        e = summary.outcome or {}
+        for k, s in enumerate(e["steps"], 1):
+            moved = ", ".join(s["moved"]) or "nothing"
+            predicted = ", ".join(s["predicted"]) or "nothing"
+            again = "; replanned" if s["replanned"] else ""
+            typer.echo(f"  {k:>2}. pulled {s['block']}: predicted {predicted} to fall, "
+                       f"moved {moved}{again}")  # fmt: skip
+        typer.echo(f"episode: {summary.verdict}; left: {', '.join(e['remaining']) or 'nothing'}")
+    elif summary.outcome is not None:
         moved = ", ".join(summary.outcome.get("moved", [])) or "none"
         typer.echo(f"outcome: {summary.verdict}; moved: {moved}")

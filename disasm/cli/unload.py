@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -70,6 +71,9 @@ def unload(
         ),
     ] = None,
     as_json: o.JsonOpt = False,
+    log: Annotated[
+        bool, typer.Option(help="Write episode.mcap (Foxglove); --no-log is faster.")
+    ] = True,
 ) -> None:
     """Take a pile apart from the camera: look, decide, pull, let it settle, look again (exit
     code 1 unless the goal was met with nothing unexpected moving)."""
@@ -81,8 +85,8 @@ def unload(
     folder = out or default_out_dir(spec).with_name(default_out_dir(spec).name + "_unload")
     episode = api.unload(
         spec, target, analyzer, planner, mode, max_pulls=max_pulls, accept_risk=accept_risk,
-        nudges=[nudge_of(n) for n in nudge or ()], density=density, out_dir=folder,
-        progress=say,
+        nudges=[nudge_of(n) for n in nudge or ()], density=density, out_dir=folder, log=log,
+        command="disasm unload " + " ".join(sys.argv[2:]), progress=say,
     )  # fmt: skip
     typer.echo(json.dumps(episode.to_json()) if as_json else "\n".join(lines(episode, folder)))
     if not episode.clean:
@@ -116,4 +120,7 @@ def lines(e: Episode, folder: Path) -> list[str]:
         out.append(f"  {b} would drop {', '.join(f)}")
     out.append(f"{e.sim_s:.1f} s simulated in {e.wall_s:.1f} s; folder {folder} (report.md, "
                "strip.png)")  # fmt: skip
+    if (folder / "episode.mcap").exists():
+        out.append(f"log: {folder / 'episode.mcap'} (open in Foxglove, or: disasm log "
+                   f"{folder / 'episode.mcap'})")  # fmt: skip
     return out

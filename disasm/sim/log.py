@@ -2,11 +2,13 @@
 
 Topics: `/scene` (foxglove.SceneUpdate: blocks as cubes, arm links as cylinders, all frame-locked),
 `/tf` (foxglove.FrameTransforms, every body per tick), `/camera/front` (foxglove.CompressedImage,
-JPEG), `/events` (foxglove.Log), `/disasm/outcome` (the run's result). The schema records are
-Foxglove's official JSON schemas (vendored in sim/foxglove/). The header's library field and a
-metadata record `manifest` name the versions that made the log; the manifest also holds seed,
-command and parameters. Sim time is the log time, so playback is deterministic. Reading is in
-log_reader.py.
+JPEG), `/events` (foxglove.Log), `/disasm/outcome` (the run's result). An unload episode's log
+adds `/camera/decision` (the frame each decision used), `/camera/decision/segments`
+(foxglove.ImageAnnotations: what was perceived on it), `/disasm/step` and `/disasm/episode`.
+The schema records are Foxglove's official JSON schemas (vendored in sim/foxglove/). The
+header's library field and a metadata record `manifest` name the versions that made the log;
+the manifest also holds seed, command and parameters. Sim time is the log time, so playback is
+deterministic. Reading is in log_reader.py.
 """
 
 from __future__ import annotations
@@ -29,6 +31,14 @@ TOPICS = {
     "/events": "foxglove.Log",
     "/disasm/outcome": "disasm.Outcome",
 }
+# an unload episode's log has these too (`disasm unload`): the frame each decision used, the
+# segments perceived on it, each step, and the episode's result
+EPISODE_TOPICS = {
+    "/camera/decision": "foxglove.CompressedImage",
+    "/camera/decision/segments": "foxglove.ImageAnnotations",
+    "/disasm/step": "disasm.Step",
+    "/disasm/episode": "disasm.Episode",
+}
 LEVELS = {"debug": 1, "info": 2, "warning": 3, "error": 4, "fatal": 5}
 
 FOXGLOVE_SCHEMAS = "sim/foxglove"  # Foxglove's official JSON schemas, vendored (SOURCE.md there)
@@ -49,15 +59,41 @@ _OUTCOME = {
 }  # fmt: skip
 
 
+_STEP = {
+    "type": "object", "title": "disasm.Step",
+    "description": "One pull of an unload episode, as in episode.json's steps",
+    "required": ["block", "predicted", "moved", "seen", "replanned"],
+    "properties": {
+        "block": {"type": "string"}, "predicted": {"type": "array", "items": {"type": "string"}},
+        "moved": {"type": "array", "items": {"type": "string"}},
+        "seen": {"type": "array", "items": {"type": "string"}}, "replanned": {"type": "boolean"},
+    },
+}  # fmt: skip
+_EPISODE = {
+    "type": "object", "title": "disasm.Episode",
+    "description": "An unload episode's result, as in its episode.json",
+    "required": ["schema_version", "scene", "target", "analyzer", "steps", "pulled",
+                 "remaining", "stop"],
+    "properties": {
+        "schema_version": {"type": "integer"}, "scene": {"type": "string"},
+        "target": {"type": ["string", "null"]}, "analyzer": {"type": "string"},
+        "steps": {"type": "array"}, "pulled": {"type": "array", "items": {"type": "string"}},
+        "remaining": {"type": "array", "items": {"type": "string"}},
+        "stop": {"enum": ["done", "no safe block", "max pulls", "target gone"]},
+    },
+}  # fmt: skip
+
+
 def _foxglove_schema(name: str) -> dict[str, Any]:
     path = resources.files("disasm").joinpath(FOXGLOVE_SCHEMAS, f"{name}.json")
     return json.loads(path.read_text(encoding="utf-8"))
 
 
 SCHEMAS: dict[str, dict[str, Any]] = {
-    **{name: _foxglove_schema(name) for name in TOPICS.values() if name.startswith("foxglove.")},
-    "disasm.Outcome": _OUTCOME,
-}
+    **{name: _foxglove_schema(name) for name in {*TOPICS.values(), *EPISODE_TOPICS.values()}
+       if name.startswith("foxglove.")},
+    "disasm.Outcome": _OUTCOME, "disasm.Step": _STEP, "disasm.Episode": _EPISODE,
+}  # fmt: skip
 
 
 def stamp(seconds: float) -> dict[str, int]:
@@ -68,19 +104,22 @@ def stamp(seconds: float) -> dict[str, int]:
 class McapLog:
     """An open MCAP file for one run; `close()` (or the context manager) finishes it."""
 
-    def __init__(self, path: Path, manifest: dict[str, Any]):
+    def __init__(self, path: Path, manifest: dict[str, Any], episode: bool = False):
         self.path = Path(path)
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
         self._writer = Writer(self._file, compression=CompressionType.ZSTD)
         self._writer.start(profile="", library=version_text())
         self._channels: dict[str, int] = {}
-        for topic, schema in TOPICS.items():
-            sid = self._writer.register_schema(
-                name=schema, encoding="jsonschema", data=json.dumps(SCHEMAS[schema]).encode()
-            )
-            self._channels[topic] = self._writer.register_channel(topic, "json", sid)
+        topics = {**TOPICS, **EPISODE_TOPICS} if episode else TOPICS
+        schema_ids: dict[str, int] = {}
+        for topic, schema in topics.items():
+            if schema not in schema_ids:
+                schema_ids[schema] = self._writer.register_schema(
+                    name=schema, encoding="jsonschema", data=json.dumps(SCHEMAS[schema]).encode()
+                )
+            self._channels[topic] = self._writer.register_channel(topic, "json", schema_ids[schema])
         self._writer.add_metadata("manifest", {k: json.dumps(v) for k, v in manifest.items()})
-        self.counts = dict.fromkeys(TOPICS, 0)
+        self.counts = dict.fromkeys(topics, 0)
         self.closed = False
 
     def write(self, topic: str, time_s: float, message: dict[str, Any]) -> None:
@@ -97,8 +136,8 @@ class McapLog:
             "name": "disasm", "file": "", "line": 0,
         })  # fmt: skip
 
-    def image(self, time_s: float, jpeg: bytes) -> None:
-        self.write("/camera/front", time_s, {
+    def image(self, time_s: float, jpeg: bytes, topic: str = "/camera/front") -> None:
+        self.write(topic, time_s, {
             "timestamp": stamp(time_s), "frame_id": "camera/front",
             "data": base64.b64encode(jpeg).decode(), "format": "jpeg",
         })  # fmt: skip

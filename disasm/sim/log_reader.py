@@ -30,7 +30,7 @@ class LogSummary:
     start_s: float
     end_s: float
     manifest: dict[str, Any]
-    outcome: dict[str, Any] | None
+    outcome: dict[str, Any] | None  # a run's (`simulate`), or an unload episode's
     events: tuple[tuple[float, str], ...]
     # what could not be decoded: one line each, e.g. "/events: protobuf messages (disasm log
     # reads JSON)"; channels and counts are still listed for any MCAP
@@ -45,11 +45,17 @@ class LogSummary:
         }  # fmt: skip
 
     @property
+    def episode(self) -> bool:
+        return self.outcome is not None and "stop" in self.outcome
+
+    @property
     def verdict(self) -> str | None:
         """The outcome in words; None for a log with no outcome."""
         o = self.outcome
         if o is None:
             return None
+        if self.episode:
+            return f"{o['stop']}; {'clean' if o.get('clean') else 'something moved unexpectedly'}"
         if o.get("interrupted"):
             return "interrupted before its end"
         if o.get("error"):
@@ -57,7 +63,11 @@ class LogSummary:
         return "collapsed" if o.get("collapsed") else "nothing else moved"
 
 
-READ_TOPICS = ("/disasm/outcome", "/events")  # the topics whose messages the summary decodes
+READ_TOPICS = (
+    "/disasm/outcome",
+    "/disasm/episode",
+    "/events",
+)  # the topics whose messages the summary decodes
 
 
 MAGIC = b"\x89MCAP0\r\n"  # an MCAP file starts and ends with it
@@ -115,7 +125,7 @@ def read_log(path: Path) -> LogSummary:
             outcome, events = None, []
             for _, channel, message in reader.iter_messages(topics=readable):
                 doc = json.loads(message.data)
-                if channel.topic == "/disasm/outcome":
+                if channel.topic in ("/disasm/outcome", "/disasm/episode"):
                     outcome = doc
                 else:
                     events.append((message.log_time / 1e9, doc["message"]))

@@ -9,21 +9,25 @@ camera's changes decide whether to replan, the world's decide whether the episod
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 from ..perception.blocks import Calibration
 from ..planning import Planner
-from ..provenance import SCHEMA_VERSION
+from ..provenance import SCHEMA_VERSION, manifest
 from ..reasoning import Analyzer
 from ..relations import Pile
-from ..scene import DEFAULT_DENSITY, Scene
+from ..scene import DEFAULT_DENSITY, Block, Scene
+from ..sim.drive import drive, drive_to_park
 from ..sim.params import DEFAULT, SimParams
 from ..sim.runner import start_world
 from ..sim.world import World
 from .decide import Decider, Decision
+from .log import EpisodeLog
 from .look import Eye, Look, changes
 
 STOPS = ("done", "no safe block", "max pulls", "target gone")
@@ -47,6 +51,7 @@ class Step:
     replanned: bool  # the decision was made on a new plan, not the one being followed
     risk: bool = False  # pulled with --accept-risk although something was predicted to fall
     nudged: str = ""  # what the --nudge hook did after this pull
+    drove_m: float = 0.0  # how far the platform drove for it (arm mode: there and back)
 
     def to_json(self) -> dict[str, Any]:
         doc = {"block": self.block, "predicted": list(self.predicted), "moved": list(self.moved),
@@ -55,6 +60,8 @@ class Step:
             doc["risk"] = True
         if self.nudged:
             doc["nudged"] = self.nudged
+        if self.drove_m:
+            doc["drove_m"] = self.drove_m
         return doc
 
 
@@ -108,6 +115,8 @@ class Settings:
     density: float = DEFAULT_DENSITY
     params: SimParams = DEFAULT
     max_calls: int | None = 200_000
+    log: Path | None = None  # the episode's MCAP file; None: no log
+    command: str = ""  # what started it, for the log's manifest
 
 
 def unload(scene: Scene, settings: Settings,
@@ -120,37 +129,61 @@ def unload(scene: Scene, settings: Settings,
     world, _ = start_world(scene, s.params, arm=s.mode == "arm")
     world.check_at_rest()
     eye = Eye(world, s.density, scene.depth)
+    log = EpisodeLog(s.log, _manifest(scene, s), world, eye.calibration) if s.log else None
     decider = Decider(s.analyzer, s.planner, s.target, s.accept_risk, s.max_calls)
     steps: list[Step] = []
     looks: list[Look] = []
+    episode = None
     try:
         seen = eye.look({b.name: b for b in scene.blocks})
-        surprised, stop, blocked = False, "done", {}
+        surprised: tuple[str, ...] = ()
+        stop, blocked = "done", {}
         while True:
             stop = _goal_met(seen, s.target, steps)
             if stop or (s.max_pulls is not None and len(steps) >= s.max_pulls):
                 stop = stop or "max pulls"
                 break
-            decision = decider.next(Pile.of(seen.relations), surprised)
+            decision = decider.next(Pile.of(seen.relations), bool(surprised))
+            if log:
+                log.decision(seen, decision.block, surprised)
             if decision.block is None:
                 stop, blocked = "no safe block", decision.blocked_by
+                world.note(f"no safe block: left {', '.join(sorted(seen.blocks))}", "warning")
                 break
+            world.note(f"decided: pull {decision.block}" + (", replanned" if decision.replanned
+                       else "") + (" (risk accepted)" if decision.risk else ""))  # fmt: skip
             say(f"[{len(steps) + 1}] pulling {decision.block}"
                 + (" (replanned)" if decision.replanned else ""))  # fmt: skip
             looks.append(seen)
-            step, seen = _pull(world, eye, seen, decision, s, len(steps) + 1)
+            step, seen, surprised = _pull(world, eye, seen, decision, s, len(steps) + 1)
             steps.append(step)
-            surprised = bool(step.seen)
+            if log:
+                log.step(step.to_json())
             if step.seen:
                 say(f"    saw: {'; '.join(step.seen)}")
+                world.note(f"the camera saw: {'; '.join(step.seen)}", "warning")
         looks.append(seen)
+        episode = Episode(
+            scene=scene.name, target=s.target, analyzer=s.analyzer_name, planner=s.planner_name,
+            mode=s.mode, steps=tuple(steps),
+            remaining=tuple(sorted(seen.blocks, key=_scene_order(scene))), stop=stop,
+            blocked_by=blocked, sim_s=world.time, wall_s=time.perf_counter() - start,
+            looks=tuple(looks), calibration=eye.calibration,
+        )  # fmt: skip
+        if log:
+            log.finish(episode.to_json())
     finally:
         eye.close()
-    return Episode(scene=scene.name, target=s.target, analyzer=s.analyzer_name,
-                   planner=s.planner_name, mode=s.mode, steps=tuple(steps),
-                   remaining=tuple(sorted(seen.blocks, key=_scene_order(scene))), stop=stop,
-                   blocked_by=blocked, sim_s=world.time, wall_s=time.perf_counter() - start,
-                   looks=tuple(looks), calibration=eye.calibration)  # fmt: skip
+        if log and episode is None:
+            log.abandon()  # cut off: `disasm log` says so, nothing passes for a finished log
+    assert episode is not None
+    return episode
+
+
+def _manifest(scene: Scene, s: Settings) -> dict[str, Any]:
+    return manifest(s.command or " ".join(sys.argv), scene=scene.name, scene_file=scene.source,
+                    mode=s.mode, target=s.target, analyzer=s.analyzer_name,
+                    planner=s.planner_name, params=s.params.manifest())  # fmt: skip
 
 
 def _goal_met(seen: Look, target: str | None, steps: list[Step]) -> str:
@@ -162,26 +195,49 @@ def _goal_met(seen: Look, target: str | None, steps: list[Step]) -> str:
 
 
 def _pull(world: World, eye: Eye, before: Look, decision: Decision, s: Settings, k: int
-          ) -> tuple[Step, Look]:  # fmt: skip
+          ) -> tuple[Step, Look, tuple[str, ...]]:  # fmt: skip
+    """One pull; the step, the look after it, and the names the camera saw change."""
     block = decision.block
     assert block is not None
     body = block_at(world, before.blocks[block])
     poses = world.poses()
+    drove = 0.0
     if s.mode == "vanish":
         world.vanish(body)
     else:
-        world.pull(body)
+        seen_scene = _seen_scene(world.scene, before)
+        plan = world.arm.plan_pull(seen_scene, seen_scene.block(block))
+        drove += drive(world, plan.base, plan.waypoints[0].q).distance_m
+        world.pull(body, plan=plan)
     world.settle(world.params.settle_max_s, world.params.settle_min_s)
     moved = world.motion_since(poses).moved
+    if s.mode == "arm":  # out of the camera's view before it looks again
+        drove += drive_to_park(world).distance_m
     nudged = ""
+    if moved:
+        world.note(f"after {block}: moved {', '.join(moved)}", "warning")
     for n in s.nudges:
         if n.after == k and n.block in world.present():
             nudged = nudge(world, n)
+            world.note(f"nudge (test hook): {nudged}", "warning")
     expected = {n: b for n, b in before.blocks.items() if n != block}
     after = eye.look(expected)
-    seen = tuple(changes(before, after, block, world.params.moved_m))
-    step = Step(block, decision.predicted, moved, seen, decision.replanned, decision.risk, nudged)
-    return step, after
+    seen = changes(before, after, block, world.params.moved_m)
+    words = tuple(w for _, w in seen)
+    step = Step(block, decision.predicted, moved, words, decision.replanned, decision.risk, nudged,
+                round(drove, 3))  # fmt: skip
+    return step, after, tuple(sorted({n for n, _ in seen}))
+
+
+def _seen_scene(scene: Scene, look: Look) -> Scene:
+    """The pile as the camera saw it, for the arm's planner (where to put the cup, what to
+    keep clear of); sizes and masses by name from the scene where it names the block."""
+    known = {b.name: b for b in scene.blocks}
+    blocks = []
+    for name, s in look.blocks.items():
+        mass = known[name].mass if name in known else 1.0
+        blocks.append(Block(name, s.x, s.z, s.w, s.h, mass, s.color))
+    return replace(scene, blocks=tuple(blocks))
 
 
 def block_at(world: World, seen: Any) -> str:

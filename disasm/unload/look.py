@@ -93,20 +93,22 @@ class Eye:
         return relations_from_bitmap(bitmap, masses, scene.tolerance_px, scene.friction)
 
 
-def changes(before: Look, after: Look, pulled: str, moved_m: float) -> list[str]:
-    """What the camera saw change that pulling `pulled` alone would not change, in words."""
+def changes(before: Look, after: Look, pulled: str, moved_m: float) -> list[tuple[str, str]]:
+    """What the camera saw change that pulling `pulled` alone would not change: (the block's
+    name, what happened to it in words)."""
     out = []
     if pulled in after.blocks:
-        out.append(f"{pulled} is still there")
-    out += [f"{n} is gone" for n in after.missing if n != pulled]
+        out.append((pulled, f"{pulled} is still there"))
+    out += [(n, f"{n} is gone") for n in after.missing if n != pulled]
     for n in after.new:
         s = after.blocks[n]
-        out.append(f"something new ({n}) at x = {(s.x + s.right) / 2:.2f} m, z = {s.z:.2f} m")
+        where = f"x = {(s.x + s.right) / 2:.2f} m, z = {s.z:.2f} m"
+        out.append((n, f"something new ({n}) at {where}"))
     for n, s in after.blocks.items():
         if n in before.blocks and n != pulled:
             shift = _shift(before.blocks[n], s)
             if shift > moved_m:
-                out.append(f"{n} moved {shift * 100:.1f} cm")
+                out.append((n, f"{n} moved {shift * 100:.1f} cm"))
     return out
 
 

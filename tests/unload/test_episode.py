@@ -93,3 +93,40 @@ def test_bad_unload_options_get_one_clear_line(args, message, tmp_path):
     result = runner.invoke(app, ["unload", "c2", "--out", str(tmp_path), *args])
     assert result.exit_code == 2
     assert result.stderr.splitlines()[0].startswith(message) and "Traceback" not in result.output
+
+
+def test_the_episode_log_holds_every_decision_and_is_valid_for_foxglove(tmp_path):
+    from jsonschema import Draft202012Validator
+
+    from disasm.sim.log import EPISODE_TOPICS, SCHEMAS, TOPICS
+
+    from ..sim.test_foxglove import read_all
+
+    api.unload(load_scene("c2"), "b2", nudges=[Nudge("b13", -0.05)], out_dir=tmp_path)
+    schemas, messages, _ = read_all(tmp_path / "episode.mcap")
+    for topic, schema_name in {**TOPICS, **EPISODE_TOPICS}.items():
+        assert json.loads(schemas[schema_name]) == SCHEMAS[schema_name]
+        validator = Draft202012Validator(SCHEMAS[schema_name])
+        for doc in messages.get(topic, []):
+            errors = sorted(validator.iter_errors(doc), key=str)
+            assert not errors, f"{topic}: {errors[0].message} at {list(errors[0].path)}"
+    assert len(messages["/camera/decision"]) == len(messages["/disasm/step"]) == 4
+    second = messages["/camera/decision/segments"][1]  # the look after the nudge
+    red = [p for p in second["points"] if p["outline_color"]["g"] < 0.5]
+    assert len(red) == 1  # b13, outlined in red where the camera saw it moved
+    assert min(p["x"] for p in red[0]["points"]) == pytest.approx(
+        (0.88 - 0.05 + 0.3) * 500, abs=1.5)  # its left edge, 5 cm left: C2's camera, 500 px/m
+    (episode,) = messages["/disasm/episode"]
+    assert episode == json.loads((tmp_path / "episode.json").read_text())
+    logged = runner.invoke(app, ["log", str(tmp_path / "episode.mcap")])
+    assert logged.exit_code == 0, logged.output
+    assert "episode: done; something moved unexpectedly" in logged.stdout
+    assert "nudge (test hook): b13 shifted -5.0 cm" in logged.stdout
+
+
+@pytest.mark.slow
+def test_the_arm_gets_c2s_b2_out_driving_between_pulls_with_nothing_else_moving():
+    episode = api.unload(load_scene("c2"), "b2", mode="arm")
+    assert episode.pulled == ("b6", "b7", "b5", "b2") and episode.clean
+    # the platform drove there and back (out of the camera's view) for every pull
+    assert all(s.drove_m > 1.0 for s in episode.steps)
