@@ -5,7 +5,8 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
-.PHONY: setup lock demo test test-fast test-core test-matrix bench benchmark lint format clean
+.PHONY: setup lock demo test test-fast test-core test-matrix bench benchmark unload-benchmark lint \
+	format clean
 
 setup: $(STAMP)
 
@@ -54,6 +55,7 @@ bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_evaluate.py
 	$(BIN)/python bench/bench_planners.py
 	$(BIN)/python bench/bench_statics.py
+	$(BIN)/python bench/bench_unload.py
 
 # The analyzers on 200 random piles nobody tuned for (seed 0): about 15 minutes on 2 cores.
 BENCHMARK := runs/benchmark
@@ -62,6 +64,16 @@ benchmark: setup  ## all six analyzers against simulation on 200 random piles
 	$(BIN)/disasm evaluate '$(BENCHMARK)/piles/*.yaml' \
 		--analyzer qs,qs+,lp,lp-nominal,lp-maxset,lp-maxset-nominal \
 		--mode vanish --geometry --pd-budget 2000 --out $(BENCHMARK)/evaluation
+
+# The closed loop: 50 random piles unloaded whole from the camera (vanish mode) by qs, qs+, lp and
+# the baseline that pulls the highest block without reasoning; then C1-C3 with the arm.
+UNLOAD_BENCHMARK := runs/unload-benchmark
+unload-benchmark: setup  ## unload 50 random piles (vanish) and C1-C3 (arm) with each analyzer
+	$(BIN)/disasm generate --n 50 --seed 0 --blocks 8..20 --out $(UNLOAD_BENCHMARK)/piles
+	$(BIN)/disasm unload '$(UNLOAD_BENCHMARK)/piles/*.yaml' --analyzer qs,qs+,lp,none \
+		--mode vanish --max-calls 20000 --out $(UNLOAD_BENCHMARK)/vanish
+	$(BIN)/disasm unload all-configs --analyzer qs,qs+,lp,none --mode arm --max-calls 20000 \
+		--out $(UNLOAD_BENCHMARK)/arm
 
 lint: setup  ## ruff (style) and mypy (types; a `# type: ignore` that hides nothing fails too)
 	$(BIN)/ruff check disasm tests bench examples

@@ -193,6 +193,7 @@ def evaluate(
 def unload(
     scene: Scene, target: str | None = None, analyzer: str | Analyzer = "lp",
     planner: str = "pd", mode: str = "vanish", *, max_pulls: int | None = None,
+    max_calls: int | None = 200_000,
     accept_risk: bool = False, nudges: Sequence[Nudge] = (), density: float | None = None,
     out_dir: Path | None = None, log: bool = True, params: SimParams | None = None,
     command: str = "", progress: Callable[[str], None] | None = None,
@@ -206,6 +207,7 @@ def unload(
         analyzer, planner: as for `plan`; they reason on what the camera sees.
         mode: `"vanish"` or `"arm"`, as for `simulate`.
         max_pulls: stop after this many pulls.
+        max_calls: analyzer calls each search may make (`Episode.exhausted` says if one ran out).
         accept_risk: when no block is safe, pull the one with the smallest predicted fall set.
         nudges: test hooks that shift a block between two steps (`disasm.unload.Nudge`).
         density: kg/m^3 for blocks the camera finds that the scene does not name.
@@ -234,7 +236,7 @@ def unload(
     settings = Settings(
         analyzer=_analyzer(analyzer), planner=get_planner(planner, "planner"),
         analyzer_name=analyzer if isinstance(analyzer, str) else type(analyzer).__name__,
-        planner_name=planner, target=target, mode=mode, max_pulls=max_pulls,
+        planner_name=planner, target=target, mode=mode, max_pulls=max_pulls, max_calls=max_calls,
         accept_risk=accept_risk, nudges=tuple(nudges), density=density or DEFAULT_DENSITY,
         params=params or DEFAULT, command=command,
         log=out_dir / "episode.mcap" if out_dir is not None and log else None,
@@ -250,3 +252,32 @@ def unload(
 
         write_episode(episode, out_dir)
     return episode
+
+
+def unload_benchmark(
+    scenes: Sequence[Scene], analyzers: str | Sequence[str] = ("qs", "qs+", "lp", "none"),
+    mode: str = "vanish", *, workers: int | None = None, max_calls: int = 20_000,
+    out_dir: Path | None = None, command: str = "", on_done: Callable[[Any], None] | None = None,
+) -> list[Any]:  # fmt: skip
+    """Unload every scene with every analyzer (closed loop, no nudges) and count how it went.
+
+    Returns:
+        One `experiment.unloading.Row` per analyzer: piles unloaded with no collapse, blocks
+        lost to collapses, pulls, replans, stops for lack of a safe block, wall time.
+    """
+    from .experiment import default_workers
+    from .experiment.unloading import UNLOAD_BENCHMARK_FILES
+    from .experiment.unloading import unload_benchmark as run
+    from .reasoning import get_analyzers
+
+    check_mode(mode)
+    names = (
+        [a.strip() for a in analyzers.split(",")] if isinstance(analyzers, str) else list(analyzers)
+    )
+    get_analyzers(names, "analyzer")
+    if out_dir is not None:
+        from .sim.runner import prepare_out_dir
+
+        prepare_out_dir(out_dir, UNLOAD_BENCHMARK_FILES)
+    return run(scenes, names, mode, workers=workers or default_workers(), max_calls=max_calls,
+               out_dir=out_dir, command=command, on_done=on_done)  # fmt: skip

@@ -23,6 +23,7 @@ ANALYZERS = (
     "lp-nominal",
     "lp-maxset",
     "lp-maxset-nominal",
+    "none",
 )  # as reasoning.ANALYZERS (tested)
 PLANNERS = ("pd", "optimal")
 MODES = ("arm", "vanish")
@@ -69,7 +70,8 @@ AnalyzerOpt = Annotated[
         help="Stability analyzer: qs (the paper), qs-literal, qs+ (QS with more rules), "
         "lp (rigid-block statics with a margin; what falls is the collapse mechanism), "
         "lp-nominal (the same, no margin), lp-maxset and lp-maxset-nominal (the same "
-        "statics; what falls is all but the largest set that can stand).",
+        "statics; what falls is all but the largest set that can stand), none (no reasoning: "
+        "every block is safe; the baseline).",
         autocompletion=_completing(*ANALYZERS),
     ),
 ]

@@ -11,11 +11,13 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from ..errors import EXIT_NO, InputError, Problem
+from ..provenance import SCHEMA_VERSION
 from ..scene import DEFAULT_DENSITY
 from . import options as o
-from .output import command, say
+from .output import command, echo_lines, progress, say
 
 if TYPE_CHECKING:
+    from ..scene import Scene
     from ..unload import Episode, Nudge
 
 NUDGE = r"\s*([A-Za-z][\w\-]*)\s*:\s*([-+]?[\d.]+(?:[eE][-+]?\d+)?)\s*(?:@\s*(\d+))?\s*"
@@ -23,7 +25,14 @@ NUDGE = r"\s*([A-Za-z][\w\-]*)\s*:\s*([-+]?[\d.]+(?:[eE][-+]?\d+)?)\s*(?:@\s*(\d
 
 @command(interrupted="interrupted; nothing was written as finished")
 def unload(
-    scene: o.SceneArg,
+    scenes: Annotated[
+        list[str],
+        typer.Argument(
+            help="A scene file or bundled scene; several (files, globs, all-configs) "
+            "with several analyzers make a benchmark table.",
+            show_default=False,
+        ),
+    ],
     target: Annotated[
         str | None,
         typer.Option(
@@ -71,26 +80,64 @@ def unload(
         ),
     ] = None,
     as_json: o.JsonOpt = False,
+    workers: o.WorkersOpt = None,
+    max_calls: Annotated[
+        int, typer.Option(help="Analyzer calls each search may make.", min=1)
+    ] = 200_000,
     log: Annotated[
         bool, typer.Option(help="Write episode.mcap (Foxglove); --no-log is faster.")
     ] = True,
 ) -> None:
     """Take a pile apart from the camera: look, decide, pull, let it settle, look again (exit
     code 1 unless the goal was met with nothing unexpected moving)."""
+    from ..experiment.suite import resolve_suite
+
+    _, specs = resolve_suite(scenes)
+    if len(specs) > 1 or "," in analyzer:
+        if target or nudge:
+            why = "a benchmark (several scenes or analyzers) unloads every pile whole, undisturbed"
+            raise InputError([Problem("--target/--nudge", "", why)])
+        benchmark(specs, analyzer, mode, out, as_json, workers, max_calls)
+        return
+    episode(specs[0], target, analyzer, planner, mode, max_pulls, accept_risk, nudge, density,
+            out, as_json, max_calls, log)  # fmt: skip
+
+
+def episode(spec: Scene, target: str | None, analyzer: str, planner: str, mode: str,
+            max_pulls: int | None, accept_risk: bool, nudge: list[str] | None, density: float,
+            out: Path | None, as_json: bool, max_calls: int, log: bool) -> None:  # fmt: skip
     from .. import api
-    from ..scene_file import load_scene
     from ..sim.runner import default_out_dir
 
-    spec = load_scene(scene)
     folder = out or default_out_dir(spec).with_name(default_out_dir(spec).name + "_unload")
-    episode = api.unload(
-        spec, target, analyzer, planner, mode, max_pulls=max_pulls, accept_risk=accept_risk,
-        nudges=[nudge_of(n) for n in nudge or ()], density=density, out_dir=folder, log=log,
-        command="disasm unload " + " ".join(sys.argv[2:]), progress=say,
+    result = api.unload(
+        spec, target, analyzer, planner, mode, max_pulls=max_pulls, max_calls=max_calls,
+        accept_risk=accept_risk, nudges=[nudge_of(n) for n in nudge or ()], density=density,
+        out_dir=folder, log=log, command="disasm unload " + " ".join(sys.argv[2:]), progress=say,
     )  # fmt: skip
-    typer.echo(json.dumps(episode.to_json()) if as_json else "\n".join(lines(episode, folder)))
-    if not episode.clean:
+    typer.echo(json.dumps(result.to_json()) if as_json else "\n".join(lines(result, folder)))
+    if not result.clean:
         raise typer.Exit(EXIT_NO)
+
+
+def benchmark(specs: list[Scene], analyzers: str, mode: str, out: Path | None, as_json: bool,
+              workers: int | None, max_calls: int) -> None:  # fmt: skip
+    from .. import api
+    from ..experiment.unloading import table
+
+    names = [a.strip() for a in analyzers.split(",")]
+    with progress(len(specs) * len(names), "unloading") as bar:
+        rows = api.unload_benchmark(
+            specs, names, mode, workers=workers, max_calls=max_calls, out_dir=out,
+            command="disasm unload " + " ".join(sys.argv[2:]), on_done=lambda _: bar.update(1),
+        )  # fmt: skip
+    if as_json:
+        typer.echo(json.dumps({"schema_version": SCHEMA_VERSION, "mode": mode,
+                               "rows": [vars(r) for r in rows]}))  # fmt: skip
+    else:
+        echo_lines(table(rows))
+        if out is not None:
+            say(f"wrote {out}/summary.json, table.md, episodes/")
 
 
 def nudge_of(text: str) -> Nudge:

@@ -11,16 +11,17 @@ exists for each part.
 Tie-break, at every state: the candidates (blocks the analyzer calls safe) are tried highest
 first (the top of the block, then its bottom), then in scene order, as a person unloading a
 pile would: from the top. The first complete order found in that order is returned; where
-the pile falls apart, its parts are unloaded one after the other, the highest part first.
+the pile falls apart, the parts' orders are merged, the highest next block first.
 
 When there is none, the answer is the longest safe start found (the first of that length, in
-the same order; for separate piles, the parts' longest starts one after the other) and, for
+the same order; for separate piles, the parts' longest starts merged) and, for
 each block left there, what the analyzer predicts would fall with it: the pile cannot be
 emptied without a fall, and this is the step that blocks it.
 """
 
 from __future__ import annotations
 
+import heapq
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -107,7 +108,7 @@ Found = tuple[tuple[str, ...], bool]  # an order from a state, and whether it em
 class _Search:
     """Depth-first over states, highest first. Separate piles that stand do not feel each
     other's pulls (no analyzer sees past a contact), so a state that falls apart is solved part
-    by part, highest part first, and a part's answer is shared by every state that holds it."""
+    by part, and a part's answer is shared by every state that holds it."""
 
     pile: Pile
     counted: Counted
@@ -136,8 +137,12 @@ class _Search:
         return self.memo[state]
 
     def _parts(self, parts: list[State]) -> Found:
-        orders = [self.solve(p) for p in parts]
-        return tuple(b for order, _ in orders for b in order), all(ok for _, ok in orders)
+        """The parts' orders merged, highest next block first: any interleaving keeps each
+        part's own order, and this one keeps the tie-break across the pile."""
+        found = [self.solve(p) for p in parts]
+        rank = {b: i for i, b in enumerate(highest_first(self.pile, frozenset().union(*parts)))}
+        merged = list(heapq.merge(*(order for order, _ in found), key=rank.__getitem__))
+        return tuple(merged), all(ok for _, ok in found)
 
     def _one(self, part: State) -> Found:
         best: Found = ((), False)

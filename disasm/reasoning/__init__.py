@@ -15,6 +15,7 @@ from typing import Protocol
 
 from ..errors import InputError, Problem, pick
 from ..relations import Pile
+from .blind import Blind
 from .mechanism import LP
 from .qs import LITERAL, PAPER, QSReading, qual_stab
 from .qs_plus import QSPlus
@@ -60,6 +61,7 @@ ANALYZERS: dict[str, Analyzer] = {
     "lp-nominal": LP(name="lp-nominal", robust=False),
     "lp-maxset": MaxSetLP(),
     "lp-maxset-nominal": MaxSetLP(name="lp-maxset-nominal", robust=False),
+    "none": Blind(),  # the baseline: no reasoning, everything is safe
 }
 
 
@@ -79,6 +81,6 @@ def get_analyzers(names: str | Sequence[str], parameter: str = "analyzer") -> tu
 
 
 __all__ = [
-    "ANALYZERS", "LP", "QS", "Analyzer", "MaxSetLP", "QSPlus", "QSReading", "get_analyzer",
+    "ANALYZERS", "LP", "QS", "Analyzer", "Blind", "MaxSetLP", "QSPlus", "QSReading", "get_analyzer",
     "get_analyzers", "qual_stab",
 ]  # fmt: skip

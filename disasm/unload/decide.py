@@ -41,6 +41,7 @@ class Decider:
     _stuck: UnloadPlan | None = None  # where that order ends, when it cannot empty the pile
     _sequence: tuple[str, ...] | None = None  # the target's sequence planned last
     _decided: int = 0
+    exhausted: bool = False  # a search ran out of its call budget: "no safe block" may be wrong
 
     def next(self, pile: Pile, surprised: bool) -> Decision:
         """The next pull from `pile` (what was seen); `surprised`: it is not what was expected."""
@@ -51,6 +52,7 @@ class Decider:
         if replan:
             plan = unload_order(pile, self.analyzer, self.max_calls)
             self._order, self._stuck = plan.order, None if plan.complete else plan
+            self.exhausted |= plan.exhausted
         replanned = replan and self._decided > 1
         order = self._order or ()
         if order:
@@ -63,6 +65,7 @@ class Decider:
         target = self.target
         assert target is not None
         plan = self.planner(target, pile, self.analyzer, max_calls=self.max_calls)
+        self.exhausted |= plan.exhausted
         if plan.sequence is None:
             return self._no_safe_block(pile, {target: plan.falls}, False, only=target)
         expected = self._sequence[1:] if self._sequence else None

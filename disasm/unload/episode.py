@@ -80,6 +80,7 @@ class Episode:
     wall_s: float
     looks: tuple[Look, ...] = field(repr=False, default=())  # before each step, and the last
     calibration: Calibration | None = field(repr=False, default=None)  # the camera's
+    exhausted: bool = False  # a search ran out of analyzer calls on the way
 
     @property
     def pulled(self) -> tuple[str, ...]:
@@ -97,7 +98,8 @@ class Episode:
             "steps": [s.to_json() for s in self.steps], "pulled": list(self.pulled),
             "remaining": list(self.remaining), "stop": self.stop,
             "blocked_by": {b: list(f) for b, f in self.blocked_by.items()},
-            "clean": self.clean, "sim_s": round(self.sim_s, 3), "wall_s": round(self.wall_s, 3),
+            "clean": self.clean, "exhausted": self.exhausted, "sim_s": round(self.sim_s, 3),
+            "wall_s": round(self.wall_s, 3),
         }  # fmt: skip
 
 
@@ -168,7 +170,7 @@ def unload(scene: Scene, settings: Settings,
             mode=s.mode, steps=tuple(steps),
             remaining=tuple(sorted(seen.blocks, key=_scene_order(scene))), stop=stop,
             blocked_by=blocked, sim_s=world.time, wall_s=time.perf_counter() - start,
-            looks=tuple(looks), calibration=eye.calibration,
+            looks=tuple(looks), calibration=eye.calibration, exhausted=decider.exhausted,
         )  # fmt: skip
         if log:
             log.finish(episode.to_json())

@@ -1,4 +1,4 @@
-"""An episode's MCAP log: the world as `simulate` logs it (scene, transforms, video, events), and
+"""An episode's MCAP log: the world as `simulate` logs it (scene, transforms, events), and
 per decision the frame it used, the segments perceived on it (Foxglove ImageAnnotations: each
 block's outline and name, the block chosen in white, what moved unexpectedly in red), the step
 (decision, predicted fall set, what moved) and, last, the episode itself."""
@@ -27,7 +27,8 @@ class EpisodeLog:
     def __init__(self, path: Path, manifest: dict[str, Any], world: World, cal: Calibration):
         self.world, self.cal = world, cal
         self.mcap = McapLog(path, manifest, episode=True)
-        self.recorder = Recorder(world, self.mcap, images=True)
+        # no video: the frames that matter are the decisions'; the 3D scene shows the drive
+        self.recorder = Recorder(world, self.mcap, images=False)
         world.on_step = self.recorder
 
     def decision(self, look: Look, chosen: str | None, surprised: tuple[str, ...]) -> None:

@@ -14,10 +14,13 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+import cv2
+import mujoco
 import numpy as np
 
 from ..bitmap import GROUND_LABEL, LabelBitmap
 from ..perception.blocks import Calibration, SeenBlock, see
+from ..perception.segment import BACKGROUND_V, seam_px
 from ..perception.track import Box, track
 from ..relations import Relations, relations_from_bitmap
 from ..scene import Scene
@@ -50,6 +53,10 @@ class Eye:
         self.view: FrontView = front_view(scene, world.params)
         self.calibration = Calibration(self.view.px_per_m, self.view.x_left, self.view.z_top)
         self.renderer = open_renderer(world.model, self.view.width_px, self.view.height_px)
+        # shadows cost 3x the render and change C1-C3's pixels by one grey level at most, their
+        # segments not at all (measured): the eye renders without them
+        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+        self.margin_px = scene.tolerance_px + seam_px(self.view.px_per_m) + 4
         self.masses = {b.name: b.mass for b in scene.blocks}
         self.density, self.depth = density, depth
         self.news = 0
@@ -63,7 +70,10 @@ class Eye:
 
     def look(self, previous: Mapping[str, Box]) -> Look:
         rgb = self.render()
-        segments, seen = see(rgb, self.calibration)
+        r0, r1, c0, c1 = self._crop(rgb)
+        v = self.view
+        window = Calibration(v.px_per_m, v.x_left + c0 / v.px_per_m, v.z_top - r0 / v.px_per_m)
+        segments, seen = see(rgb[r0:r1, c0:c1], window)
         tracked = track(previous, seen)
         names = dict(tracked.names)
         new = []
@@ -73,22 +83,36 @@ class Eye:
             new.append(names[s.label])
             self.masses[names[s.label]] = self.density * s.w * s.h * self.depth
         blocks = {names[s.label]: s for s in seen}
-        relations = self._relations(segments, names)
+        relations = self._relations(segments, names, window)
         return Look(rgb, blocks, tracked.missing, tuple(new), relations)
 
-    def _relations(self, segments: np.ndarray, names: dict[int, str]) -> Relations:
+    def _crop(self, rgb: np.ndarray) -> tuple[int, int, int, int]:
+        """Rows and columns of what is not background, with a margin and the ground below:
+        segmenting the black around the pile is most of the work otherwise."""
+        bright = cv2.max(cv2.max(rgb[:, :, 0], rgb[:, :, 1]), rgb[:, :, 2]) > BACKGROUND_V
+        x, y, w, h = cv2.boundingRect(bright.astype(np.uint8))
+        m, rows, cols = self.margin_px, bright.shape[0], bright.shape[1]
+        ground = self._ground_row()
+        return max(0, y - m), min(rows, max(y + h, ground) + m), max(0, x - m), min(cols, x + w + m)
+
+    def _ground_row(self) -> int:
+        """The first image row below z = 0."""
+        return math.floor(self.view.z_top * self.view.px_per_m + 0.5)
+
+    def _relations(self, segments: np.ndarray, names: dict[int, str], window: Calibration
+                   ) -> Relations:  # fmt: skip
         scene: Scene = self.world.scene
         order = [n for n in scene.names if n in names.values()]
         order += sorted(n for n in names.values() if n not in scene.names)
         labels = np.zeros(segments.shape, np.int32)
         for label, name in names.items():
             labels[segments == label] = order.index(name) + 1
-        v = self.view
-        ground = math.floor(v.z_top * v.px_per_m + 0.5)  # rows from here down lie below z = 0
-        below = labels[ground:, :]
+        ppm = window.px_per_m
+        ground = math.floor(window.z_top * ppm + 0.5)  # rows from here down lie below z = 0
+        below = labels[max(ground, 0) :, :]
         below[below == 0] = GROUND_LABEL
-        z0 = v.z_top - v.height_px / v.px_per_m
-        bitmap = LabelBitmap(labels, tuple(order), v.px_per_m, v.x_left, z0)
+        z0 = window.z_top - len(labels) / ppm
+        bitmap = LabelBitmap(labels, tuple(order), ppm, window.x_left, z0)
         masses = {n: self.masses[n] for n in order}
         return relations_from_bitmap(bitmap, masses, scene.tolerance_px, scene.friction)
 

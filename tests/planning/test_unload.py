@@ -108,3 +108,13 @@ def test_separate_piles_do_not_feel_each_others_pulls(scene):
             alone = pile.without(pile.present - part)
             for b in part:
                 assert analyzer.falls(state, b) == analyzer.falls(alone, b), (b, part)
+
+
+def test_the_blind_baseline_calls_everything_safe_and_unloads_top_down(bundled):
+    from disasm.planning import pile_dec
+
+    blind = ANALYZERS["none"]
+    pile = pile_of(bundled["c2"])
+    assert pile_dec("b2", pile, blind).sequence == ("b2",)
+    order = unload_order(pile, blind).order
+    assert order == tuple(highest_first(pile, pile.present))  # never a step back

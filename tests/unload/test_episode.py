@@ -115,7 +115,8 @@ def test_the_episode_log_holds_every_decision_and_is_valid_for_foxglove(tmp_path
     red = [p for p in second["points"] if p["outline_color"]["g"] < 0.5]
     assert len(red) == 1  # b13, outlined in red where the camera saw it moved
     assert min(p["x"] for p in red[0]["points"]) == pytest.approx(
-        (0.88 - 0.05 + 0.3) * 500, abs=1.5)  # its left edge, 5 cm left: C2's camera, 500 px/m
+        (0.88 - 0.05 + 0.3) * 500, abs=1.5
+    )  # its left edge, 5 cm left: C2's camera, 500 px/m
     (episode,) = messages["/disasm/episode"]
     assert episode == json.loads((tmp_path / "episode.json").read_text())
     logged = runner.invoke(app, ["log", str(tmp_path / "episode.mcap")])
@@ -130,3 +131,23 @@ def test_the_arm_gets_c2s_b2_out_driving_between_pulls_with_nothing_else_moving(
     assert episode.pulled == ("b6", "b7", "b5", "b2") and episode.clean
     # the platform drove there and back (out of the camera's view) for every pull
     assert all(s.drove_m > 1.0 for s in episode.steps)
+
+
+def test_several_piles_and_analyzers_make_a_benchmark_table(tmp_path):
+    out = tmp_path / "bench"
+    args = ["unload", "c3", "c1", "--analyzer", "qs,none", "--out", str(out), "--workers", "2"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    assert lines[0].startswith("| analyzer | piles unloaded, no collapse | blocks lost")
+    rows = {r["analyzer"]: r for r in json.loads((out / "summary.json").read_text())["rows"]}
+    assert set(rows) == {"qs", "none"} and rows["qs"]["piles"] == 2
+    assert rows["qs"]["pulls"] == 30 and rows["qs"]["clean"] == 2  # C1 and C3: 15 blocks each
+    episode = json.loads((out / "episodes" / "c1" / "none.json").read_text())
+    assert episode["pulled"][:3] == ["b15", "b13", "b14"]  # the baseline: the highest first
+
+
+def test_a_benchmark_takes_no_target():
+    result = runner.invoke(app, ["unload", "c1", "c2", "--target", "b2"])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("--target/--nudge: a benchmark (several scenes or analyzers)")
