@@ -10,12 +10,15 @@ to the next.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import ndimage
 
+from ..bitmap import GROUND_LABEL, LabelBitmap
+from ..relations import Relations, relations_from_bitmap
 from ..scene import (
     DEFAULT_DENSITY,
     DEFAULT_DEPTH_M,
@@ -154,3 +157,20 @@ def as_scene(blocks: Sequence[SeenBlock], names: Sequence[str], settings: SceneS
 
 def _um(metres: float) -> float:
     return round(metres, 6)  # a micrometre: far below any camera's pixel, above float noise
+
+
+def relations_of_segments(
+    segments: np.ndarray, names: dict[int, str], order: Sequence[str], cal: Calibration,
+    masses: dict[str, float], tolerance_px: int, friction: float,
+) -> Relations:  # fmt: skip
+    """The relations the analyzers read, from the segments' own pixels (named by `names`, in
+    the scene order `order`); everything below z = 0 is the ground."""
+    labels = np.zeros(segments.shape, np.int32)
+    for label, name in names.items():
+        labels[segments == label] = order.index(name) + 1
+    ppm = cal.px_per_m
+    ground = math.floor(cal.z_top * ppm + 0.5)  # rows from here down lie below z = 0
+    below = labels[max(ground, 0) :, :]
+    below[below == 0] = GROUND_LABEL
+    bitmap = LabelBitmap(labels, tuple(order), ppm, cal.x_left, cal.z_top - len(labels) / ppm)
+    return relations_from_bitmap(bitmap, {n: masses[n] for n in order}, tolerance_px, friction)

@@ -302,16 +302,28 @@ def perceived_relations(scene: Scene, perception: Perception) -> Relations:
 
 
 def relations_seen(scene: Scene, params: SimParams = DEFAULT) -> Relations:
-    """The relations read from what the front camera sees; every block must have been found."""
-    perception, _ = perceive(scene, params=params)
-    if perception.missing or perception.extra:
+    """The relations read from what the front camera sees, without the scene's help: segments
+    read as blocks (`blocks.see`), named by overlap with the pile as specified
+    (`track.track`: the state the robot was told), relations from the segments' pixels. Every
+    block must have been found, and nothing else."""
+    from .blocks import Calibration, relations_of_segments, see  # blocks imports this module
+    from .track import track
+
+    image = render_front(scene, params)
+    v = image.view
+    cal = Calibration(v.px_per_m, v.x_left, v.z_top)
+    segments, seen = see(image.rgb, cal)
+    tracked = track({b.name: b for b in scene.blocks}, seen)
+    if tracked.missing or tracked.new:
         raise InputError([Problem(
             scene.source or scene.name, "",
             f"perception did not see {scene.name} as the scene has it (missing: "
-            f"{', '.join(perception.missing) or 'none'}; {len(perception.extra)} unmatched "
+            f"{', '.join(tracked.missing) or 'none'}; {len(tracked.new)} unmatched "
             f"segments); reason on the geometry instead, or see disasm perceive {scene.name}",
         )])  # fmt: skip
-    return perceived_relations(scene, perception)
+    masses = {b.name: b.mass for b in scene.blocks}
+    return relations_of_segments(segments, tracked.names, scene.names, cal, masses,
+                                 scene.tolerance_px, scene.friction)  # fmt: skip
 
 
 def oracle_iou(perception: Perception, oracle: dict[str, np.ndarray]) -> dict[str, float]:

@@ -18,11 +18,10 @@ import cv2
 import mujoco
 import numpy as np
 
-from ..bitmap import GROUND_LABEL, LabelBitmap
-from ..perception.blocks import Calibration, SeenBlock, see
+from ..perception.blocks import Calibration, SeenBlock, relations_of_segments, see
 from ..perception.segment import BACKGROUND_V, seam_px
 from ..perception.track import Box, track
-from ..relations import Relations, relations_from_bitmap
+from ..relations import Relations
 from ..scene import Scene
 from ..sim.mjcf import FRONT_CAMERA, FrontView, front_view
 from ..sim.recorder import open_renderer
@@ -104,17 +103,8 @@ class Eye:
         scene: Scene = self.world.scene
         order = [n for n in scene.names if n in names.values()]
         order += sorted(n for n in names.values() if n not in scene.names)
-        labels = np.zeros(segments.shape, np.int32)
-        for label, name in names.items():
-            labels[segments == label] = order.index(name) + 1
-        ppm = window.px_per_m
-        ground = math.floor(window.z_top * ppm + 0.5)  # rows from here down lie below z = 0
-        below = labels[max(ground, 0) :, :]
-        below[below == 0] = GROUND_LABEL
-        z0 = window.z_top - len(labels) / ppm
-        bitmap = LabelBitmap(labels, tuple(order), ppm, window.x_left, z0)
-        masses = {n: self.masses[n] for n in order}
-        return relations_from_bitmap(bitmap, masses, scene.tolerance_px, scene.friction)
+        return relations_of_segments(segments, names, order, window, self.masses,
+                                     scene.tolerance_px, scene.friction)  # fmt: skip
 
 
 def changes(before: Look, after: Look, pulled: str, moved_m: float) -> list[tuple[str, str]]:
