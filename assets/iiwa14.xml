@@ -6,8 +6,10 @@
   the base). Link masses and joint limits follow the manufacturer's data (as in
   mujoco_menagerie's kuka_iiwa_14); torque limits are the iiwa 14's.
 
-  The base is a mocap body: disasm places it (on a mobile platform, in front of the pile)
-  before each pull. Arm geoms collide with the pile (contype 2, conaffinity 1) but not with
+  The base stands on a mobile platform with a lift: three slide joints (x, y, z, in world
+  metres: each joint's ref is where the platform is built, so qpos is the base's position) under
+  stiff position servos. disasm places it in front of the pile before each pull, or drives it
+  there (`disasm unload`). Arm geoms collide with the pile (contype 2, conaffinity 1) but not with
   each other, so an arm that brushed a block would show up as a contact.
   Load it alone with the MuJoCo viewer: python -m mujoco.viewer, then mjcf=assets/iiwa14.xml
 -->
@@ -22,7 +24,13 @@
     </default>
   </default>
   <worldbody>
-    <body name="arm/base" mocap="true" childclass="arm">
+    <body name="arm/platform" childclass="arm" gravcomp="1">
+      <joint name="arm/platform_x" type="slide" axis="1 0 0" damping="0" armature="0"/>
+      <joint name="arm/platform_y" type="slide" axis="0 1 0" damping="0" armature="0"/>
+      <joint name="arm/platform_z" type="slide" axis="0 0 1" damping="0" armature="0"/>
+      <geom name="arm/platform" type="box" size="0.25 0.25 0.03" pos="0 0 -0.03" mass="100"
+            contype="0" conaffinity="0" rgba="0.35 0.35 0.4 1"/>
+    <body name="arm/base" gravcomp="1">
       <geom name="arm/base" type="cylinder" size="0.11 0.0787" pos="0 0 0.0787" mass="5"
             rgba="0.25 0.25 0.28 1"/>
       <body name="arm/link1" pos="0 0 0.1575" gravcomp="1">
@@ -60,8 +68,13 @@
         </body>
       </body>
     </body>
+    </body>
   </worldbody>
   <actuator>  <!-- ctrlrange in radians: compiler angle="degree" does not convert it -->
+    <!-- the platform: stiff enough that a pull's reaction moves it by well under a millimetre -->
+    <position name="arm/platform_x" joint="arm/platform_x" kp="1000000" kv="40000" ctrlrange="-1000 1000"/>
+    <position name="arm/platform_y" joint="arm/platform_y" kp="1000000" kv="40000" ctrlrange="-1000 1000"/>
+    <position name="arm/platform_z" joint="arm/platform_z" kp="1000000" kv="40000" ctrlrange="0 1.5"/>
     <position name="arm/joint1" joint="arm/joint1" class="arm" forcerange="-320 320" ctrlrange="-2.96706 2.96706"/>
     <position name="arm/joint2" joint="arm/joint2" class="arm" forcerange="-320 320" ctrlrange="-2.09440 2.09440"/>
     <position name="arm/joint3" joint="arm/joint3" class="arm" forcerange="-176 176" ctrlrange="-2.96706 2.96706"/>

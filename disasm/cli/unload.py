@@ -59,8 +59,8 @@ def unload(
     nudge: Annotated[
         list[str] | None,
         typer.Option(
-            help="Test hook: B:DX[@K] shifts block B by DX metres after pull K "
-            "(default 1), to see the episode notice and replan.",
+            help="Test hook: B:DX or B:DX@K shifts block B by DX metres along x after "
+            "pull K (default 1), to see the episode notice and replan.",
             show_default=False,
         ),
     ] = None,

@@ -20,7 +20,7 @@ the tests). Where the optimum is negative, a second LP keeps that rate and asks 
 motion (sum of |components|), so that a block whose motion changes nothing (a degenerate vertex)
 does not count as falling. The fall set is every block that still moves.
 
-The margin (`LP.robust`, the default): every interface one pixel shorter at both ends and 0.6 of
+The margin (`LP.robust`, the default): every interface 1 mm shorter at both ends and 0.6 of
 the scene's friction, the largest share (in steps of 0.05) that still calls the paper's C2/b10
 unsafe (0.65 does not). It was checked on 100 held-out piles (`disasm generate --seed 1`), not
 tuned on the benchmark's: no dangerous verdict there, over-cautious 27 times (0.5, lp-maxset's
@@ -44,7 +44,7 @@ import numpy as np
 
 from ..relations import Relations
 from ..scene import GROUND
-from .statics import Interface, _resized, _scale, interfaces, memoised, reading
+from .statics import MARGIN_M, Interface, _resized, _scale, interfaces, memoised, reading
 
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion
 DROP_TOL = 1e-9  # an energy rate below -DROP_TOL (of the pile's weight x unit speed) is a collapse
@@ -263,14 +263,14 @@ def _pivot(rel: Relations, block: str, v: tuple[float, float, float], scale: flo
 @dataclass
 class LP:
     """The `lp` analyzers: the fall set is the collapse mechanism's movers (module docstring).
-    When `robust`, interfaces are `delta_px` shorter at both ends and the scene's friction is
+    When `robust`, interfaces are `delta_m` shorter at both ends and the scene's friction is
     scaled by `friction_factor`; a verdict that the exact reading (or a pixel longer interface)
     changes is marginal."""
 
     name: str = "lp"
     robust: bool = True
     friction_factor: float = 0.6  # the share of the scene's friction the verdict relies on
-    delta_px: float = 1.0
+    delta_m: float = MARGIN_M
     side_mu: float = 0.0
     cache_size: int = 200_000
     _cache: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
@@ -281,7 +281,7 @@ class LP:
         ("robust", "exact", "longer": `statics.reading`)."""
         rel, alive = pile.relations, pile.present - {block}
         kind = kind or ("robust" if self.robust else "exact")
-        mu, delta = reading(rel, kind, self.friction_factor, self.delta_px)
+        mu, delta = reading(rel, kind, self.friction_factor, self.delta_m)
 
         def solve() -> Mechanism:
             model = memoised(self._models, 64, rel, (mu, delta),
@@ -301,7 +301,7 @@ class LP:
 
     def explain(self, pile: Any, block: str) -> list[str]:
         m = self.mechanism(pile, block)
-        how = (f"interfaces {self.delta_px:g} px shorter, {self.friction_factor:g} of the "
+        how = (f"interfaces {self.delta_m * 1000:g} mm shorter, {self.friction_factor:g} of the "
                "friction" if self.robust else "the exact bitmap and friction")  # fmt: skip
         marginal = "marginal" if self.marginal(pile, block) else "not marginal"
         if not m.falls:

@@ -27,9 +27,9 @@ After solving, the equilibrium residual with z rounded is re-checked (1e-6 of th
 Statics says what *can* stand, not what will: with friction the program may hold a tipping
 block through a frame of neighbours that compliant real contacts never load that way, and a
 mass centre exactly over an edge is balanced on paper only. So `lp-maxset` asks for a
-margin: every interface one pixel shorter at both ends and half the scene's friction
+margin: every interface 1 mm shorter at both ends and half the scene's friction
 (`MaxSetLP.robust`). The exact reading ships beside it as `lp-maxset-nominal`; a verdict the
-two readings (or a pixel longer interface) disagree on is *marginal*. docs/algorithms.md shows
+two readings (or interfaces 1 mm longer) disagree on is *marginal*. docs/algorithms.md shows
 the cases behind these choices.
 """
 
@@ -47,6 +47,7 @@ from ..scene import GROUND
 if TYPE_CHECKING:  # scipy loads on the first query: `disasm plan` with qs starts without it
     from scipy.optimize import LinearConstraint
 
+MARGIN_M = 1e-3  # the interfaces' margin: one pixel at 1000 px/m, where it was chosen
 RESIDUAL_TOL = 1e-6  # of the pile's weight: what the post-check accepts
 DEFAULT_BIG_M = 10.0  # force cap per contact end, in units of the pile's weight
 
@@ -298,7 +299,7 @@ class MaxSetLP:
     would balance: the seesaw of docs/algorithms.md. `lp` reads the fall set correctly.)
 
     The verdict asks for stability with a margin (`robust`, the default): every interface
-    shortened by `delta_px` pixels at both ends and friction scaled by `friction_factor`. A block
+    shortened by `delta_m` at both ends and friction scaled by `friction_factor`. A block
     that stands only on a knife edge the bitmap cannot resolve, or only through friction taken
     to its last newton (a rigid "frame" that compliant real contacts do not form), counts as
     falling. `robust=False` reads the bitmap and the scene's friction exactly.
@@ -307,7 +308,7 @@ class MaxSetLP:
     name: str = "lp-maxset"
     robust: bool = True
     friction_factor: float = 0.5  # the share of the scene's friction the verdict relies on
-    delta_px: float = 1.0  # interfaces shortened / lengthened by this many pixels
+    delta_m: float = MARGIN_M  # interfaces shortened / lengthened by this much
     side_mu: float = 0.0  # friction at side contacts (0: no squeeze artefact)
     big_m: float = DEFAULT_BIG_M
     cache_size: int = 200_000
@@ -330,18 +331,19 @@ class MaxSetLP:
     def explain(self, pile: Pile, block: str) -> list[str]:
         r = self.analyze(pile, block)
         falls = ", ".join(pile.ordered(r.falls)) or "nothing"
-        how = ("interfaces 1 px shorter, half the friction" if self.robust
+        how = (f"interfaces {self.delta_m * 1000:g} mm shorter, half the friction" if self.robust
                else "the exact bitmap and friction")  # fmt: skip
         return [
             f"{self.name}: the largest set of blocks that can stand without {block} ({how})",
             f"falls: {falls}; {'marginal' if r.marginal else 'not marginal'} "
-            f"(exact reading or 1 px longer interfaces {'differ' if r.marginal else 'agree'}); "
+            f"(exact reading or {self.delta_m * 1000:g} mm longer interfaces "
+            f"{'differ' if r.marginal else 'agree'}); "
             f"residual {r.residual:.1e} of the weight",
         ]
 
     def _falls(self, pile: Pile, block: str, kind: str) -> tuple[frozenset[str], float, str]:
         rel, alive = pile.relations, pile.present - {block}
-        mu, delta = reading(rel, kind, self.friction_factor, self.delta_px)
+        mu, delta = reading(rel, kind, self.friction_factor, self.delta_m)
 
         def solve() -> tuple[frozenset[str], float, str]:
             return max_stable_falls(rel, alive, mu, self.side_mu, self.big_m, delta)
@@ -349,20 +351,18 @@ class MaxSetLP:
         return memoised(self._cache, self.cache_size, rel, (alive, mu, delta), solve)
 
 
-def reading(rel: Relations, kind: str, friction_factor: float, delta_px: float
+def reading(rel: Relations, kind: str, friction_factor: float, delta_m: float
             ) -> tuple[float, float]:  # fmt: skip
     """(mu, delta) of one reading of the bitmap, for both lp analyzers: "robust" (the margin:
-    friction scaled, interfaces `delta_px` shorter at both ends), "exact", or "longer" (the
-    exact friction, interfaces `delta_px` longer: with "exact", what a marginal verdict is
-    told from)."""
-    step = pixels_m(rel, delta_px)
+    friction scaled, interfaces `delta_m` shorter at both ends), "exact", or "longer" (the
+    exact friction, interfaces `delta_m` longer: with "exact", what a marginal verdict is
+    told from). The margin is a length, not a pixel count: it was chosen as one pixel of the
+    1000 px/m bitmaps the benchmark reads, and one pixel of the camera's 400-600 px/m bitmap
+    is twice that (on unload-benchmark pile s0_040 it stopped lp on a pile that comes apart
+    cleanly; on C1-C3's perceived trials both give the same verdicts)."""
+    step = delta_m
     return {"robust": (rel.friction * friction_factor, -step), "exact": (rel.friction, 0.0),
             "longer": (rel.friction, step)}[kind]  # fmt: skip
-
-
-def pixels_m(rel: Relations, px: float) -> float:
-    """`px` pixels of the bitmap, in metres."""
-    return px / rel.px_per_m if rel.px_per_m else 0.0
 
 
 def memoised(cache: OrderedDict, size: int, rel: Relations, key: tuple, compute: Any) -> Any:

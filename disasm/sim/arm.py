@@ -20,8 +20,10 @@ import numpy as np
 from ..errors import SimulationError
 from ..scene import Block, Scene
 from .mjcf import SUCTION_PREFIX, block_body
+from .timing import Waypoint, free_move, line_time, platform_move, timed_line
 
 JOINTS = tuple(f"arm/joint{i}" for i in range(1, 8))
+PLATFORM = tuple(f"arm/platform_{axis}" for axis in "xyz")  # slide joints: qpos = base position
 CUP_SITE = "arm/cup_face"
 CUP_RADIUS_M = 0.03
 WRIST_TO_FACE_M = 0.166  # joint 6 axis to the cup face along the flange axis
@@ -53,14 +55,6 @@ CUP_R = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])
 
 
 @dataclass(frozen=True)
-class Waypoint:
-    t: float  # seconds from the start of the plan
-    q: np.ndarray  # 7 joint targets
-    phase: str  # approach, contact, pull, carry, release, home
-    base: np.ndarray | None = None  # where the platform is (None: where it was)
-
-
-@dataclass(frozen=True)
 class PullPlan:
     block: str
     base: np.ndarray  # where the platform puts the arm's base
@@ -84,7 +78,10 @@ class Arm:
         self.range = np.array([model.jnt_range[j] for j in joint_ids])
         self.actuators = np.array([model.actuator(j).id for j in JOINTS])
         self.site = model.site(CUP_SITE).id
-        self.mocap = model.body_mocapid[model.body("arm/base").id]
+        platform = [model.joint(j).id for j in PLATFORM]
+        self.base_q = np.array([model.jnt_qposadr[j] for j in platform])
+        self.base_dof = np.array([model.jnt_dofadr[j] for j in platform])
+        self.base_act = np.array([model.actuator(j).id for j in PLATFORM])
         self.cup_body = model.body("arm/cup").id
         self.arm_geoms = {
             g
@@ -108,9 +105,22 @@ class Arm:
     def site_pose(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
         return data.site_xpos[self.site].copy(), data.site_xmat[self.site].reshape(3, 3).copy()
 
+    def place(self, data: mujoco.MjData, base: np.ndarray) -> None:
+        """Put the platform at `base` at once (and its servos' targets with it)."""
+        data.qpos[self.base_q] = base
+        data.qvel[self.base_dof] = 0.0
+        data.ctrl[self.base_act] = base
+
+    def steer(self, data: mujoco.MjData, base: np.ndarray) -> None:
+        """Send the platform's servos towards `base` (it gets there by driving)."""
+        data.ctrl[self.base_act] = base
+
+    def base(self, data: mujoco.MjData) -> np.ndarray:
+        return data.qpos[self.base_q].copy()
+
     def _fk(self, q: np.ndarray, base: np.ndarray) -> None:
         kin = self._kin
-        kin.mocap_pos[self.mocap] = base
+        kin.qpos[self.base_q] = base
         kin.qpos[self.qadr] = q
         mujoco.mj_kinematics(self.model, kin)
         mujoco.mj_comPos(self.model, kin)
@@ -190,7 +200,7 @@ class Arm:
         forward, approach, pull = paths
         boxes = _boxes(scene)
         if any(
-            self._clearance(q, base, boxes) < ARM_CLEARANCE_M for q in (*forward, *approach, *pull)
+            self.clearance(q, base, boxes) < ARM_CLEARANCE_M for q in (*forward, *approach, *pull)
         ):
             return None
         carry = self._plan_carry(scene, block, pull[-1], base, boxes)
@@ -198,19 +208,19 @@ class Arm:
             return None
         back, q_drop = carry
         wps: list[Waypoint] = [Waypoint(0.0, q_out, "approach", base)]
-        t = _timed_line(wps, 0.0, forward, _line_time(out, pre), "approach")
-        t = _timed_line(wps, t, approach, APPROACH_GAP_M / 0.05, "contact")
+        t = timed_line(wps, 0.0, forward, line_time(out, pre), "approach")
+        t = timed_line(wps, t, approach, APPROACH_GAP_M / 0.05, "contact")
         suction_on = t + 0.3
         wps.append(Waypoint(suction_on, approach[-1], "contact"))
-        t = _timed_line(
+        t = timed_line(
             wps, suction_on, pull, (scene.depth + PULL_MARGIN_M) / PULL_SPEED_MPS, "pull"
         )
-        t = _drive(wps, t, pull[-1], base, back, "carry")
-        t = _free_move(wps, t, pull[-1], q_drop, "carry")
+        t = platform_move(wps, t, pull[-1], base, back, CARRY_BACK_S, "carry")
+        t = free_move(wps, t, pull[-1], q_drop, MOVE_SPEED_RADPS, "carry")
         release = t + 0.2
         wps.append(Waypoint(release, q_drop, "release"))
         wps.append(Waypoint(release + 0.5, q_drop, "release"))
-        _free_move(wps, release + 0.5, q_drop, pull[-1], "home")
+        free_move(wps, release + 0.5, q_drop, pull[-1], MOVE_SPEED_RADPS, "home")
         return PullPlan(block.name, base, tuple(wps), suction_on, release)
 
     def _solve_from(self, pos: np.ndarray, rot: np.ndarray, base: np.ndarray) -> np.ndarray | None:
@@ -259,13 +269,13 @@ class Arm:
     def _carry_clear(
         self, q: np.ndarray, base: np.ndarray, corners: np.ndarray, others: np.ndarray
     ) -> bool:
-        if self._clearance(q, base, others) < ARM_CLEARANCE_M:
+        if self.clearance(q, base, others) < ARM_CLEARANCE_M:
             return False
-        p, r = self.site_pose(self._kin)  # _clearance left the kinematics at q
+        p, r = self.site_pose(self._kin)  # clearance() left the kinematics at q
         points = p + corners @ r.T
         return _distance_to_boxes(points, others) >= CARRY_CLEARANCE_M
 
-    def _clearance(self, q: np.ndarray, base: np.ndarray, boxes: np.ndarray) -> float:
+    def clearance(self, q: np.ndarray, base: np.ndarray, boxes: np.ndarray) -> float:
         """Smallest distance between an arm capsule (not the cup) and a block, at pose q."""
         self._fk(q, base)
         if len(boxes) == 0:
@@ -385,48 +395,3 @@ def _base_candidates(face: np.ndarray) -> list[np.ndarray]:
         for h in heights
         for out in REACH_OUT_M
     ]
-
-
-def _line_time(a: np.ndarray, b: np.ndarray) -> float:
-    """Duration of a free Cartesian move of the cup (about 0.25 m/s, at least half a second)."""
-    return max(0.5, float(np.linalg.norm(b - a)) / 0.25)
-
-
-def _drive(
-    wps: list[Waypoint], t0: float, q: np.ndarray, start: np.ndarray, end: np.ndarray, phase: str
-) -> float:
-    """The platform moves from start to end (minimum jerk), the arm holding its pose."""
-    n = max(2, math.ceil(CARRY_BACK_S / 0.05))
-    for k in range(1, n + 1):
-        wps.append(
-            Waypoint(t0 + CARRY_BACK_S * k / n, q, phase, start + _min_jerk(k / n) * (end - start))
-        )
-    return t0 + CARRY_BACK_S
-
-
-def _min_jerk(s: float) -> float:
-    return s**3 * (10 - 15 * s + 6 * s * s)
-
-
-def _free_move(wps: list[Waypoint], t0: float, q0: np.ndarray, q1: np.ndarray, phase: str) -> float:
-    """A smooth joint-space move (minimum jerk), sampled every 50 ms."""
-    duration = max(0.5, float(np.max(np.abs(q1 - q0))) / MOVE_SPEED_RADPS)
-    n = max(2, math.ceil(duration / 0.05))
-    for k in range(1, n + 1):
-        s = _min_jerk(k / n)
-        wps.append(Waypoint(t0 + duration * k / n, q0 + s * (q1 - q0), phase))
-    return t0 + duration
-
-
-def _timed_line(
-    wps: list[Waypoint], t0: float, qs: list[np.ndarray], duration: float, phase: str
-) -> float:
-    """Follow IK points of a straight line, timed with a minimum-jerk profile along it."""
-    n = len(qs) - 1
-    samples = max(2, math.ceil(duration / 0.02))
-    for k in range(1, samples + 1):
-        s = _min_jerk(k / samples) * n
-        i = min(int(s), n - 1)
-        q = qs[i] + (s - i) * (qs[i + 1] - qs[i])
-        wps.append(Waypoint(t0 + duration * k / samples, q, phase))
-    return t0 + duration

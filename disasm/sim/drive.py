@@ -2,8 +2,8 @@
 along it, and in, at the speed of a warehouse mobile manipulator, the arm moving to its next
 pose on the way. Every sample of the path is checked for the arm's clearance from the pile.
 
-The platform is the arm's mocap base, moved along the path sample by sample while the world
-steps, so the pile is simulated (and logged) all through the drive.
+The platform runs on its actuated slide joints: the path is its servos' target, sample by
+sample, while the world steps, so the pile is simulated (and logged) all through the drive.
 """
 
 from __future__ import annotations
@@ -15,11 +15,14 @@ import numpy as np
 
 from .arm import ARM_CLEARANCE_M, STOW_Q
 from .mjcf import arm_park_position
+from .timing import min_jerk
 from .world import World
 
 DRIVE_SPEED_MPS = 0.5  # travel speed; mobile manipulators in warehouses drive 0.5-1.5 m/s
 LIFT_SPEED_MPS = 0.15  # the platform's lift
 MIN_LEG_S = 0.3
+ARRIVED_M = 2e-4  # the platform is there when its servos' lag is below this
+ARRIVE_MAX_S = 0.5
 
 
 @dataclass(frozen=True)
@@ -34,7 +37,7 @@ class Drive:
 def drive(world: World, to: np.ndarray, q_to: np.ndarray) -> Drive:
     """Drive the platform from where it is to `to`, the arm going to `q_to` meanwhile."""
     arm = world.arm
-    start = world.data.mocap_pos[arm.mocap].copy()
+    start = arm.base(world.data)
     lane = min(start[1], to[1], arm_park_position(world.scene, world.params)[1])
     legs = [np.array([start[0], lane, start[2]]), np.array([to[0], lane, to[2]]), to.copy()]
     q0 = world.data.qpos[arm.qadr].copy()
@@ -45,21 +48,32 @@ def drive(world: World, to: np.ndarray, q_to: np.ndarray) -> Drive:
         duration = max(MIN_LEG_S, _leg_time(here, end))
         steps = max(1, round(duration / world.model.opt.timestep))
         for i in range(1, steps + 1):
-            s = _min_jerk(i / steps)
+            s = min_jerk(i / steps)
             base = here + s * (end - here)
-            q = q0 + (_min_jerk((i / steps + k) / len(legs))) * (q_to - q0)
-            world.data.mocap_pos[arm.mocap] = base
+            q = q0 + (min_jerk((i / steps + k) / len(legs))) * (q_to - q0)
+            arm.steer(world.data, base)
             world.data.ctrl[arm.actuators] = q
             world.step()
             if i % 25 == 0 or i == steps:  # every 50 ms of the drive
-                closest = min(closest, arm._clearance(q, base, boxes))
+                closest = min(closest, arm.clearance(q, base, boxes))
         moved, seconds, here = moved + span, seconds + duration, end
+    seconds += _arrive(world, to)
     if closest < ARM_CLEARANCE_M:
         world.note(f"the arm came within {closest * 100:.1f} cm of the pile while driving",
                    "warning")  # fmt: skip
     world.note(f"platform drove {moved:.2f} m in {seconds:.1f} s to x = {to[0]:.2f} m, "
                f"height {to[2]:.2f} m")  # fmt: skip
     return Drive(moved, seconds, closest)
+
+
+def _arrive(world: World, to: np.ndarray) -> float:
+    """Let the servos take up their lag (a few millimetres, gone in a tenth of a second)."""
+    steps = 0
+    limit = round(ARRIVE_MAX_S / world.model.opt.timestep)
+    while steps < limit and np.linalg.norm(world.arm.base(world.data) - to) > ARRIVED_M:
+        world.step()
+        steps += 1
+    return steps * world.model.opt.timestep
 
 
 def drive_to_park(world: World) -> Drive:
@@ -70,10 +84,6 @@ def drive_to_park(world: World) -> Drive:
 def _leg_time(a: np.ndarray, b: np.ndarray) -> float:
     flat = float(np.linalg.norm((b - a)[:2]))
     return max(flat / DRIVE_SPEED_MPS, abs(float(b[2] - a[2])) / LIFT_SPEED_MPS)
-
-
-def _min_jerk(s: float) -> float:
-    return s**3 * (10 - 15 * s + 6 * s * s)
 
 
 def _boxes(world: World) -> np.ndarray:

@@ -209,7 +209,7 @@ class World:
 
     def park_arm(self) -> None:
         """Stow the arm on its platform, left of and in front of the pile."""
-        self.data.mocap_pos[self.arm.mocap] = arm_park_position(self.scene, self.params)
+        self.arm.place(self.data, np.array(arm_park_position(self.scene, self.params)))
         self.data.qpos[self.arm.qadr] = STOW_Q
         self.data.ctrl[self.arm.actuators] = STOW_Q
         mujoco.mj_forward(self.model, self.data)
@@ -220,7 +220,7 @@ class World:
         spec = self.scene.block(block)
         plan = plan or arm.plan_pull(self.scene, spec)
         # the platform brings the arm, already in its working pose, in front of the block
-        self.data.mocap_pos[arm.mocap] = plan.base
+        arm.place(self.data, plan.base)
         self.data.qpos[arm.qadr] = plan.waypoints[0].q
         self.data.qvel[arm.dadr] = 0.0
         self.data.ctrl[arm.actuators] = plan.waypoints[0].q
@@ -243,7 +243,7 @@ class World:
         while self.time - start < plan.duration:
             t = self.time - start
             q_ref, base_ref = _interpolate(times, qs, t), _interpolate(times, bases, t)
-            self.data.mocap_pos[arm.mocap] = base_ref
+            arm.steer(self.data, base_ref)
             self.data.ctrl[arm.actuators] = q_ref
             if not held and not released and t >= plan.suction_on_at:
                 self._grip(spec, pull_friction)

@@ -94,7 +94,7 @@ def test_explain_names_the_rule_or_the_statics_that_decided():
     assert "qs+ P2-P5: b6 (with no load) tips" in result.stderr
     assert "pulled now, it would drop: b6" in result.stdout
     result = run("c2", "-t", "b10", "--analyzer", "lp", "--explain")
-    assert "lp: without b10 the pile collapses (interfaces 1 px shorter" in result.stderr
+    assert "lp: without b10 the pile collapses (interfaces 1 mm shorter" in result.stderr
     # the two blocks MuJoCo drops, each with the point it turns about
     assert "    b6: turns about (" in result.stderr and "    b7: turns about (" in result.stderr
     result = run("c2", "-t", "b10", "--analyzer", "lp-maxset", "--explain")

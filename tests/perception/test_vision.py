@@ -84,7 +84,7 @@ def test_something_in_view_that_is_no_block_is_reported_extra(bundled):
     scene = bundled["c3"]
     world = World.from_xml(scene, to_xml(build_tree(scene)))
     world.park_arm()
-    world.data.mocap_pos[world.arm.mocap] = (scene.block("b4").x - 0.4, -1.0, 0.0)  # into view
+    world.arm.place(world.data, np.array((scene.block("b4").x - 0.4, -1.0, 0.0)))  # into view
     mujoco.mj_forward(world.model, world.data)
     image = render_front(scene)
     with mujoco.Renderer(world.model, image.view.height_px, image.view.width_px) as r:

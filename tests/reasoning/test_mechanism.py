@@ -46,7 +46,7 @@ def test_a_bridge_whose_load_sits_over_one_post_needs_only_that_post():
 
 def test_explain_names_who_moves_about_which_point_and_how_fast_the_pile_drops():
     lines = LP().explain(pile_of(SEESAW), "left")
-    assert lines[0].startswith("lp: without left the pile collapses (interfaces 1 px shorter, 0.6 "
+    assert lines[0].startswith("lp: without left the pile collapses (interfaces 1 mm shorter, 0.6 "
                                "of the friction; ")  # fmt: skip
     assert "; its mass centre drops " in lines[0]
     # both turn about the post's right top corner, (0.1, 0.3), to a pixel

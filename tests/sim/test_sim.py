@@ -124,7 +124,7 @@ def _cup_at_face(w: World, block: str) -> None:
     """Put the arm (kinematically) with its cup 1 mm in front of the block's front face."""
     arm = w.arm
     plan = arm.plan_pull(w.scene, w.scene.block(block))
-    w.data.mocap_pos[arm.mocap] = plan.base
+    arm.place(w.data, plan.base)
     q = next(wp.q for wp in plan.waypoints if wp.phase == "contact" and wp.t >= plan.suction_on_at)
     w.data.qpos[arm.qadr] = q
     w.data.ctrl[arm.actuators] = q
@@ -148,7 +148,7 @@ def test_suction_refuses_when_the_cup_is_off_the_face():
     scene = scene_of([("a", 0.0, 0.0, 0.4, 0.3, 2)])
     w = world_of(scene)
     _cup_at_face(w, "a")
-    w.data.mocap_pos[w.arm.mocap] -= (0.0, 0.02, 0.0)  # 2 cm back: beyond the 5 mm tolerance
+    w.arm.place(w.data, w.arm.base(w.data) - (0.0, 0.02, 0.0))  # 2 cm back: beyond 5 mm
     mujoco.mj_forward(w.model, w.data)
     assert not w.arm.cup_on_face(w.data, scene, scene.block("a"))
 
