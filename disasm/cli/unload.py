@@ -160,6 +160,8 @@ def lines(e: Episode, folder: Path) -> list[str]:
         out.append(f"  {k:>2}. {s.block}{extra}: moved {', '.join(s.moved) or 'nothing'}")
         if s.nudged:
             out.append(f"      nudge: {s.nudged}")
+        if s.failed:
+            out.append(f"      the pull failed: {s.failed}")
         if s.seen:
             out.append(f"      the camera saw: {'; '.join(s.seen)}")
     out.append(f"stop: {e.stop}; left: {', '.join(e.remaining) or 'nothing'}")

@@ -79,7 +79,7 @@ _EPISODE = {
         "target": {"type": ["string", "null"]}, "analyzer": {"type": "string"},
         "steps": {"type": "array"}, "pulled": {"type": "array", "items": {"type": "string"}},
         "remaining": {"type": "array", "items": {"type": "string"}},
-        "stop": {"enum": ["done", "no safe block", "max pulls", "target gone"]},
+        "stop": {"enum": ["done", "no safe block", "max pulls", "target gone", "pull failed"]},
     },
 }  # fmt: skip
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from ..errors import SimulationError
 from ..perception.blocks import Calibration
 from ..planning import Planner
 from ..provenance import SCHEMA_VERSION, manifest
@@ -30,7 +31,7 @@ from .decide import Decider, Decision
 from .log import EpisodeLog
 from .look import Eye, Look, changes
 
-STOPS = ("done", "no safe block", "max pulls", "target gone")
+STOPS = ("done", "no safe block", "max pulls", "target gone", "pull failed")
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,7 @@ class Step:
     risk: bool = False  # pulled with --accept-risk although something was predicted to fall
     nudged: str = ""  # what the --nudge hook did after this pull
     drove_m: float = 0.0  # how far the platform drove for it (arm mode: there and back)
+    failed: str = ""  # why the arm could not take the block out (it is still in the pile)
 
     def to_json(self) -> dict[str, Any]:
         doc = {"block": self.block, "predicted": list(self.predicted), "moved": list(self.moved),
@@ -62,6 +64,8 @@ class Step:
             doc["nudged"] = self.nudged
         if self.drove_m:
             doc["drove_m"] = self.drove_m
+        if self.failed:
+            doc["failed"] = self.failed
         return doc
 
 
@@ -84,7 +88,7 @@ class Episode:
 
     @property
     def pulled(self) -> tuple[str, ...]:
-        return tuple(s.block for s in self.steps)
+        return tuple(s.block for s in self.steps if not s.failed)
 
     @property
     def clean(self) -> bool:
@@ -159,11 +163,16 @@ def unload(scene: Scene, settings: Settings,
             looks.append(seen)
             step, seen, surprised = _pull(world, eye, seen, decision, s, len(steps) + 1)
             steps.append(step)
+            if step.failed:
+                stop = "pull failed"
             if log:
                 log.step(step.to_json())
             if step.seen:
                 say(f"    saw: {'; '.join(step.seen)}")
                 world.note(f"the camera saw: {'; '.join(step.seen)}", "warning")
+            if step.failed:
+                say(f"    the pull failed: {step.failed}")
+                break
         looks.append(seen)
         episode = Episode(
             scene=scene.name, target=s.target, analyzer=s.analyzer_name, planner=s.planner_name,
@@ -191,7 +200,7 @@ def _manifest(scene: Scene, s: Settings) -> dict[str, Any]:
 def _goal_met(seen: Look, target: str | None, steps: list[Step]) -> str:
     if target is None:
         return "done" if not seen.blocks else ""
-    if any(st.block == target for st in steps):
+    if any(st.block == target and not st.failed for st in steps):
         return "done"
     return "" if target in seen.blocks else "target gone"
 
@@ -203,14 +212,18 @@ def _pull(world: World, eye: Eye, before: Look, decision: Decision, s: Settings,
     assert block is not None
     body = block_at(world, before.blocks[block])
     poses = world.poses()
-    drove = 0.0
+    drove, failed = 0.0, ""
     if s.mode == "vanish":
         world.vanish(body)
     else:
-        seen_scene = _seen_scene(world.scene, before)
-        plan = world.arm.plan_pull(seen_scene, seen_scene.block(block))
-        drove += drive(world, plan.base, plan.waypoints[0].q).distance_m
-        world.pull(body, plan=plan)
+        try:
+            seen_scene = _seen_scene(world.scene, before)
+            plan = world.arm.plan_pull(seen_scene, seen_scene.block(block))
+            drove += drive(world, plan.base, plan.waypoints[0].q).distance_m
+            world.pull(body, plan=plan)
+        except SimulationError as exc:  # out of reach, or the cup missed a displaced block
+            failed = str(exc)
+            world.note(f"the pull of {block} failed: {failed}", "error")
     world.settle(world.params.settle_max_s, world.params.settle_min_s)
     moved = world.motion_since(poses).moved
     if s.mode == "arm":  # out of the camera's view before it looks again
@@ -222,12 +235,13 @@ def _pull(world: World, eye: Eye, before: Look, decision: Decision, s: Settings,
         if n.after == k and n.block in world.present():
             nudged = nudge(world, n)
             world.note(f"nudge (test hook): {nudged}", "warning")
-    expected = {n: b for n, b in before.blocks.items() if n != block}
+    gone = "" if failed else block
+    expected = {n: b for n, b in before.blocks.items() if n != gone}
     after = eye.look(expected)
-    seen = changes(before, after, block, world.params.moved_m)
+    seen = changes(before, after, gone, world.params.moved_m)
     words = tuple(w for _, w in seen)
     step = Step(block, decision.predicted, moved, words, decision.replanned, decision.risk, nudged,
-                round(drove, 3))  # fmt: skip
+                round(drove, 3), failed)  # fmt: skip
     return step, after, tuple(sorted({n for n, _ in seen}))
 
 

@@ -151,3 +151,14 @@ def test_a_benchmark_takes_no_target():
     result = runner.invoke(app, ["unload", "c1", "c2", "--target", "b2"])
     assert result.exit_code == 2
     assert result.stderr.startswith("--target/--nudge: a benchmark (several scenes or analyzers)")
+
+
+def test_a_block_the_arm_cannot_reach_stops_the_episode_and_says_why():
+    from ..conftest import scene_of
+
+    tall = scene_of([(f"t{k}", 0.0, 0.7 * k, 0.5, 0.7, 3.0) for k in range(4)], name="tall")
+    episode = api.unload(tall, mode="arm")
+    (step,) = episode.steps
+    assert step.block == "t3" and "cannot be reached" in step.failed
+    assert episode.stop == "pull failed" and episode.pulled == () and not episode.clean
+    assert set(episode.remaining) == {"t0", "t1", "t2", "t3"}  # seen again, all still there
