@@ -6,9 +6,8 @@
   the base). Link masses and joint limits follow the manufacturer's data (as in
   mujoco_menagerie's kuka_iiwa_14); torque limits are the iiwa 14's.
 
-  The base stands on a mobile platform with a lift: three slide joints (x, y, z, in world
-  metres: each joint's ref is where the platform is built, so qpos is the base's position) under
-  stiff position servos. disasm places it in front of the pile before each pull, or drives it
+  The base stands on a mobile platform with a lift: three slide joints (x, y, z, in metres from
+  where the platform is built, which is where it parks) under stiff position servos. disasm places it in front of the pile before each pull, or drives it
   there (`disasm unload`). Arm geoms collide with the pile (contype 2, conaffinity 1) but not with
   each other, so an arm that brushed a block would show up as a contact.
   Load it alone with the MuJoCo viewer: python -m mujoco.viewer, then mjcf=assets/iiwa14.xml

@@ -23,7 +23,7 @@ from .mjcf import SUCTION_PREFIX, block_body
 from .timing import Waypoint, free_move, line_time, platform_move, timed_line
 
 JOINTS = tuple(f"arm/joint{i}" for i in range(1, 8))
-PLATFORM = tuple(f"arm/platform_{axis}" for axis in "xyz")  # slide joints: qpos = base position
+PLATFORM = tuple(f"arm/platform_{axis}" for axis in "xyz")  # slide joints, 0 where it parks
 CUP_SITE = "arm/cup_face"
 CUP_RADIUS_M = 0.03
 WRIST_TO_FACE_M = 0.166  # joint 6 axis to the cup face along the flange axis
@@ -82,6 +82,8 @@ class Arm:
         self.base_q = np.array([model.jnt_qposadr[j] for j in platform])
         self.base_dof = np.array([model.jnt_dofadr[j] for j in platform])
         self.base_act = np.array([model.actuator(j).id for j in PLATFORM])
+        # where the platform was built (it parks there): the joints measure from it
+        self.base_origin = model.body_pos[model.body("arm/platform").id].copy()
         self.cup_body = model.body("arm/cup").id
         self.arm_geoms = {
             g
@@ -106,21 +108,23 @@ class Arm:
         return data.site_xpos[self.site].copy(), data.site_xmat[self.site].reshape(3, 3).copy()
 
     def place(self, data: mujoco.MjData, base: np.ndarray) -> None:
-        """Put the platform at `base` at once (and its servos' targets with it)."""
-        data.qpos[self.base_q] = base
+        """Put the platform (the arm's base, in world metres) at `base` at once, and its
+        servos' targets with it."""
+        data.qpos[self.base_q] = base - self.base_origin
         data.qvel[self.base_dof] = 0.0
-        data.ctrl[self.base_act] = base
+        data.ctrl[self.base_act] = base - self.base_origin
 
     def steer(self, data: mujoco.MjData, base: np.ndarray) -> None:
         """Send the platform's servos towards `base` (it gets there by driving)."""
-        data.ctrl[self.base_act] = base
+        data.ctrl[self.base_act] = base - self.base_origin
 
     def base(self, data: mujoco.MjData) -> np.ndarray:
-        return data.qpos[self.base_q].copy()
+        """Where the arm's base is now (world metres)."""
+        return data.qpos[self.base_q] + self.base_origin
 
     def _fk(self, q: np.ndarray, base: np.ndarray) -> None:
         kin = self._kin
-        kin.qpos[self.base_q] = base
+        kin.qpos[self.base_q] = base - self.base_origin
         kin.qpos[self.qadr] = q
         mujoco.mj_kinematics(self.model, kin)
         mujoco.mj_comPos(self.model, kin)

@@ -158,13 +158,10 @@ def arm_tree() -> ET.Element:
 
 def _add_arm(root: ET.Element, scene: Scene, park: tuple[float, float, float]) -> None:
     arm = arm_tree()
-    # the platform is built where it parks, and each slide joint's ref is that coordinate, so
-    # qpos is the base's world position and a plain load of scene.xml (arm upright at zero
-    # joints) stands clear of the pile instead of inside b1
-    platform = _child(arm, "worldbody/body[@name='arm/platform']")
-    platform.set("pos", _f(*park))
-    for axis, value in zip("xyz", park, strict=True):
-        platform.find(f"joint[@name='arm/platform_{axis}']").set("ref", _f(value))  # type: ignore[union-attr]
+    # the platform is built where it parks, its slide joints at 0 there and its servos' targets
+    # too, so a plain load of scene.xml (arm upright at zero joints, no keyframe, every ctrl 0)
+    # stands clear of the pile instead of driving into it
+    _child(arm, "worldbody/body[@name='arm/platform']").set("pos", _f(*park))
     _child(root, "default").extend(_child(arm, "default"))
     _child(root, "worldbody").extend(_child(arm, "worldbody"))
     root.append(_child(arm, "actuator"))
