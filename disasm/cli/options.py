@@ -75,6 +75,12 @@ AnalyzerOpt = Annotated[
         autocompletion=_completing(*ANALYZERS),
     ),
 ]
+DensityOpt = Annotated[
+    float,
+    typer.Option(help="The goods' density (kg/m^3), for masses the scene cannot give: a "
+                 "picture's blocks, or blocks the camera finds that the scene does not name.",
+                 callback=within(1e-3, 1e5, "kg/m^3")),
+]  # fmt: skip
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
 SceneOutOpt = Annotated[
     Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")

@@ -74,13 +74,7 @@ def perceive(
             show_default=False,
         ),
     ] = None,
-    density: Annotated[
-        float,
-        typer.Option(
-            help="The goods' density for a picture's masses (kg/m^3).",
-            callback=o.within(1e-3, 1e5, "kg/m^3"),
-        ),
-    ] = DEFAULT_DENSITY,
+    density: o.DensityOpt = DEFAULT_DENSITY,
     depth: Annotated[
         float,
         typer.Option(

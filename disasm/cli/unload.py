@@ -64,13 +64,7 @@ def unload(
             show_default=False,
         ),
     ] = None,
-    density: Annotated[
-        float,
-        typer.Option(
-            help="kg/m^3 for blocks the camera finds that the scene does not name.",
-            callback=o.within(1e-3, 1e5, "kg/m^3"),
-        ),
-    ] = DEFAULT_DENSITY,
+    density: o.DensityOpt = DEFAULT_DENSITY,
     out: Annotated[
         Path | None,
         typer.Option(
