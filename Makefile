@@ -57,13 +57,13 @@ bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_statics.py
 	$(BIN)/python bench/bench_unload.py
 
-# The analyzers on 200 random piles nobody tuned for (seed 0): about 15 minutes on 2 cores.
+# The analyzers on 200 random piles nobody tuned for (seed 0), each pile drawn, planned and
+# simulated in one task; an interrupted run continues with `disasm benchmark ... --resume`.
 BENCHMARK := runs/benchmark
 benchmark: setup  ## all six analyzers against simulation on 200 random piles
-	$(BIN)/disasm generate --n 200 --seed 0 --blocks 8..20 --out $(BENCHMARK)/piles
-	$(BIN)/disasm evaluate '$(BENCHMARK)/piles/*.yaml' \
+	$(BIN)/disasm benchmark --piles 200 --seed 0 --blocks 8..20 \
 		--analyzer qs,qs+,lp,lp-nominal,lp-maxset,lp-maxset-nominal \
-		--mode vanish --geometry --pd-budget 2000 --out $(BENCHMARK)/evaluation
+		--mode vanish --pd-budget 2000 --out $(BENCHMARK)
 
 # The closed loop: 50 random piles unloaded whole from the camera (vanish mode) by qs, qs+, lp and
 # the baseline that pulls the highest block without reasoning; then C1-C3 with the arm.

@@ -22,6 +22,7 @@ from .scene import Scene, check_block_names
 
 if TYPE_CHECKING:  # annotations only: these load MuJoCo
     from .experiment import Evaluation, Hooks
+    from .experiment.benchmark import Benchmark
     from .sim.params import SimParams
     from .sim.runner import RunOutcome
     from .unload import Episode, Nudge
@@ -281,3 +282,53 @@ def unload_benchmark(
         prepare_out_dir(out_dir, UNLOAD_BENCHMARK_FILES)
     return run(scenes, names, mode, workers=workers or default_workers(), max_calls=max_calls,
                out_dir=out_dir, command=command, on_done=on_done)  # fmt: skip
+
+
+def benchmark(
+    piles: int, *, seed: int = 0, blocks: tuple[int, int] = (8, 20), style: str = "mixed",
+    analyzers: str | Sequence[str] = "qs,qs+,lp,lp-nominal,lp-maxset,lp-maxset-nominal",
+    mode: str = "vanish", pd_budget: int | None = 2000, planner: str = "pd",
+    out_dir: Path, resume: bool = False, workers: int | None = None, cluster: str | None = None,
+    max_attempts: int = 200, moved_cm: float | None = None, moved_deg: float | None = None,
+    command: str = "", on_start: Callable[[int, int], None] | None = None,
+    on_pile: Callable[[Any], None] | None = None,
+) -> Benchmark:  # fmt: skip
+    """Draw `piles` random piles at rest (as `generate` does) and evaluate every analyzer on
+    them from the exact geometry (as `evaluate --geometry` does on their files), one pile per
+    task, streaming each finished pile into `out_dir/piles.jsonl`.
+
+    Args:
+        resume: continue the benchmark already in `out_dir` (the same seed, draw, analyzers and
+            settings; the pile count may grow): only missing piles are run.
+        workers, cluster: local processes (default: the usable cores), or a Dask scheduler.
+        on_start, on_pile: progress callbacks: (piles to run, piles already done); a pile done.
+
+    Returns:
+        The `experiment.benchmark.Benchmark`: its `evaluation` (as `evaluate` returns), the
+        piles' results in order, and how many were resumed.
+    """
+    from .experiment import default_workers
+    from .experiment.benchmark import Hooks, Spec, run_benchmark
+    from .experiment.generate import STYLES, Draw
+    from .reasoning import get_analyzers
+    from .sim.params import DEFAULT
+    from .sim.runner import with_thresholds
+
+    check_mode(mode)
+    names = tuple(a.name for a in get_analyzers(analyzers, "analyzer"))
+    get_planner(planner, "planner")
+    if style not in (*STYLES, "mixed"):
+        raise InputError([Problem("style", "", f"unknown style '{style}'")])
+    params = with_thresholds(DEFAULT, moved_cm, moved_deg)
+    spec = Spec(seed=seed, draw=Draw(blocks, style), analyzers=names, pd_budget=pd_budget,
+                planner=planner, mode=mode, params=params, max_attempts=max_attempts)  # fmt: skip
+    return run_benchmark(spec, piles, out_dir, resume=resume,
+                         workers=workers or default_workers(), cluster=cluster, command=command,
+                         hooks=Hooks(start=on_start, done=on_pile))  # fmt: skip
+
+
+def workers_or_default(workers: int | None) -> int:
+    """The worker processes a command will use."""
+    from .experiment import default_workers
+
+    return min(workers, default_workers()) if workers else default_workers()

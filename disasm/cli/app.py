@@ -14,6 +14,7 @@ import typer
 
 from ..errors import EXIT_INTERRUPTED
 from ..provenance import version_text
+from .benchmark import benchmark
 from .evaluate import evaluate
 from .generate import generate
 from .log import log
@@ -29,7 +30,7 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
 )
-for _command in (plan, simulate, unload, perceive, evaluate, generate, log, view):
+for _command in (plan, simulate, unload, perceive, evaluate, benchmark, generate, log, view):
     app.command()(_command)
 
 

@@ -45,15 +45,7 @@ def evaluate(
         ),
     ] = 10_000,
     planner: o.PlannerOpt = "pd",
-    cluster: Annotated[
-        str | None,
-        typer.Option(
-            help="Run on an existing Dask distributed cluster (its scheduler's address, e.g. "
-            "tcp://host:8786) instead of local processes; needs disasm's cluster extra. Tasks "
-            "and results travel as pickles: connect only to a scheduler you trust.",
-            callback=o.cluster_address,
-        ),
-    ] = None,
+    cluster: o.ClusterOpt = None,
     geometry: Annotated[
         bool,
         typer.Option(

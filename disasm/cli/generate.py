@@ -7,11 +7,8 @@ from typing import Annotated
 
 import typer
 
-from ..errors import InputError, Problem
 from . import options as o
 from .output import command, progress, say
-
-STYLES = ("packed", "shifted", "irregular", "mixed")  # as experiment.generate.STYLES (tested)
 
 
 @command()
@@ -19,28 +16,16 @@ def generate(
     out: Annotated[Path, typer.Option(help="Folder for the scene files (created if missing).")],
     n: Annotated[int, typer.Option("--n", help="How many piles.", min=1)] = 10,
     seed: Annotated[int, typer.Option(help="Pile k of a seed is always the same pile.")] = 0,
-    blocks: Annotated[str, typer.Option(help="Blocks per pile, N..M.")] = "8..30",
-    style: Annotated[
-        str,
-        typer.Option(
-            help="packed (walls, towers), shifted (overhangs, bridges, counterweights), "
-            "irregular, or mixed (the three in turn).",
-            autocompletion=lambda incomplete: [s for s in STYLES if s.startswith(incomplete)],
-        ),
-    ] = "mixed",
+    blocks: o.BlocksOpt = "8..30",
+    style: o.StyleOpt = "mixed",
     workers: o.WorkersOpt = None,
-    max_attempts: Annotated[
-        int, typer.Option(help="Draws per pile before giving up.", min=1)
-    ] = 200,
+    max_attempts: o.MaxAttemptsOpt = 200,
 ) -> None:
     """Random piles that stay at rest in simulation (others are redrawn), as scene files."""
     from ..experiment import default_workers
     from ..experiment import generate as gen
 
-    if style not in STYLES:
-        raise InputError([Problem("--style", "", f"unknown style '{style}'; use "
-                                  f"{', '.join(gen.STYLES)} or mixed")])  # fmt: skip
-    draw = gen.Draw(o.block_counts(blocks), style)
+    draw = o.draw_of(blocks, style)
     workers = workers or default_workers()
     gen.pile_folder(out)  # before the bar: a bad --out is one line
     with progress(n, f"drawing {n} piles at rest ({workers} workers)") as bar:

@@ -9,11 +9,14 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from ..errors import InputError, Problem
+
+if TYPE_CHECKING:
+    from ..experiment.generate import Draw
 
 ANALYZERS = (
     "qs",
@@ -26,6 +29,7 @@ ANALYZERS = (
     "none",
 )  # as reasoning.ANALYZERS (tested)
 PLANNERS = ("pd", "optimal")
+STYLES = ("packed", "shifted", "irregular", "mixed")  # as experiment.generate.STYLES (tested)
 MODES = ("arm", "vanish")
 
 
@@ -84,6 +88,25 @@ DensityOpt = Annotated[
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
 SceneOutOpt = Annotated[
     Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
+]
+BlocksOpt = Annotated[str, typer.Option(help="Blocks per pile, N..M.")]
+StyleOpt = Annotated[
+    str,
+    typer.Option(
+        help="packed (walls, towers), shifted (overhangs, bridges, counterweights), "
+        "irregular, or mixed (the three in turn).",
+        autocompletion=_completing(*STYLES),
+    ),
+]
+MaxAttemptsOpt = Annotated[int, typer.Option(help="Draws per pile before giving up.", min=1)]
+ClusterOpt = Annotated[
+    str | None,
+    typer.Option(
+        help="Run on an existing Dask distributed cluster (its scheduler's address, e.g. "
+        "tcp://host:8786) instead of local processes; needs disasm's cluster extra. Tasks "
+        "and results travel as pickles: connect only to a scheduler you trust.",
+        callback=cluster_address,
+    ),
 ]
 WorkersOpt = Annotated[
     int | None,
@@ -177,6 +200,17 @@ def block_counts(text: str) -> tuple[int, int]:
             [Problem("--blocks", "", f"expected N..M with 2 <= N <= M <= 200, got '{text}'")]
         )
     return span
+
+
+def draw_of(blocks: str, style: str) -> Draw:
+    """--blocks and --style as what to draw, with a one-line error for a bad one."""
+    from ..experiment.generate import STYLES as DRAWN
+    from ..experiment.generate import Draw
+
+    if style not in STYLES:
+        raise InputError([Problem("--style", "", f"unknown style '{style}'; use "
+                                  f"{', '.join(DRAWN)} or mixed")])  # fmt: skip
+    return Draw(block_counts(blocks), style)
 
 
 def png_path(path: Path, option: str) -> None:

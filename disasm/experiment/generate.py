@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import json
 from collections import Counter
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -32,6 +32,9 @@ from ..relations import Relations, pivots, projection, relations_of
 from ..scene import PALETTE, Block, Scene, scene_problems
 from ..scene_write import scene_yaml
 from .parallel import parallel_map
+
+if TYPE_CHECKING:  # loads MuJoCo
+    from ..sim.settled import Settled
 
 STYLES = ("packed", "shifted", "irregular")
 FEATURES = ("tower", "wall", "overhang", "bridge", "counterweight")
@@ -258,13 +261,19 @@ class NoPileAtRest(DisasmError):
 
 def pile_at_rest(seed: int, index: int, draw: Draw, max_attempts: int) -> Generated:
     """The first draw of pile `index` that stays at rest in simulation (imports MuJoCo)."""
-    from ..sim.runner import rest_problem
+    return settled_pile(seed, index, draw, max_attempts)[0]
+
+
+def settled_pile(seed: int, index: int, draw: Draw, max_attempts: int) -> tuple[Generated, Settled]:
+    """`pile_at_rest`, and its world at the end of the at-rest check that accepted it."""
+    from ..sim.settled import Settled
 
     for k, scene in enumerate(attempts(seed, index, draw)):
         if k >= max_attempts:
             raise NoPileAtRest(f"pile {index}: no draw stayed at rest in {max_attempts} attempts")
-        if rest_problem(scene) is None:
-            return Generated(scene, index, draw.style_of(index), k + 1)
+        settled = Settled.of(scene)
+        if settled.problem is None:
+            return Generated(scene, index, draw.style_of(index), k + 1), settled
     raise AssertionError("unreachable")
 
 
@@ -299,7 +308,7 @@ def generate_piles(
     try:
         pile_k = partial(pile_at_rest, seed, draw=draw, max_attempts=max_attempts)
         piles = parallel_map(pile_k, range(n), workers, on_done)
-        return _write(out_dir, piles, seed, draw)
+        return write_piles(out_dir, piles, seed, draw)
     except OSError as exc:
         raise InputError([Problem("out_dir", "", f"{out_dir}: cannot write: "
                                   f"{os_error_reason(exc)}")]) from None  # fmt: skip
@@ -316,7 +325,9 @@ def pile_folder(out_dir: Path) -> None:
                                   f"{os_error_reason(exc)}")]) from None  # fmt: skip
 
 
-def _write(out: Path, piles: list[Generated], seed: int, draw: Draw) -> PileFiles:
+def write_piles(out: Path, piles: Sequence[Generated], seed: int, draw: Draw) -> PileFiles:
+    """The piles' scene files and index.json in `out` (made if missing)."""
+    pile_folder(out)
     entries = []
     for g in piles:
         path = out / f"{g.scene.name}.yaml"

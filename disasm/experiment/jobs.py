@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
-from operator import attrgetter
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -16,6 +15,8 @@ from .parallel import parallel_map
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen
     from ..sim.params import SimParams
+    from ..sim.runner import RunOutcome
+    from ..sim.settled import Settled
 
 
 @dataclass(frozen=True)
@@ -42,8 +43,9 @@ class RunSettings:
     images: bool
 
 
-def run_job(job: Job, settings: RunSettings) -> dict[str, Any]:
-    """Run one job (in a worker process or here) and return what the evaluation keeps."""
+def run_job(job: Job, settings: RunSettings, start: Settled | None = None) -> dict[str, Any]:
+    """Run one job (in a worker process or here) and return what the evaluation keeps; with
+    `start`, from its pile settled once for all of the pile's jobs."""
     from ..errors import DisasmError
     from ..sim.runner import simulate
 
@@ -53,10 +55,14 @@ def run_job(job: Job, settings: RunSettings) -> dict[str, Any]:
         out = simulate(
             job.scene, job.sequence, settings.mode,  # type: ignore[arg-type]
             out_dir=out_dir, params=settings.params, images=settings.images,
-            seed=settings.seed, command=command,
+            seed=settings.seed, command=command, start=start,
         )  # fmt: skip
     except DisasmError as exc:
         return {"error": str(exc), "steps": []}
+    return _kept(out)
+
+
+def _kept(out: RunOutcome) -> dict[str, Any]:
     return {
         "error": out.error,
         "steps": [
@@ -70,6 +76,48 @@ def run_job(job: Job, settings: RunSettings) -> dict[str, Any]:
     }
 
 
+def run_batch(
+    batch: Sequence[Job], settings: RunSettings, start: Settled | None = None
+) -> list[dict[str, Any]]:
+    """The jobs of one pile, each from the pile settled and checked once for them all (`start`,
+    or settled here); in memory and in vanish mode, each distinct beginning of their sequences
+    simulated once."""
+    from ..errors import DisasmError
+    from ..sim.sequences import run_sequences
+    from ..sim.settled import Settled
+
+    try:
+        start = start or Settled.of(batch[0].scene, settings.params, arm=settings.mode == "arm")
+    except DisasmError as exc:  # the pile cannot even be built: no job of it can run
+        return [{"error": str(exc), "steps": []} for _ in batch]
+    if settings.folder is None and settings.mode == "vanish":
+        return [_kept(o) for o in run_sequences(start, [j.sequence for j in batch])]
+    return [run_job(j, settings, start) for j in batch]
+
+
+# batches per worker: enough that the last ones to finish leave no core idle for long
+BATCHES_PER_WORKER = 4
+
+
+def batches(jobs: Sequence[Job], mode: str, workers: int) -> list[tuple[Job, ...]]:
+    """The jobs grouped by pile, so that each pile settles once for its jobs (vanish trials
+    are short, and the at-rest check was most of each). A pile is split when there are too few
+    piles to keep the workers busy. An arm run is long beside its settling, and an arm batch
+    would finish alone at the end: arm jobs run one by one."""
+    if mode == "arm":
+        return [(j,) for j in jobs]
+    by_pile: dict[int, list[Job]] = {}
+    for j in jobs:
+        by_pile.setdefault(id(j.scene), []).append(j)
+    split = -(-BATCHES_PER_WORKER * workers // max(len(by_pile), 1))
+    out: list[tuple[Job, ...]] = []
+    for pile in by_pile.values():
+        k = max(1, min(split, len(pile)))
+        heavy_first = sorted(pile, key=lambda j: -j.weight)
+        out += [tuple(heavy_first[i::k]) for i in range(k)]
+    return out
+
+
 def run_all(
     jobs: Sequence[Job],
     settings: RunSettings,
@@ -78,8 +126,21 @@ def run_all(
     cluster: str | None = None,
 ) -> list[dict[str, Any]]:
     """Every job's result, in the order of `jobs`, whatever order they finish in."""
-    return parallel_map(partial(run_job, settings=settings), jobs, workers, on_done,
-                        weight=attrgetter("weight"), cluster=cluster)  # fmt: skip
+    groups = batches(jobs, settings.mode, workers if cluster is None else 2 * workers)
+
+    def batch_done(batch: tuple[Job, ...]) -> None:
+        for j in batch:
+            on_done(j)  # type: ignore[misc]
+
+    done = parallel_map(partial(run_batch, settings=settings), groups, workers,
+                        batch_done if on_done else None, _weight, cluster)  # fmt: skip
+    results = {id(j): r for batch, rs in zip(groups, done, strict=True)
+               for j, r in zip(batch, rs, strict=True)}  # fmt: skip
+    return [results[id(j)] for j in jobs]
+
+
+def _weight(batch: tuple[Job, ...]) -> int:
+    return sum(j.weight for j in batch)
 
 
 def trial_jobs(scenes: Sequence[Scene]) -> list[Job]:

@@ -34,22 +34,31 @@ def parallel_map(
     on_done: Callable[[T], None] | None = None,
     weight: Callable[[T], float] | None = None,
     cluster: str | None = None,
+    on_result: Callable[[T, Any], None] | None = None,
 ) -> list[Any]:
     """fn(item) for every item, in the order of `items`, whatever order they finish in.
 
     `fn` must be picklable (a module-level function or a partial of one). Heavier items, by
-    `weight`, start first, so a long task does not finish alone at the end.
+    `weight`, start first, so a long task does not finish alone at the end. `on_done(item)`
+    and `on_result(item, result)` are called here as each task finishes (for progress, and
+    for streaming results out before the last task is done).
     """
+
+    def finished(item: T, result: Any) -> None:
+        if on_result:
+            on_result(item, result)
+        if on_done:
+            on_done(item)
+
     if cluster is not None:
-        return _on_cluster(fn, items, cluster, on_done, weight)
+        return _on_cluster(fn, items, cluster, finished, weight)
     # more processes than cores only slow the runs down (and `--workers 1000` started 20)
     workers = min(workers, usable_cores())
     results: list[Any] = [None] * len(items)
     if workers <= 1 or len(items) <= 1:
         for i, item in enumerate(items):
             results[i] = fn(item)
-            if on_done:
-                on_done(item)
+            finished(item, results[i])
         return results
     order = sorted(range(len(items)), key=lambda i: -weight(items[i]) if weight else 0)
     ctx = multiprocessing.get_context("spawn")
@@ -60,9 +69,9 @@ def parallel_map(
         futures = {pool.submit(fn, items[i]): i for i in order}
         try:
             for future in as_completed(futures):
-                results[futures[future]] = future.result()
-                if on_done:
-                    on_done(items[futures[future]])
+                i = futures[future]
+                results[i] = future.result()
+                finished(items[i], results[i])
         except BaseException:
             for future in futures:
                 future.cancel()
@@ -91,7 +100,7 @@ RETRIES = 3
 
 def _on_cluster(
     fn: Callable[[T], Any], items: Sequence[T], address: str,
-    on_done: Callable[[T], None] | None, weight: Callable[[T], float] | None,
+    finished: Callable[[T, Any], None], weight: Callable[[T], float] | None,
 ) -> list[Any]:  # fmt: skip
     try:
         from distributed import Client, as_completed
@@ -117,8 +126,7 @@ def _on_cluster(
             for future in as_completed(futures):
                 i = index[future.key]
                 results[i] = future.result()
-                if on_done:
-                    on_done(items[i])
+                finished(items[i], results[i])
         except BaseException:
             client.cancel(futures)
             raise

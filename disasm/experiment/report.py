@@ -302,10 +302,11 @@ def _pd_line(r: PdRun) -> str:
 
 def write_report(
     ev: Evaluation, folder: Path, wall_s: float, runs: int, command: str, workers: int,
-    params: dict[str, Any],
+    params: dict[str, Any], measured: bool = True, extra: dict[str, Any] | None = None,
 ) -> list[Path]:  # fmt: skip
     """Write the figures, report.md, summary.json and manifest.json; summary.json last, so its
-    presence means the evaluation finished."""
+    presence means the evaluation finished. Not `measured`: summary.json holds no time (the
+    manifest has them), so that reruns give the same file."""
     written = []
     for name, config in ev.configs.items() if len(ev.configs) <= MAX_MATRICES else ():
         path = folder / f"matrix_{name}.png"
@@ -316,7 +317,9 @@ def write_report(
         written.append(folder / "analyzers.png")
     write_text(folder / "report.md", report_markdown(ev, wall_s, runs))
     about = manifest(command, workers=workers, runs=runs, wall_seconds=round(wall_s, 1),
-                     params=params)  # fmt: skip
+                     params=params, **(extra or {}))  # fmt: skip
+    if not measured:
+        about["us_per_call"] = {k: round(v, 1) for k, v in ev.us_per_call.items()}
     write_text(folder / "manifest.json", json.dumps(about, indent=2) + "\n")
-    write_text(folder / "summary.json", json.dumps(ev.summary(), indent=2) + "\n")
+    write_text(folder / "summary.json", json.dumps(ev.summary(measured), indent=2) + "\n")
     return [*written, folder / "report.md", folder / "manifest.json", folder / "summary.json"]

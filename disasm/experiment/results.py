@@ -126,8 +126,9 @@ class Evaluation:
         """One analyzer's counts over every trial of every configuration."""
         return Counts.of([t for c in self.configs.values() for t in c.trials], analyzer)
 
-    def comparison(self) -> dict[str, dict[str, Any]]:
-        """Per analyzer: trials, exact, dangerous, over_cautious, us_per_call and PD."""
+    def comparison(self, measured: bool = True) -> dict[str, dict[str, Any]]:
+        """Per analyzer: trials, exact, dangerous, over_cautious, us_per_call (unless not
+        `measured`) and PD."""
         out = {}
         for name in self.analyzers:
             c = self.counts_of(name)
@@ -139,6 +140,8 @@ class Evaluation:
                 "pd": pd_counts(self.pd_of(name)),
                 "pd_collapses": [_collapse(r) for r in self.pd_of(name) if r.collapsed],
             }  # fmt: skip
+            if not measured:
+                del out[name]["us_per_call"]
         return out
 
     @property
@@ -169,9 +172,9 @@ class Evaluation:
                   for r in self.pd_of(self.analyzer) if r.error]  # fmt: skip
         return lines
 
-    def summary(self) -> dict[str, Any]:
+    def summary(self, measured: bool = True) -> dict[str, Any]:
         """The summary.json object. A rerun gives the same one but for `us_per_call`, the only
-        measured time in it."""
+        measured time in it (left out when not `measured`)."""
         return {
             "schema_version": SCHEMA_VERSION,
             "versions": versions(),
@@ -184,7 +187,7 @@ class Evaluation:
             "moved_cm": self.moved_cm,
             "configs": {name: _config_json(c) for name, c in self.configs.items()},
             "pd": [_pd_json(r) for r in self.pd_of(self.analyzer)],
-            "analyzers": self.comparison(),
+            "analyzers": self.comparison(measured),
             "paper": [
                 {
                     "config": c.verdict.config,

@@ -10,7 +10,7 @@ on how many workers ran: the same scenes and seed give the same summary.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from operator import attrgetter
 from pathlib import Path
@@ -115,31 +115,62 @@ def evaluate(request: Request, hooks: Hooks = Hooks()) -> Evaluation:
                 for n in names}  # fmt: skip
     us = {n: 1e6 * sum(p.seconds[n] for p in planned) / max(sum(p.calls[n] for p in planned), 1)
           for n in names}  # fmt: skip
-    trials = trial_jobs(request.scenes)
-    pd = {n: pd_jobs(request.scenes, plans_by[n], "pd" if k == 0 else f"pd/{n}")
-          for k, n in enumerate(names)}  # fmt: skip
-    jobs, alias = runs_to_make(trials, pd)
-    if hooks.jobs:
-        hooks.jobs(len(jobs))
     settings = RunSettings(request.mode, request.folder, request.params, request.seed,
                            request.images)  # fmt: skip
-    done = run_all(jobs, settings, request.workers, hooks.done, request.cluster)
-    results = {j.run_dir: r for j, r in zip(jobs, done, strict=True)}
-    configs = {s.name: Config(s, tuple(
-        _with_cascades(_trial(j, {n: plans_by[n][s.name][j.target].falls for n in names},
-                              results[j.run_dir]), relations[s.name])
-        for j in trials if j.scene is s), matches[s.name]) for s in request.scenes}  # fmt: skip
-    pd_runs = tuple(
-        _pd_run(j, plans_by[n][j.scene.name][j.target], n,
-                results.get(alias.get(j.run_dir, "")), alias.get(j.run_dir, ""))
-        for n in names for j in pd[n]
-    )  # fmt: skip
+    runs = Runs.of(request.scenes, names, plans_by)
+    if hooks.jobs:
+        hooks.jobs(len(runs.jobs))
+    done = run_all(runs.jobs, settings, request.workers, hooks.done, request.cluster)
+    configs, pd_runs = runs.collect(done, relations, matches)
     return Evaluation(
         suite=request.suite, mode=request.mode, analyzer=names[0],
         prediction="geometry" if request.geometry else "perceived", seed=request.seed,
         moved_cm=100 * request.params.moved_m, configs=configs, pd=pd_runs,
         analyzers=tuple(names), us_per_call=us, planner=request.planner,
     )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Runs:
+    """The simulated runs that answer the plans: a trial per block, and each analyzer's PD
+    sequences (analyzers that planned the same sequence share its run)."""
+
+    scenes: tuple[Scene, ...]
+    plans_by: dict[str, dict[str, dict[str, Plan]]]  # analyzer -> scene -> block -> plan
+    trials: list[Job]
+    pd: dict[str, list[Job]]  # per analyzer, its PD jobs (one without a sequence is not run)
+    jobs: list[Job]  # each distinct run once
+    alias: dict[str, str]  # a PD job's run_dir -> the run that answers it
+
+    @staticmethod
+    def of(scenes: Sequence[Scene], names: Sequence[str],
+           plans_by: dict[str, dict[str, dict[str, Plan]]]) -> Runs:  # fmt: skip
+        trials = trial_jobs(scenes)
+        pd = {n: pd_jobs(scenes, plans_by[n], "pd" if k == 0 else f"pd/{n}")
+              for k, n in enumerate(names)}  # fmt: skip
+        jobs, alias = runs_to_make(trials, pd)
+        return Runs(tuple(scenes), plans_by, trials, pd, jobs, alias)
+
+    def collect(
+        self, done: Sequence[dict[str, Any]], relations: dict[str, Relations],
+        matches: dict[str, bool],
+    ) -> tuple[dict[str, Config], tuple[PdRun, ...]]:  # fmt: skip
+        """The configurations' trials and the PD runs, from the results of `jobs`."""
+        results = {j.run_dir: r for j, r in zip(self.jobs, done, strict=True)}
+        names = list(self.plans_by)
+
+        def trial(j: Job) -> Trial:
+            falls = {n: self.plans_by[n][j.scene.name][j.target].falls for n in names}
+            return _with_cascades(_trial(j, falls, results[j.run_dir]), relations[j.scene.name])
+
+        configs = {s.name: Config(s, tuple(trial(j) for j in self.trials if j.scene is s),
+                                  matches[s.name]) for s in self.scenes}  # fmt: skip
+        pd_runs = tuple(
+            _pd_run(j, self.plans_by[n][j.scene.name][j.target], n,
+                    results.get(self.alias.get(j.run_dir, "")), self.alias.get(j.run_dir, ""))
+            for n in names for j in self.pd[n]
+        )  # fmt: skip
+        return configs, pd_runs
 
 
 def _relations(request: Request) -> tuple[dict[str, Relations], dict[str, bool]]:

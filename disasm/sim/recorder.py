@@ -73,6 +73,8 @@ class Recorder:
         self.bodies = [
             b for b in range(1, m.nbody) if m.body(b).name.startswith((BLOCK_PREFIX, "arm/"))
         ]
+        # looked up once, not 25 times a second
+        self.body_names = [m.body(b).name for b in self.bodies]
         dt = m.opt.timestep
         self.tf_every = max(1, round(1.0 / (TF_HZ * dt)))
         self.image_every = max(1, round(1.0 / (IMAGE_HZ * dt)))
@@ -93,7 +95,8 @@ class Recorder:
             self._transforms()
         if self.renderer is not None and self.steps % self.image_every == 0:
             self._image()
-        self._events()
+        if len(self.world.events) > self.events_seen:
+            self._events()
 
     def record(self) -> None:
         """Write the present state at once (start, end, after a removal)."""
@@ -137,11 +140,12 @@ class Recorder:
     def _transforms(self) -> None:
         d, t = self.world.data, self.world.time
         self.log.write("/tf", t, {"transforms": [
-            {"timestamp": stamp(t), "parent_frame_id": "world",
-             "child_frame_id": self.world.model.body(b).name,
+            {"timestamp": stamp(t), "parent_frame_id": "world", "child_frame_id": name,
              "translation": _xyz(d.xpos[b]), "rotation": _xyzw(d.xquat[b])}
-            for b in self.bodies
+            for b, name in zip(self.bodies, self.body_names, strict=True)
         ]})  # fmt: skip
+        if len(self.world.removed) == len(self.removed):
+            return
         gone = set(self.world.removed) - self.removed
         if gone:
             self.removed |= gone

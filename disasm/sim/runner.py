@@ -17,7 +17,7 @@ from typing import Any, Literal
 import mujoco
 
 from ..atomic import os_error_reason, write_text
-from ..errors import DisasmError, EnvironmentProblem, InputError, Problem
+from ..errors import DisasmError, EnvironmentProblem, InputError, Problem, SimulationError
 from ..provenance import SCHEMA_VERSION, manifest
 from ..scene import Scene
 from .arm import PullPlan
@@ -25,6 +25,7 @@ from .log import McapLog
 from .mjcf import add_start_keyframe, build_tree, to_xml
 from .params import DEFAULT, SimParams
 from .recorder import Recorder
+from .settled import Settled
 from .world import World
 
 Mode = Literal["arm", "vanish"]
@@ -50,7 +51,7 @@ class RunOutcome:
     interrupted: bool
     out_dir: Path | None  # None: the run was made in memory, nothing written
     mcap: Path | None
-    sim_seconds: float
+    sim_seconds: float  # simulated by this run (a settled start has its at-rest check behind it)
     wall_seconds: float
     params: SimParams = field(default=DEFAULT)
     error: str | None = None  # why the run stopped before its end (pile not at rest, ...)
@@ -108,17 +109,25 @@ def simulate(
     seed: int = 0,
     command: str = "",
     progress: Callable[[str], None] | None = None,
+    start: Settled | None = None,
 ) -> RunOutcome:
     """Take `sequence` off `scene` in order and report which blocks moved at each step.
 
     With `out_dir` the run writes its folder (scene.xml, manifest.json, run.mcap unless `log` is
-    off, outcome.json); with None it is made in memory and writes nothing."""
+    off, outcome.json); with None it is made in memory and writes nothing. With `start` (the
+    same scene, params and mode, settled once for many runs) the run begins where its at-rest
+    check ended instead of running the check again; the outcome is the same, bit for bit, and
+    the log begins at the end of the check."""
     out = out_dir
     if out is not None:
         stale = prepare_out_dir(out)
         if stale and progress:
             progress(f"removed what an earlier run left in {out}: {', '.join(stale)}")
-    world, xml = start_world(scene, params, arm=mode == "arm")
+    if start is not None:
+        _check_start(start, scene, params, mode)
+        world, xml = start.world(), start.xml
+    else:
+        world, xml = start_world(scene, params, arm=mode == "arm")
     about = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
     if out is not None:
         write_text(out / "scene.xml", xml)
@@ -138,17 +147,20 @@ def simulate(
     steps: list[StepOutcome] = []
     collapsed = interrupted = False
     error: str | None = None
-    start = time.perf_counter()
-    restore_warnings = _warnings_into(world)
+    began, sim_began = time.perf_counter(), world.time
+    restore_warnings = warnings_into(world)
     try:
-        world.check_at_rest()
-        world.note("pile at rest")
+        if start is None:
+            world.check_at_rest()
+            world.note("pile at rest")
+        elif start.problem is not None:
+            raise SimulationError(start.problem)
         for i, block in enumerate(sequence, 1):
             if progress:
                 progress(
                     f"[{i}/{len(sequence)}] {block}: {'pulling' if mode == 'arm' else 'removing'}"
                 )
-            step = _remove(world, block, mode, pull_friction, plans.get(block))
+            step = remove(world, block, mode, pull_friction, plans.get(block))
             steps.append(step)
             world.note(f"after {block}: moved {', '.join(step.moved) or 'nothing'}",
                        "warning" if step.moved else "info")  # fmt: skip
@@ -174,12 +186,17 @@ def simulate(
         restore_warnings()
         result = RunOutcome(
             scene.name, mode, tuple(sequence), tuple(steps), collapsed, interrupted, out, mcap,
-            world.time, time.perf_counter() - start, params, error,
+            world.time - sim_began, time.perf_counter() - began, params, error,
         )  # fmt: skip
         _finish(result, recorder, writer, world.time)
     if interrupted:
         raise KeyboardInterrupt
     return result
+
+
+def _check_start(start: Settled, scene: Scene, params: SimParams, mode: Mode) -> None:
+    if start.scene is not scene or start.params != params or start.arm != (mode == "arm"):
+        raise ValueError(f"the settled start of {start.scene.name} is not this run's world")
 
 
 def _write_failure(out: Path, exc: OSError) -> str:
@@ -214,7 +231,7 @@ def _finish(
             raise
 
 
-def _warnings_into(world: World) -> Callable[[], None]:
+def warnings_into(world: World) -> Callable[[], None]:
     """MuJoCo's warnings become events of the run (in its log, inside its folder), instead of
     lines on stderr and a MUJOCO_LOG.TXT in whatever folder the user stood in. Returns the
     function that puts the previous handler back."""
@@ -242,7 +259,7 @@ def write_start_scene(scene: Scene, out_dir: Path) -> tuple[World, Path]:
     return world, out_dir / "scene.xml"
 
 
-def _remove(
+def remove(
     world: World, block: str, mode: Mode, pull_friction: float, plan: PullPlan | None
 ) -> StepOutcome:
     before = world.poses()
@@ -320,10 +337,8 @@ def with_thresholds(
 
 def rest_problem(scene: Scene, params: SimParams = DEFAULT) -> str | None:
     """Why the intact pile does not stay at rest in simulation, or None when it does."""
-    from ..errors import SimulationError
-
     world = World.from_xml(scene, to_xml(build_tree(scene, params, arm=False)), params)
-    restore_warnings = _warnings_into(world)  # not into MUJOCO_LOG.TXT in the user's folder
+    restore_warnings = warnings_into(world)  # not into MUJOCO_LOG.TXT in the user's folder
     try:
         world.check_at_rest()
     except SimulationError as exc:

@@ -105,20 +105,24 @@ class World:
     # ------------------------------------------------------------------------- running
 
     def step(self, n: int = 1) -> None:
-        warning = self.data.warning
         for _ in range(n):
             mujoco.mj_step(self.model, self.data)
-            if any(warning[w].number for w in _DIVERGED):
-                # MuJoCo has reset the state (time back to 0): a run that went on would loop
-                # forever in any `while time < end` and flood MUJOCO_LOG.TXT
-                raise self._diverged("became unstable (NaN or huge values)")
             self.steps_done += 1
-            if self.steps_done % RUNAWAY_EVERY == 0 and np.abs(self.data.qvel).max() > RUNAWAY:
-                raise self._diverged(
-                    f"ran away (a body moves faster than {RUNAWAY:g} m/s or rad/s)"
-                )
+            # checked every RUNAWAY_EVERY steps, not every step (that cost a tenth of a step): a
+            # state MuJoCo reset on divergence (time back to 0) is caught within that many
+            if self.steps_done % RUNAWAY_EVERY == 0:
+                self._check_diverged()
             if self.on_step is not None:
                 self.on_step(self)
+
+    def _check_diverged(self) -> None:
+        warning = self.data.warning
+        if any(warning[w].number for w in _DIVERGED):
+            # a run that went on would loop forever in any `while time < end` and flood
+            # MUJOCO_LOG.TXT
+            raise self._diverged("became unstable (NaN or huge values)")
+        if np.abs(self.data.qvel).max() > RUNAWAY:
+            raise self._diverged(f"ran away (a body moves faster than {RUNAWAY:g} m/s or rad/s)")
 
     def _diverged(self, what: str) -> SimulationError:
         # steps_done, not data.time: MuJoCo has reset the time when the state went NaN
@@ -137,11 +141,14 @@ class World:
     def at_rest(self, ids: np.ndarray | None = None) -> bool:
         """No present block moves or spins faster than the rest thresholds."""
         ids = self.present_ids() if ids is None else ids
-        vel = self.data.cvel[ids]  # rows (angular, linear) in a world-aligned frame
+        v = self.data.cvel[ids]  # rows (angular, linear) in a world-aligned frame
+        sq = v * v
         p = self.params
+        # the norms by hand: np.linalg.norm's checks cost more than the sums (this runs every
+        # step); the same sums, so the same bits
         return bool(
-            (np.linalg.norm(vel[:, 3:], axis=1) <= p.rest_speed_mps).all()
-            and (np.linalg.norm(vel[:, :3], axis=1) <= p.rest_spin_radps).all()
+            (np.sqrt(sq[:, 3] + sq[:, 4] + sq[:, 5]) <= p.rest_speed_mps).all()
+            and (np.sqrt(sq[:, 0] + sq[:, 1] + sq[:, 2]) <= p.rest_spin_radps).all()
         )
 
     def settle(self, max_s: float, min_s: float = 0.0) -> float:

@@ -169,14 +169,14 @@ def test_no_cli_module_loads_anything_heavy_at_import():
 
 
 def test_completions_offer_exactly_what_the_library_knows():
-    from disasm.cli import generate, options
+    from disasm.cli import options
     from disasm.experiment.generate import STYLES
     from disasm.planning import PLANNERS
     from disasm.reasoning import ANALYZERS
     from disasm.scene_file import bundled_scene_names
 
     assert tuple(ANALYZERS) == options.ANALYZERS and tuple(PLANNERS) == options.PLANNERS
-    assert (*STYLES, "mixed") == generate.STYLES
+    assert (*STYLES, "mixed") == options.STYLES
     assert options._completing(*options.ANALYZERS)("qs") == ["qs", "qs-literal", "qs+"]
     assert options._scene_names("c") == list(bundled_scene_names())
     help_text = runner.invoke(app, ["plan", "--help"], terminal_width=200).stdout

@@ -1,0 +1,85 @@
+"""`disasm benchmark`: draw N random piles and judge the analyzers on all of them, in one go."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from . import options as o
+from .evaluate import evaluation_lines
+from .output import command, echo_lines, progress, say
+
+
+@command(interrupted="interrupted: the piles finished so far are kept (continue with --resume)")
+def benchmark(
+    piles: Annotated[int, typer.Option(help="How many random piles.", min=1)] = 200,
+    seed: Annotated[int, typer.Option(help="Pile k of a seed is always the same pile.")] = 0,
+    blocks: o.BlocksOpt = "8..20",
+    style: o.StyleOpt = "mixed",
+    analyzer: Annotated[
+        str, typer.Option(help="Analyzers compared on the same trials, a comma list.")
+    ] = "qs,qs+,lp,lp-nominal,lp-maxset,lp-maxset-nominal",
+    mode: o.ModeOpt = "vanish",
+    pd_budget: Annotated[
+        int, typer.Option(help="Analyzer calls the planner may make per target.", min=1)
+    ] = 2000,
+    planner: o.PlannerOpt = "pd",
+    out: Annotated[
+        Path | None, typer.Option(help="Output folder (default runs/<time>_benchmark/).")
+    ] = None,
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume",
+            help="Continue the benchmark in --out where it stopped: only "
+            "the piles not yet in its piles.jsonl are run.",
+        ),
+    ] = False,
+    cluster: o.ClusterOpt = None,
+    workers: o.WorkersOpt = None,
+    max_attempts: o.MaxAttemptsOpt = 200,
+    moved_cm: o.MovedCmOpt = None,
+    moved_deg: o.MovedDegOpt = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print summary.json on stdout.")] = False,
+) -> None:
+    """Random piles at rest, every analyzer's prediction from the exact geometry, and every
+    block pulled in simulation: `generate` and `evaluate` in one command, each pile streamed to
+    piles.jsonl as it finishes (an interrupted run keeps them; --resume continues it)."""
+    from .. import api
+
+    if resume and out is None:
+        raise typer.BadParameter("--resume needs the --out of the benchmark to continue")
+    draw = o.draw_of(blocks, style)
+    folder = out or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}_benchmark"
+    where = f"cluster {cluster}" if cluster else f"{api.workers_or_default(workers)} workers"
+    with contextlib.ExitStack() as stack:
+        bars: list[Any] = []
+
+        def started(todo: int, done: int) -> None:  # the folder checked: the bar can start
+            if done:
+                say(f"resuming: {done} of {piles} piles already in {folder}/piles.jsonl")
+            label = f"benchmark: {piles} piles ({mode}, {where})"
+            bars.append(stack.enter_context(progress(piles, label, eta=True)))
+            bars[0].update(done)
+
+        result = api.benchmark(
+            piles, seed=seed, blocks=draw.blocks, style=draw.style, analyzers=analyzer,
+            mode=mode, pd_budget=pd_budget, planner=planner, out_dir=folder, resume=resume,
+            workers=workers, cluster=cluster, max_attempts=max_attempts, moved_cm=moved_cm,
+            moved_deg=moved_deg, command="disasm benchmark " + " ".join(sys.argv[2:]),
+            on_start=started, on_pile=lambda _: bars[0].update(1),
+        )  # fmt: skip
+    evaluation = result.evaluation
+    if as_json:
+        typer.echo(json.dumps(evaluation.summary(measured=False)))
+        return
+    echo_lines(evaluation_lines(evaluation))
+    resumed = f" ({result.resumed} piles from the earlier run)" if result.resumed else ""
+    say(f"{evaluation.runs} simulated runs on {piles} piles in {result.wall_s:.0f} s{resumed}")
+    say(f"wrote {folder}/report.md, summary.json, piles.jsonl, piles/")

@@ -1,0 +1,72 @@
+"""A pile settled and checked once, from which every one of its runs starts.
+
+Every run of a pile used to rebuild its world, pre-settle it and re-run the at-rest check
+(2.3 s simulated, most of a vanish trial's cost), although each arrives at the same state:
+MuJoCo is deterministic. `Settled` does that once and hands each run a world of its own that
+is a bit-for-bit copy of the settled one, model included (runs change the model: a vanished
+block loses its contacts, a gripped one its friction, the suction weld its pose), so no run
+can leak into the next.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+
+import mujoco
+
+from ..errors import SimulationError
+from ..scene import Scene
+from .params import DEFAULT, SimParams
+from .world import Event, World
+
+
+@dataclass(frozen=True, eq=False)
+class Settled:
+    """The world of a pile at the end of its at-rest check, or why the check failed."""
+
+    scene: Scene
+    params: SimParams
+    arm: bool
+    xml: str  # the run folders' scene.xml: the state before the check, as the viewer opens it
+    model: mujoco.MjModel = field(repr=False)
+    data: mujoco.MjData = field(repr=False)
+    steps_done: int = 0
+    events: tuple[Event, ...] = ()
+    problem: str | None = None  # why the pile is not at rest (then no run can start from it)
+    removed: tuple[str, ...] = ()  # blocks already taken off (a snapshot part-way through a run)
+
+    @staticmethod
+    def of(scene: Scene, params: SimParams = DEFAULT, arm: bool = False) -> Settled:
+        """Build the pile's world, run its at-rest check and keep the state it ends in."""
+        from .runner import start_world, warnings_into
+
+        world, xml = start_world(scene, params, arm=arm)
+        restore = warnings_into(world)
+        problem = None
+        try:
+            world.check_at_rest()
+            world.note("pile at rest")
+        except SimulationError as exc:  # each run of the pile stops on it, as it used to
+            problem = str(exc)
+        finally:
+            restore()
+        return Settled(scene, params, arm, xml, world.model, world.data, world.steps_done,
+                       tuple(world.events), problem)  # fmt: skip
+
+    def after(self, world: World) -> Settled:
+        """A snapshot of `world`, a world of this pile part-way through a run, to go on from
+        (copies: the world runs on unchanged)."""
+        model = copy.copy(world.model)
+        data = mujoco.MjData(model)
+        mujoco.mj_copyData(data, model, world.data)
+        return Settled(self.scene, self.params, self.arm, self.xml, model, data, world.steps_done,
+                       tuple(world.events), None, tuple(world.removed))  # fmt: skip
+
+    def world(self) -> World:
+        """A world of its own in the settled state: the same bits as if it had run the check."""
+        model = copy.copy(self.model)  # mj_copyModel: every array, not a view
+        data = mujoco.MjData(model)
+        mujoco.mj_copyData(data, model, self.data)
+        return World(self.scene, model, data, self.params, removed=list(self.removed),
+                     events=list(self.events), steps_done=self.steps_done)  # fmt: skip
