@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -16,7 +17,7 @@ from .parallel import parallel_map
 if TYPE_CHECKING:  # the simulation loads only where runs happen
     from ..sim.params import SimParams
     from ..sim.runner import RunOutcome
-    from ..sim.settled import Settled
+    from ..sim.settled import Checkpoint, Settled, Shelf
 
 
 @dataclass(frozen=True)
@@ -43,9 +44,13 @@ class RunSettings:
     images: bool
 
 
-def run_job(job: Job, settings: RunSettings, start: Settled | None = None) -> dict[str, Any]:
+def run_job(
+    job: Job, settings: RunSettings, start: Settled | Checkpoint | None = None,
+    shelf: Shelf | None = None,
+) -> dict[str, Any]:  # fmt: skip
     """Run one job (in a worker process or here) and return what the evaluation keeps; with
-    `start`, from its pile settled once for all of the pile's jobs."""
+    `start`, from its pile settled once for all of the pile's jobs (or from a checkpoint a job
+    before it left on the `shelf`)."""
     from ..errors import DisasmError
     from ..sim.runner import simulate
 
@@ -55,7 +60,7 @@ def run_job(job: Job, settings: RunSettings, start: Settled | None = None) -> di
         out = simulate(
             job.scene, job.sequence, settings.mode,  # type: ignore[arg-type]
             out_dir=out_dir, params=settings.params, images=settings.images,
-            seed=settings.seed, command=command, start=start,
+            seed=settings.seed, command=command, start=start, shelf=shelf,
         )  # fmt: skip
     except DisasmError as exc:
         return {"error": str(exc), "steps": []}
@@ -76,23 +81,35 @@ def _kept(out: RunOutcome) -> dict[str, Any]:
     }
 
 
-def run_batch(
-    batch: Sequence[Job], settings: RunSettings, start: Settled | None = None
-) -> list[dict[str, Any]]:
-    """The jobs of one pile, each from the pile settled and checked once for them all (`start`,
-    or settled here); in memory and in vanish mode, each distinct beginning of their sequences
-    simulated once."""
+def settle(scene: Scene, settings: RunSettings) -> Settled | str:
+    """The pile settled and checked, for all of its runs; or why its world cannot be built."""
     from ..errors import DisasmError
-    from ..sim.sequences import run_sequences
     from ..sim.settled import Settled
 
     try:
-        start = start or Settled.of(batch[0].scene, settings.params, arm=settings.mode == "arm")
-    except DisasmError as exc:  # the pile cannot even be built: no job of it can run
-        return [{"error": str(exc), "steps": []} for _ in batch]
-    if settings.folder is None and settings.mode == "vanish":
+        return Settled.of(scene, settings.params, arm=settings.mode == "arm")
+    except DisasmError as exc:
+        return str(exc)
+
+
+def run_batch(
+    batch: Sequence[Job], settings: RunSettings, start: Settled | str | None = None
+) -> list[dict[str, Any]]:
+    """The jobs of one pile, each from the pile settled and checked once for them all (`start`,
+    or settled here); in vanish mode, each distinct beginning of their sequences simulated once
+    (sim/sequences)."""
+    from ..sim.sequences import run_sequences
+    from ..sim.settled import Shelf
+
+    start = start or settle(batch[0].scene, settings)
+    if isinstance(start, str):  # the pile cannot even be built: no job of it can run
+        return [{"error": start, "steps": []} for _ in batch]
+    if settings.mode == "arm":  # an arm run plans all its pulls before it moves
+        return [run_job(j, settings, start) for j in batch]
+    if settings.folder is None:
         return [_kept(o) for o in run_sequences(start, [j.sequence for j in batch])]
-    return [run_job(j, settings, start) for j in batch]
+    shelf = Shelf(start, [j.sequence for j in batch])
+    return [run_job(j, settings, shelf.start_for(j.sequence), shelf) for j in batch]
 
 
 # batches per worker: enough that the last ones to finish leave no core idle for long
@@ -112,9 +129,14 @@ def batches(jobs: Sequence[Job], mode: str, workers: int) -> list[tuple[Job, ...
     split = -(-BATCHES_PER_WORKER * workers // max(len(by_pile), 1))
     out: list[tuple[Job, ...]] = []
     for pile in by_pile.values():
-        k = max(1, min(split, len(pile)))
-        heavy_first = sorted(pile, key=lambda j: -j.weight)
-        out += [tuple(heavy_first[i::k]) for i in range(k)]
+        # runs that begin with the same block stay together: they share that beginning
+        first: dict[str, list[Job]] = {}
+        for j in pile:
+            first.setdefault(j.sequence[0] if j.sequence else "", []).append(j)
+        bins: list[list[Job]] = [[] for _ in range(max(1, min(split, len(first))))]
+        for group in sorted(first.values(), key=lambda g: -_weight(g)):
+            min(bins, key=_weight).extend(group)
+        out += [tuple(b) for b in bins]
     return out
 
 
@@ -124,23 +146,34 @@ def run_all(
     workers: int,
     on_done: Callable[[Job], None] | None = None,
     cluster: str | None = None,
+    pool: ProcessPoolExecutor | None = None,
+    starts: Mapping[Scene, Settled | str] | None = None,
 ) -> list[dict[str, Any]]:
-    """Every job's result, in the order of `jobs`, whatever order they finish in."""
+    """Every job's result, in the order of `jobs`, whatever order they finish in (on `pool`'s
+    processes, when given; from `starts`, each pile's settled world, when given)."""
     groups = batches(jobs, settings.mode, workers if cluster is None else 2 * workers)
+    items = [(g, starts[g[0].scene] if starts else None) for g in groups]
 
-    def batch_done(batch: tuple[Job, ...]) -> None:
-        for j in batch:
+    def batch_done(item: tuple[tuple[Job, ...], Any]) -> None:
+        for j in item[0]:
             on_done(j)  # type: ignore[misc]
 
-    done = parallel_map(partial(run_batch, settings=settings), groups, workers,
-                        batch_done if on_done else None, _weight, cluster)  # fmt: skip
+    done = parallel_map(partial(_run_item, settings=settings), items, workers,
+                        batch_done if on_done else None, lambda i: _weight(i[0]), cluster,
+                        pool=pool)  # fmt: skip
     results = {id(j): r for batch, rs in zip(groups, done, strict=True)
                for j, r in zip(batch, rs, strict=True)}  # fmt: skip
     return [results[id(j)] for j in jobs]
 
 
-def _weight(batch: tuple[Job, ...]) -> int:
-    return sum(j.weight for j in batch)
+def _run_item(item: tuple[tuple[Job, ...], Settled | str | None], settings: RunSettings
+              ) -> list[dict[str, Any]]:  # fmt: skip
+    return run_batch(item[0], settings, item[1])
+
+
+def _weight(batch: Sequence[Job]) -> int:
+    """The removals a batch simulates: each distinct beginning once (and one settling)."""
+    return len({j.sequence[:k] for j in batch for k in range(1, len(j.sequence) + 1)}) + 2
 
 
 def trial_jobs(scenes: Sequence[Scene]) -> list[Job]:

@@ -9,6 +9,7 @@ retried: tasks are deterministic, so a task whose worker was lost is simply run 
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 from collections.abc import Callable, Sequence
@@ -35,13 +36,15 @@ def parallel_map(
     weight: Callable[[T], float] | None = None,
     cluster: str | None = None,
     on_result: Callable[[T, Any], None] | None = None,
+    pool: ProcessPoolExecutor | None = None,
 ) -> list[Any]:
     """fn(item) for every item, in the order of `items`, whatever order they finish in.
 
     `fn` must be picklable (a module-level function or a partial of one). Heavier items, by
     `weight`, start first, so a long task does not finish alone at the end. `on_done(item)`
     and `on_result(item, result)` are called here as each task finishes (for progress, and
-    for streaming results out before the last task is done).
+    for streaming results out before the last task is done). With `pool` (`worker_pool`), the
+    tasks run on its processes, which stay up for the next call.
     """
 
     def finished(item: T, result: Any) -> None:
@@ -61,11 +64,9 @@ def parallel_map(
             finished(item, results[i])
         return results
     order = sorted(range(len(items)), key=lambda i: -weight(items[i]) if weight else 0)
-    ctx = multiprocessing.get_context("spawn")
-    pool_of = ProcessPoolExecutor(
-        max_workers=workers, mp_context=ctx, initializer=_die_with, initargs=(os.getpid(),)
-    )
-    with pool_of as pool:
+    with contextlib.ExitStack() as stack:
+        if pool is None:
+            pool = stack.enter_context(worker_pool(workers))
         futures = {pool.submit(fn, items[i]): i for i in order}
         try:
             for future in as_completed(futures):
@@ -77,6 +78,14 @@ def parallel_map(
                 future.cancel()
             raise
     return results
+
+
+def worker_pool(workers: int) -> ProcessPoolExecutor:
+    """Spawned worker processes (at most one per core) for several `parallel_map` calls: a
+    process starts once, and its imports (MuJoCo, SciPy, the GL driver) are made once."""
+    ctx = multiprocessing.get_context("spawn")
+    return ProcessPoolExecutor(max_workers=min(workers, usable_cores()), mp_context=ctx,
+                               initializer=_die_with, initargs=(os.getpid(),))  # fmt: skip
 
 
 def _die_with(parent: int) -> None:

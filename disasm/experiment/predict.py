@@ -10,12 +10,12 @@ from typing import TYPE_CHECKING
 
 from ..planning import Plan, get_planner, pile_dec
 from ..reasoning import Analyzer
-from ..relations import Pile, Relations
+from ..relations import Pile, Relations, relations_of
 from ..scene import Scene
 from .paper import PD_TARGETS
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen
-    pass
+    from ..sim.params import SimParams
 
 
 DEFAULT_PD_BUDGET = 10_000  # analyzer calls per PD target
@@ -49,13 +49,16 @@ def time_calls(analyzer: Analyzer, rel: Relations) -> tuple[float, int]:
 
 @dataclass(frozen=True)
 class PredictTask:
-    """Every analyzer's plans for one scene: a unit of work for a worker process."""
+    """Every analyzer's plans for one scene: a unit of work for a worker process. Without
+    `relations` the task reads them from the front camera's render (with `params`' camera), so
+    that the scenes are rendered in parallel too."""
 
     scene: Scene
-    relations: Relations
+    relations: Relations | None
     analyzers: tuple[str, ...]
     budget: int | None
     planner: str = "pd"
+    params: SimParams | None = None
 
     @property
     def weight(self) -> int:
@@ -69,13 +72,24 @@ class Predicted:
     plans: dict[str, dict[str, Plan]]
     seconds: dict[str, float]
     calls: dict[str, int]
+    relations: Relations  # what the plans were made on
+    relations_match: bool  # they are the geometric ones
 
 
 def predict_task(task: PredictTask) -> Predicted:
     from ..reasoning import ANALYZERS
 
+    geometric = relations_of(task.scene)
+    rel = task.relations or _seen(task.scene, task.params)
     plans, seconds, calls = {}, {}, {}
     for a in task.analyzers:
-        seconds[a], calls[a] = time_calls(ANALYZERS[a], task.relations)
-        plans[a] = predict(task.scene, ANALYZERS[a], task.relations, task.budget, task.planner)
-    return Predicted(plans, seconds, calls)
+        seconds[a], calls[a] = time_calls(ANALYZERS[a], rel)
+        plans[a] = predict(task.scene, ANALYZERS[a], rel, task.budget, task.planner)
+    return Predicted(plans, seconds, calls, rel, set(rel.pairs()) == set(geometric.pairs()))
+
+
+def _seen(scene: Scene, params: SimParams | None) -> Relations:
+    from ..perception.segment import relations_seen  # renders: only when asked for
+    from ..sim.params import DEFAULT
+
+    return relations_seen(scene, params or DEFAULT)

@@ -9,10 +9,12 @@ on how many workers ran: the same scenes and seed give the same summary.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
-from operator import attrgetter
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -20,10 +22,10 @@ from ..planning import Plan
 from ..reasoning import Analyzer
 from ..relations import Pile, Relations, relations_of
 from ..scene import Scene
-from .jobs import Job, RunSettings, pd_jobs, run_all, runs_to_make, trial_jobs
+from .jobs import Job, RunSettings, pd_jobs, run_all, runs_to_make, settle, trial_jobs
 from .paper import PD_TARGETS, paper_pd
-from .parallel import parallel_map, usable_cores
-from .predict import DEFAULT_PD_BUDGET, PredictTask, predict_task
+from .parallel import parallel_map, usable_cores, worker_pool
+from .predict import DEFAULT_PD_BUDGET, Predicted, PredictTask, predict_task
 from .results import Config, Evaluation, PdRun, Trial
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen
@@ -103,16 +105,57 @@ def evaluate(request: Request, hooks: Hooks = Hooks()) -> Evaluation:
         hooks.say(
             f"predicting from {'the geometry' if request.geometry else 'the front camera'}..."
         )
-    relations, matches = _relations(request)
     names = [a.name for a in request.analyzers]
-    tasks = [PredictTask(s, relations[s.name], tuple(names), request.pd_budget, request.planner)
+    tasks = [PredictTask(s, relations_of(s) if request.geometry else None, tuple(names),
+                         request.pd_budget, request.planner, request.params)
              for s in request.scenes]  # fmt: skip
     if hooks.planning:
         hooks.planning(len(tasks), ", ".join(names))
-    planned = parallel_map(predict_task, tasks, request.workers, hooks.planned,
-                           attrgetter("weight"), request.cluster)  # fmt: skip
+    settings = RunSettings(request.mode, request.folder, request.params, request.seed,
+                           request.images)  # fmt: skip
+    items: list[PredictTask | Scene] = [*tasks, *request.scenes]
+    with _pool(request) as pool:  # one set of worker processes for the plans and the runs
+        # each pile is settled once, beside the planning, for all of its runs
+        out = parallel_map(partial(_plan_or_settle, settings=settings), items, request.workers,
+                           _planned(hooks), _weight, request.cluster, pool=pool)  # fmt: skip
+        planned, starts = (
+            out[: len(tasks)],
+            dict(zip(request.scenes, out[len(tasks) :], strict=True)),
+        )
+        return _simulated(request, tasks, planned, starts, hooks, pool)
+
+
+def _plan_or_settle(item: PredictTask | Scene, settings: RunSettings) -> Any:
+    return predict_task(item) if isinstance(item, PredictTask) else settle(item, settings)
+
+
+def _weight(item: PredictTask | Scene) -> int:
+    return item.weight if isinstance(item, PredictTask) else 0
+
+
+def _planned(hooks: Hooks) -> Callable[[PredictTask | Scene], None] | None:
+    def done(item: PredictTask | Scene) -> None:
+        if isinstance(item, PredictTask) and hooks.planned:
+            hooks.planned(item)
+
+    return done
+
+
+def _pool(request: Request) -> contextlib.AbstractContextManager[ProcessPoolExecutor | None]:
+    local = request.cluster is None and min(request.workers, usable_cores()) > 1
+    return worker_pool(request.workers) if local else contextlib.nullcontext()
+
+
+def _simulated(
+    request: Request, tasks: list[PredictTask], planned: list[Predicted],
+    starts: dict[Scene, Any], hooks: Hooks, pool: ProcessPoolExecutor | None,
+) -> Evaluation:  # fmt: skip
+    """Simulate every trial and PD sequence of the plans, and collect the evaluation."""
+    names = [a.name for a in request.analyzers]
     plans_by = {n: {t.scene.name: p.plans[n] for t, p in zip(tasks, planned, strict=True)}
                 for n in names}  # fmt: skip
+    relations = {t.scene.name: p.relations for t, p in zip(tasks, planned, strict=True)}
+    matches = {t.scene.name: p.relations_match for t, p in zip(tasks, planned, strict=True)}
     us = {n: 1e6 * sum(p.seconds[n] for p in planned) / max(sum(p.calls[n] for p in planned), 1)
           for n in names}  # fmt: skip
     settings = RunSettings(request.mode, request.folder, request.params, request.seed,
@@ -120,7 +163,8 @@ def evaluate(request: Request, hooks: Hooks = Hooks()) -> Evaluation:
     runs = Runs.of(request.scenes, names, plans_by)
     if hooks.jobs:
         hooks.jobs(len(runs.jobs))
-    done = run_all(runs.jobs, settings, request.workers, hooks.done, request.cluster)
+    done = run_all(runs.jobs, settings, request.workers, hooks.done, request.cluster, pool,
+                   starts)  # fmt: skip
     configs, pd_runs = runs.collect(done, relations, matches)
     return Evaluation(
         suite=request.suite, mode=request.mode, analyzer=names[0],
@@ -171,20 +215,6 @@ class Runs:
             for n in names for j in self.pd[n]
         )  # fmt: skip
         return configs, pd_runs
-
-
-def _relations(request: Request) -> tuple[dict[str, Relations], dict[str, bool]]:
-    """Per scene: the relations the predictions use, and whether they equal the geometric
-    ones."""
-    from ..perception.segment import relations_seen  # renders: only when asked for
-
-    relations, matches = {}, {}
-    for s in request.scenes:
-        geometric = relations_of(s)
-        rel = geometric if request.geometry else relations_seen(s, request.params)
-        relations[s.name] = rel
-        matches[s.name] = set(rel.pairs()) == set(geometric.pairs())
-    return relations, matches
 
 
 def _with_cascades(trial: Trial, rel: Relations) -> Trial:

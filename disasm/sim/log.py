@@ -16,6 +16,7 @@ from __future__ import annotations
 import base64
 import contextlib
 import json
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -121,8 +122,18 @@ class McapLog:
         self._writer.add_metadata("manifest", {k: json.dumps(v) for k, v in manifest.items()})
         self.counts = dict.fromkeys(topics, 0)
         self.closed = False
+        # every message written, in order, when kept (a checkpoint's log so far; see replay)
+        self.tape: list[tuple[str, float, dict[str, Any]]] | None = None
+
+    def replay(self, tape: Sequence[tuple[str, float, dict[str, Any]]]) -> None:
+        """Write another log's messages (a run that goes on from a checkpoint gets the log of
+        its beginning, sequence numbers and all)."""
+        for topic, time_s, message in tape:
+            self.write(topic, time_s, message)
 
     def write(self, topic: str, time_s: float, message: dict[str, Any]) -> None:
+        if self.tape is not None:
+            self.tape.append((topic, time_s, message))
         ns = round(time_s * 1e9)
         self._writer.add_message(
             self._channels[topic], log_time=ns, publish_time=ns, sequence=self.counts[topic],

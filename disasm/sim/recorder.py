@@ -64,10 +64,17 @@ def _primitive(
     return None
 
 
+RecorderState = tuple[int, int, frozenset[str]]  # steps seen, events logged, removals logged
+
+
 class Recorder:
     """Hooked into World.on_step; writes the log as the world runs."""
 
-    def __init__(self, world: World, log: McapLog, images: bool = True):
+    def __init__(
+        self, world: World, log: McapLog, images: bool = True, resume: RecorderState | None = None
+    ):
+        """A recorder for `world` from now on; with `resume`, the one of a run this one goes on
+        from (its log already holds the beginning: nothing is sent again)."""
         self.world, self.log = world, log
         m = world.model
         self.bodies = [
@@ -86,8 +93,15 @@ class Recorder:
             # the log's frames are for watching, perception renders its own with shadows
             self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
         self.removed: set[str] = set()
+        if resume is not None:
+            self.steps, self.events_seen, removed = resume
+            self.removed = set(removed)
+            return
         self._send_scene()
         self.record()
+
+    def state(self) -> RecorderState:
+        return self.steps, self.events_seen, frozenset(self.removed)
 
     def __call__(self, world: World) -> None:
         self.steps += 1

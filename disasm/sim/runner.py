@@ -25,7 +25,7 @@ from .log import McapLog
 from .mjcf import add_start_keyframe, build_tree, to_xml
 from .params import DEFAULT, SimParams
 from .recorder import Recorder
-from .settled import Settled
+from .settled import Checkpoint, Settled, Shelf
 from .world import World
 
 Mode = Literal["arm", "vanish"]
@@ -109,7 +109,8 @@ def simulate(
     seed: int = 0,
     command: str = "",
     progress: Callable[[str], None] | None = None,
-    start: Settled | None = None,
+    start: Settled | Checkpoint | None = None,
+    shelf: Shelf | None = None,
 ) -> RunOutcome:
     """Take `sequence` off `scene` in order and report which blocks moved at each step.
 
@@ -117,16 +118,22 @@ def simulate(
     off, outcome.json); with None it is made in memory and writes nothing. With `start` (the
     same scene, params and mode, settled once for many runs) the run begins where its at-rest
     check ended instead of running the check again; the outcome is the same, bit for bit, and
-    the log begins at the end of the check."""
+    the log begins at the end of the check. With a `Checkpoint` of a run that began as this one
+    does, it goes on from there (its log gets the beginning's messages); with a `shelf`, it
+    leaves checkpoints on it for the runs to come (sim/settled.Shelf)."""
     out = out_dir
     if out is not None:
         stale = prepare_out_dir(out)
         if stale and progress:
             progress(f"removed what an earlier run left in {out}: {', '.join(stale)}")
-    if start is not None:
-        _check_start(start, scene, params, mode)
-        world, xml = start.world(), start.xml
+    begun = start if isinstance(start, Checkpoint) else None
+    settled = start.settled if isinstance(start, Checkpoint) else start
+    if settled is not None:
+        _check_start(settled, scene, params, mode, begun, sequence, log and out is not None)
+        world, xml = settled.world(), settled.xml
     else:
+        if shelf is not None:
+            raise ValueError("runs share checkpoints only from a settled start")
         world, xml = start_world(scene, params, arm=mode == "arm")
     about = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
     if out is not None:
@@ -142,20 +149,28 @@ def simulate(
         writer = McapLog(mcap, about) if mcap else None
     except OSError as exc:
         raise EnvironmentProblem(_write_failure(out or Path("."), exc)) from None
-    recorder = Recorder(world, writer, images=images) if writer else None
+    if writer and begun:
+        writer.replay(begun.tape or ())
+    if writer and shelf:
+        writer.tape = list(begun.tape or ()) if begun else []
+    recorder = (
+        Recorder(world, writer, images, begun.recorder if begun else None) if writer else None
+    )
     world.on_step = recorder
-    steps: list[StepOutcome] = []
-    collapsed = interrupted = False
+    steps: list[StepOutcome] = list(begun.steps) if begun else []
+    collapsed, interrupted = any(s.moved for s in steps), False
     error: str | None = None
-    began, sim_began = time.perf_counter(), world.time
+    began, sim_began = time.perf_counter(), world.time - sum(s.sim_seconds for s in steps)
     restore_warnings = warnings_into(world)
     try:
-        if start is None:
+        if settled is None:
             world.check_at_rest()
             world.note("pile at rest")
-        elif start.problem is not None:
-            raise SimulationError(start.problem)
+        elif settled.problem is not None:
+            raise SimulationError(settled.problem)
         for i, block in enumerate(sequence, 1):
+            if i <= len(steps):  # taken off before the checkpoint
+                continue
             if progress:
                 progress(
                     f"[{i}/{len(sequence)}] {block}: {'pulling' if mode == 'arm' else 'removing'}"
@@ -168,6 +183,10 @@ def simulate(
                 progress(
                     f"[{i}/{len(sequence)}] {block}: moved {', '.join(step.moved) or 'nothing'}"
                 )
+            if shelf and shelf.wants(tuple(sequence[:i])) and (keep_going or not step.moved):
+                assert settled is not None  # checked: a shelf comes with a settled start
+                shelf.keep(_checkpoint(settled, world, steps, writer, recorder,
+                                       tuple(sequence[:i])))  # fmt: skip
             if step.moved:
                 collapsed = True
                 if not keep_going:
@@ -194,9 +213,27 @@ def simulate(
     return result
 
 
-def _check_start(start: Settled, scene: Scene, params: SimParams, mode: Mode) -> None:
-    if start.scene is not scene or start.params != params or start.arm != (mode == "arm"):
+def _check_start(
+    start: Settled, scene: Scene, params: SimParams, mode: Mode, begun: Checkpoint | None,
+    sequence: Sequence[str], logged: bool,
+) -> None:  # fmt: skip
+    if start.scene != scene or start.params != params or start.arm != (mode == "arm"):
         raise ValueError(f"the settled start of {start.scene.name} is not this run's world")
+    if begun and tuple(sequence[: len(begun.prefix)]) != begun.prefix:
+        raise ValueError(
+            f"the checkpoint after {', '.join(begun.prefix)} is not how this run begins"
+        )
+    if begun and logged and begun.tape is None:
+        raise ValueError("a logged run cannot go on from a checkpoint of a run without a log")
+
+
+def _checkpoint(
+    start: Settled, world: World, steps: list[StepOutcome], writer: McapLog | None,
+    recorder: Recorder | None, prefix: tuple[str, ...],
+) -> Checkpoint:  # fmt: skip
+    tape = tuple(writer.tape) if writer and writer.tape is not None else None
+    return Checkpoint(prefix, start.after(world), tuple(steps), tape,
+                      recorder.state() if recorder else None)  # fmt: skip
 
 
 def _write_failure(out: Path, exc: OSError) -> str:

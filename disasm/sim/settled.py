@@ -11,7 +11,10 @@ can leak into the next.
 from __future__ import annotations
 
 import copy
+from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import mujoco
 
@@ -70,3 +73,49 @@ class Settled:
         mujoco.mj_copyData(data, model, self.data)
         return World(self.scene, model, data, self.params, removed=list(self.removed),
                      events=list(self.events), steps_done=self.steps_done)  # fmt: skip
+
+
+Prefix = tuple[str, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class Checkpoint:
+    """A run part-way through: the world after its first removals, their outcomes, and what its
+    log holds so far, for a run that begins the same way to go on from."""
+
+    prefix: Prefix  # the blocks taken off so far, in order
+    settled: Settled = field(repr=False)  # the world after them
+    steps: tuple[Any, ...]  # runner.StepOutcome of each
+    tape: tuple[tuple[str, float, dict[str, Any]], ...] | None = field(default=None, repr=False)
+    recorder: Any = None  # recorder.Recorder's state (None: the run was not logged)
+
+
+class Shelf:
+    """The checkpoints a pile's runs leave for one another.
+
+    MuJoCo is deterministic, so the world after a beginning is the same whichever run gets
+    there: a run goes on from the deepest checkpoint of its sequence on the shelf, and leaves
+    one after each of its removals that a later run begins with. A checkpoint leaves the
+    shelf once no run still to come begins with it."""
+
+    def __init__(self, start: Settled, sequences: Sequence[Prefix]):
+        self.start = start
+        self.waiting = Counter(tuple(s[:k]) for s in sequences for k in range(1, len(s) + 1))
+        self.kept: dict[Prefix, Checkpoint] = {}
+
+    def start_for(self, sequence: Sequence[str]) -> Settled | Checkpoint:
+        """Where a run of `sequence` begins; it is counted as no longer to come."""
+        seq = tuple(sequence)
+        best = next((self.kept[seq[:k]] for k in range(len(seq), 0, -1) if seq[:k] in self.kept),
+                    self.start)  # fmt: skip
+        for k in range(1, len(seq) + 1):
+            self.waiting[seq[:k]] -= 1
+            if self.waiting[seq[:k]] <= 0:
+                self.kept.pop(seq[:k], None)
+        return best
+
+    def wants(self, prefix: Prefix) -> bool:
+        return self.waiting[prefix] > 0 and prefix not in self.kept
+
+    def keep(self, checkpoint: Checkpoint) -> None:
+        self.kept[checkpoint.prefix] = checkpoint

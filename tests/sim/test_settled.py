@@ -72,3 +72,35 @@ def test_sequences_that_share_beginnings_are_each_the_run_of_its_own(bundled):
         assert run.steps == alone.steps and run.sequence == seq
         assert run.collapsed == alone.collapsed and run.error is None
     assert [s.block for s in shared[3].steps] == ["b10"]  # b10 collapses: the run stops there
+
+
+def _messages(path):
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        return [(c.topic, m.log_time, m.sequence, m.data) for _, c, m in
+                make_reader(f).iter_messages() if c.topic != "/disasm/outcome"]  # fmt: skip
+
+
+def test_a_logged_run_from_a_checkpoint_logs_what_the_whole_run_logs(bundled, tmp_path):
+    """The PD sequence for b2 goes on from its trial's checkpoint (b6 alone): its log gets the
+    trial's messages and then its own, as if it had run from the start."""
+    from disasm.sim.settled import Checkpoint, Shelf
+
+    c2 = bundled["c2"]
+    start = Settled.of(c2)
+    sequences = [("b6",), ("b6", "b7", "b5", "b2")]
+    shelf = Shelf(start, sequences)
+    shared = []
+    for k, seq in enumerate(sequences):
+        begin = shelf.start_for(seq)
+        assert isinstance(begin, Checkpoint) == (k == 1)  # the second goes on from the first
+        shared.append(simulate(c2, seq, "vanish", out_dir=tmp_path / f"s{k}", images=False,
+                               start=begin, shelf=shelf))  # fmt: skip
+    for k, seq in enumerate(sequences):
+        alone = simulate(c2, seq, "vanish", out_dir=tmp_path / f"a{k}", images=False, start=start)
+        assert shared[k].steps == alone.steps
+        assert shared[k].sim_seconds == pytest.approx(alone.sim_seconds)
+        assert _messages(tmp_path / f"s{k}" / "run.mcap") == _messages(
+            tmp_path / f"a{k}" / "run.mcap"
+        )
