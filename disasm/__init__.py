@@ -15,8 +15,9 @@ analyzers reason on (`pile_of(scene)` makes one, from the geometry or from the c
 `plan` is the paper's PD (Alg. 4; or `planner="optimal"`), `survey` runs an analyzer (QS,
 Alg. 1-3, by default; `QS`, `QSPlus`, `LP` are the analyzer classes) on every block.
 `simulate` takes blocks off in MuJoCo (in memory unless given `out_dir`) and returns a
-`RunOutcome`; `evaluate` runs the paper's experiment and returns an `Evaluation`. Every error is
-a `DisasmError` whose message names what was wrong. `versions()` says what produced a result.
+`RunOutcome`; `evaluate` runs the paper's experiment and returns an `Evaluation`;
+`benchmark` draws random piles and evaluates them in one go, resumably (a `Benchmark`).
+Every error is a `DisasmError` whose message names what was wrong. `versions()` says what produced a result.
 
 Importing disasm loads nothing heavy: the names load on first use, and the reasoning path never
 loads MuJoCo, OpenCV or SciPy (the `lp` analyzer loads SciPy when it runs; `simulate` and
@@ -40,6 +41,7 @@ _HOMES = {
     "ANALYZERS": "reasoning", "QS": "reasoning", "QSPlus": "reasoning", "LP": "reasoning",
     "MaxSetLP": "reasoning",
     "plan": "api", "survey": "api", "pile_of": "api", "simulate": "api", "evaluate": "api",
+    "benchmark": "api", "Benchmark": "experiment.benchmark",
     "unload": "api", "unload_order": "planning.unload", "UnloadPlan": "planning.unload",
     "Episode": "unload",
     "Plan": "planning", "Survey": "planning",

@@ -25,7 +25,7 @@ from ..provenance import versions
 from ..relations import relations_of
 from ..scene_file import parse_scene
 from ..scene_write import scene_yaml
-from .generate import Draw, Generated, settled_pile, write_piles
+from .generate import Draw, Generated, features, settled_pile, write_piles
 from .jobs import RunSettings, run_batch
 from .parallel import parallel_map
 from .predict import PredictTask, predict_task
@@ -101,6 +101,7 @@ def pile_task(index: int, spec: Spec) -> PileResult:
     same = scene == drawn.scene and spec.params == settled.params and spec.mode == "vanish"
     start = replace(settled, scene=scene) if same else None
     rel = relations_of(scene)
+    counted = features(drawn.scene, rel if scene == drawn.scene else None)
     predicted = predict_task(PredictTask(scene, rel, spec.analyzers, spec.pd_budget, spec.planner))
     plans_by = {n: {scene.name: predicted.plans[n]} for n in spec.analyzers}
     runs = Runs.of((scene,), spec.analyzers, plans_by)
@@ -109,7 +110,7 @@ def pile_task(index: int, spec: Spec) -> PileResult:
     configs, pd = runs.collect(done, {scene.name: rel}, {scene.name: True})
     trials = configs[scene.name].trials
     return PileResult(index, scene.name, drawn.style, drawn.attempts, text, trials, pd,
-                      predicted.seconds, predicted.calls)  # fmt: skip
+                      predicted.seconds, predicted.calls, counted)  # fmt: skip
 
 
 def run_benchmark(
@@ -188,7 +189,7 @@ def _write(result: Benchmark, spec: Spec, folder: Path, command: str, workers: i
     from .report import write_report
 
     configs = result.evaluation.configs.values()
-    generated = [Generated(c.scene, p.index, p.style, p.attempts)
+    generated = [Generated(c.scene, p.index, p.style, p.attempts, p.features)
                  for p, c in zip(result.piles, configs, strict=True)]  # fmt: skip
     write_piles(folder / "piles", generated, spec.seed, spec.draw)
     write_report(result.evaluation, folder, result.wall_s, result.evaluation.runs, command,

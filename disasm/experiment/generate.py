@@ -18,7 +18,7 @@ from __future__ import annotations
 import json
 from collections import Counter
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -248,6 +248,7 @@ class Generated:
     index: int
     style: str
     attempts: int  # draws made, the accepted one included
+    features: dict[str, int] = field(default_factory=dict)  # as `features` counts them
 
 
 class NoPileAtRest(DisasmError):
@@ -260,8 +261,10 @@ class NoPileAtRest(DisasmError):
 
 
 def pile_at_rest(seed: int, index: int, draw: Draw, max_attempts: int) -> Generated:
-    """The first draw of pile `index` that stays at rest in simulation (imports MuJoCo)."""
-    return settled_pile(seed, index, draw, max_attempts)[0]
+    """The first draw of pile `index` that stays at rest in simulation (imports MuJoCo), with
+    its features counted (here, in the worker: they read the pile's bitmap)."""
+    drawn = settled_pile(seed, index, draw, max_attempts)[0]
+    return replace(drawn, features=features(drawn.scene))
 
 
 def settled_pile(seed: int, index: int, draw: Draw, max_attempts: int) -> tuple[Generated, Settled]:
@@ -334,7 +337,7 @@ def write_piles(out: Path, piles: Sequence[Generated], seed: int, draw: Draw) ->
         write_text(path, scene_yaml(g.scene))
         entries.append({"file": path.name, "name": g.scene.name, "style": g.style,
                         "blocks": len(g.scene.blocks), "attempts": g.attempts,
-                        "features": features(g.scene)})  # fmt: skip
+                        "features": g.features or features(g.scene)})  # fmt: skip
     index = {"schema_version": SCHEMA_VERSION, "seed": seed, "blocks": list(draw.blocks),
              "style": draw.style, "piles": entries}  # fmt: skip
     write_text(out / "index.json", json.dumps(index, indent=2) + "\n")

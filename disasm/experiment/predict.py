@@ -49,9 +49,9 @@ def time_calls(analyzer: Analyzer, rel: Relations) -> tuple[float, int]:
 
 @dataclass(frozen=True)
 class PredictTask:
-    """Every analyzer's plans for one scene: a unit of work for a worker process. Without
-    `relations` the task reads them from the front camera's render (with `params`' camera), so
-    that the scenes are rendered in parallel too."""
+    """Every analyzer's plans for one scene: a unit of work for a worker process. `relations`
+    are the scene's geometric ones; without them the task reads them from the front camera's
+    render (with `params`' camera), so that the scenes are rendered in parallel too."""
 
     scene: Scene
     relations: Relations | None
@@ -79,13 +79,14 @@ class Predicted:
 def predict_task(task: PredictTask) -> Predicted:
     from ..reasoning import ANALYZERS
 
-    geometric = relations_of(task.scene)
     rel = task.relations or _seen(task.scene, task.params)
+    # relations given are the geometric ones; perceived ones are compared with them
+    match = task.relations is not None or set(rel.pairs()) == set(relations_of(task.scene).pairs())
     plans, seconds, calls = {}, {}, {}
     for a in task.analyzers:
         seconds[a], calls[a] = time_calls(ANALYZERS[a], rel)
         plans[a] = predict(task.scene, ANALYZERS[a], rel, task.budget, task.planner)
-    return Predicted(plans, seconds, calls, rel, set(rel.pairs()) == set(geometric.pairs()))
+    return Predicted(plans, seconds, calls, rel, match)
 
 
 def _seen(scene: Scene, params: SimParams | None) -> Relations:

@@ -35,6 +35,7 @@ class PileResult:
     pd: tuple[PdRun, ...]
     seconds: dict[str, float]  # per analyzer: the timed calls (measured, not repeatable)
     calls: dict[str, int]
+    features: dict[str, int]  # the pile's towers, walls, overhangs, ... (index.json)
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -45,6 +46,7 @@ class PileResult:
             index=d["index"], name=d["name"], style=d["style"], attempts=d["attempts"],
             scene_yaml=d["scene_yaml"], trials=tuple(_trial(t) for t in d["trials"]),
             pd=tuple(_pd_run(r) for r in d["pd"]), seconds=d["seconds"], calls=d["calls"],
+            features=d["features"],
         )  # fmt: skip
 
 

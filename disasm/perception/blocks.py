@@ -15,7 +15,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy import ndimage
 
 from ..bitmap import GROUND_LABEL, LabelBitmap
 from ..relations import Relations, relations_from_bitmap
@@ -81,11 +80,7 @@ def see(rgb: np.ndarray, cal: Calibration) -> tuple[np.ndarray, list[SeenBlock]]
 def read_blocks(segments: np.ndarray, rgb: np.ndarray, cal: Calibration) -> list[SeenBlock]:
     """Every segment (label > 0) as a rectangle, in label order."""
     out = []
-    for label, where in enumerate(ndimage.find_objects(segments), 1):
-        if where is None:
-            continue
-        rows, cols = np.nonzero(segments[where] == label)
-        rows, cols = rows + where[0].start, cols + where[1].start
+    for label, (rows, cols) in _pixels_by_label(segments):
         c0, c1 = _span(cols)
         r0, r1 = _span(rows)
         colour = np.median(rgb[rows, cols], axis=0).astype(int)
@@ -93,6 +88,19 @@ def read_blocks(segments: np.ndarray, rgb: np.ndarray, cal: Calibration) -> list
         edges = (_um(cal.x(c0)), _um(cal.x(c1)), _um(cal.z(r1)), _um(cal.z(r0)))
         out.append(SeenBlock(label, *edges, _hex(colour), rows.size, fill))
     return out
+
+
+def _pixels_by_label(segments: np.ndarray) -> list[tuple[int, tuple[np.ndarray, np.ndarray]]]:
+    """Each label present (> 0), in order, with its pixels' rows and columns in reading order.
+    One pass over the image, not one per label (and no SciPy: its import cost a worker 0.3 s
+    before it could read a single render)."""
+    rows, cols = np.nonzero(segments)
+    labels = segments[rows, cols]
+    order = np.argsort(labels, kind="stable")  # stable: each label keeps the reading order
+    rows, cols, labels = rows[order], cols[order], labels[order]
+    present, starts = np.unique(labels, return_index=True)
+    ends = np.append(starts[1:], labels.size).astype(int) if present.size else starts
+    return [(int(k), (rows[a:b], cols[a:b])) for k, a, b in zip(present, starts, ends, strict=True)]
 
 
 def _span(index: np.ndarray) -> tuple[int, int]:

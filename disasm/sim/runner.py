@@ -135,7 +135,8 @@ def simulate(
         if shelf is not None:
             raise ValueError("runs share checkpoints only from a settled start")
         world, xml = start_world(scene, params, arm=mode == "arm")
-    about = _manifest(scene, sequence, mode, params, seed, command, pull_friction)
+    # what made the run, for its folder (the versions' lookup costs a run in memory 2 ms)
+    about = _manifest(scene, sequence, mode, params, seed, command, pull_friction) if out else {}
     if out is not None:
         write_text(out / "scene.xml", xml)
         write_text(out / "manifest.json", json.dumps(about, indent=2) + "\n")

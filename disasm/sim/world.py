@@ -6,6 +6,7 @@ between the moment just before a removal and the moment the world is at rest aga
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -156,6 +157,9 @@ class World:
         dt = self.model.opt.timestep
         start = self.time
         window = round(self.params.rest_window_s / dt)
+        # only the last `window` steps before a stop can count, and no stop comes before min_s:
+        # the rest test before then cannot change when the run stops, and is skipped
+        self.step(max(0, math.floor(min_s / dt) - window))
         calm = 0
         ids = self.present_ids()
         while self.time - start < max_s:
