@@ -17,7 +17,8 @@ Alg. 1-3, by default; `QS`, `QSPlus`, `LP` are the analyzer classes) on every bl
 `simulate` takes blocks off in MuJoCo (in memory unless given `out_dir`) and returns a
 `RunOutcome`; `evaluate` runs the paper's experiment and returns an `Evaluation`;
 `benchmark` draws random piles and evaluates them in one go, resumably (a `Benchmark`).
-Every error is a `DisasmError` whose message names what was wrong. `versions()` says what produced a result.
+Every error is a `DisasmError` whose message names what was wrong. `versions()` says what
+produced a result.
 
 Importing disasm loads nothing heavy: the names load on first use, and the reasoning path never
 loads MuJoCo, OpenCV or SciPy (the `lp` analyzer loads SciPy when it runs; `simulate` and
