@@ -127,19 +127,25 @@ def test_on_a_dask_cluster_with_a_worker_killed_mid_run_the_summary_is_the_same(
     distributed = pytest.importorskip("distributed", reason="needs disasm's cluster extra")
     from disasm import api
 
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         killed = []
 
-        def kill_a_worker(_: object) -> None:  # after the first pile: the others are running
-            if not killed:
-                nanny = next(iter(cluster.workers.values()))
-                killed.append(nanny.process.process.pid)
-                os.kill(killed[0], signal.SIGKILL)
+        def kill_a_worker(_: object) -> None:  # after the first pile, one running a pile dies
+            if killed:
+                return
+            busy = {w for w, tasks in client.processing().items() if tasks}
+            nanny = next((n for n in cluster.workers.values() if n.worker_address in busy),
+                         next(iter(cluster.workers.values())))  # fmt: skip
+            killed.append(nanny.worker_address in busy)
+            os.kill(nanny.process.process.pid, signal.SIGKILL)
 
         address = cluster.scheduler_address
         result = api.benchmark(3, seed=0, blocks=(8, 12), analyzers="qs,lp", out_dir=tmp_path,
                                cluster=address, on_pile=kill_a_worker)  # fmt: skip
-    assert killed and len(result.piles) == 3
+    assert killed == [True] and len(result.piles) == 3  # it died with a pile in hand
     assert (tmp_path / "summary.json").read_bytes() == (whole / "summary.json").read_bytes()
