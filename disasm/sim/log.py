@@ -123,21 +123,27 @@ class McapLog:
         self.counts = dict.fromkeys(topics, 0)
         self.closed = False
         # every message written, in order, when kept (a checkpoint's log so far; see replay)
-        self.tape: list[tuple[str, float, dict[str, Any]]] | None = None
+        self.tape: list[tuple[str, float, dict[str, Any] | bytes]] | None = None
 
-    def replay(self, tape: Sequence[tuple[str, float, dict[str, Any]]]) -> None:
+    def replay(self, tape: Sequence[tuple[str, float, dict[str, Any] | bytes]]) -> None:
         """Write another log's messages (a run that goes on from a checkpoint gets the log of
         its beginning, sequence numbers and all)."""
         for topic, time_s, message in tape:
             self.write(topic, time_s, message)
 
-    def write(self, topic: str, time_s: float, message: dict[str, Any]) -> None:
+    def write(self, topic: str, time_s: float, message: dict[str, Any] | bytes) -> None:
+        """One message: a dict, or its compact JSON already encoded."""
         if self.tape is not None:
             self.tape.append((topic, time_s, message))
         ns = round(time_s * 1e9)
+        data = (
+            message
+            if isinstance(message, bytes)
+            else json.dumps(message, separators=(",", ":")).encode()
+        )
         self._writer.add_message(
             self._channels[topic], log_time=ns, publish_time=ns, sequence=self.counts[topic],
-            data=json.dumps(message, separators=(",", ":")).encode(),
+            data=data,
         )  # fmt: skip
         self.counts[topic] += 1
 

@@ -7,6 +7,7 @@ transforms alone animate them in Foxglove.
 
 from __future__ import annotations
 
+import json
 import os
 from typing import Any
 
@@ -62,6 +63,20 @@ def _primitive(
         }  # fmt: skip
         return "cylinders", cylinder
     return None
+
+
+def tf_json(t: float, names: list[str], pos: list[list[float]], quat: list[list[float]]) -> bytes:
+    """The /tf message, byte for byte what `json.dumps` makes of its dict (floats by repr, keys
+    in the same order), written out directly: json.dumps of it was a tenth of a vanish run."""
+    s = stamp(t)
+    ts = f'{{"sec":{s["sec"]},"nsec":{s["nsec"]}}}'
+    items = [
+        f'{{"timestamp":{ts},"parent_frame_id":"world","child_frame_id":{json.dumps(n)},'
+        f'"translation":{{"x":{p[0]!r},"y":{p[1]!r},"z":{p[2]!r}}},'
+        f'"rotation":{{"x":{q[1]!r},"y":{q[2]!r},"z":{q[3]!r},"w":{q[0]!r}}}}}'
+        for n, p, q in zip(names, pos, quat, strict=True)
+    ]
+    return ('{"transforms":[' + ",".join(items) + "]}").encode()
 
 
 RecorderState = tuple[int, int, frozenset[str]]  # steps seen, events logged, removals logged
@@ -153,11 +168,15 @@ class Recorder:
 
     def _transforms(self) -> None:
         d, t = self.world.data, self.world.time
-        self.log.write("/tf", t, {"transforms": [
-            {"timestamp": stamp(t), "parent_frame_id": "world", "child_frame_id": name,
-             "translation": _xyz(d.xpos[b]), "rotation": _xyzw(d.xquat[b])}
-            for b, name in zip(self.bodies, self.body_names, strict=True)
-        ]})  # fmt: skip
+        pos, quat = d.xpos[self.bodies], d.xquat[self.bodies]
+        if np.isfinite(pos).all() and np.isfinite(quat).all():
+            self.log.write("/tf", t, tf_json(t, self.body_names, pos.tolist(), quat.tolist()))
+        else:  # json's own spelling of NaN
+            self.log.write("/tf", t, {"transforms": [
+                {"timestamp": stamp(t), "parent_frame_id": "world", "child_frame_id": name,
+                 "translation": _xyz(p), "rotation": _xyzw(q)}
+                for name, p, q in zip(self.body_names, pos, quat, strict=True)
+            ]})  # fmt: skip
         if len(self.world.removed) == len(self.removed):
             return
         gone = set(self.world.removed) - self.removed

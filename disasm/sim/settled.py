@@ -86,7 +86,7 @@ class Checkpoint:
     prefix: Prefix  # the blocks taken off so far, in order
     settled: Settled = field(repr=False)  # the world after them
     steps: tuple[Any, ...]  # runner.StepOutcome of each
-    tape: tuple[tuple[str, float, dict[str, Any]], ...] | None = field(default=None, repr=False)
+    tape: tuple[tuple[str, float, Any], ...] | None = field(default=None, repr=False)
     recorder: Any = None  # recorder.Recorder's state (None: the run was not logged)
 
 
