@@ -64,7 +64,7 @@ def benchmark(
         def started(todo: int, done: int) -> None:  # the folder checked: the bar can start
             if done:
                 say(f"resuming: {done} of {piles} piles already in {folder}/piles.jsonl")
-            label = f"benchmark: {piles} piles ({mode}, {where})"
+            label = f"benchmark: {_piles(piles)} ({mode}, {where})"
             bars.append(stack.enter_context(progress(piles, label, eta=True)))
             bars[0].update(done)
 
@@ -80,6 +80,10 @@ def benchmark(
         typer.echo(json.dumps(evaluation.summary(measured=False)))
         return
     echo_lines(evaluation_lines(evaluation))
-    resumed = f" ({result.resumed} piles from the earlier run)" if result.resumed else ""
-    say(f"{evaluation.runs} simulated runs on {piles} piles in {result.wall_s:.0f} s{resumed}")
+    resumed = f" ({_piles(result.resumed)} from the earlier run)" if result.resumed else ""
+    say(f"{evaluation.runs} simulated runs on {_piles(piles)} in {result.wall_s:.0f} s{resumed}")
     say(f"wrote {folder}/report.md, summary.json, piles.jsonl, piles/")
+
+
+def _piles(n: int) -> str:
+    return f"{n} pile" if n == 1 else f"{n} piles"
