@@ -66,6 +66,7 @@ class World:
     arm_contacts: list[tuple[float, str, str]] = field(default_factory=list)  # (t, arm geom, block)
     steps_done: int = 0  # physics steps taken (unlike data.time, never reset by MuJoCo)
     _arm: Arm | None = None
+    _watched: tuple[int, np.ndarray] | None = None  # (removals counted, the dofs watched)
 
     @property
     def arm(self) -> Arm:
@@ -122,8 +123,20 @@ class World:
             # a run that went on would loop forever in any `while time < end` and flood
             # MUJOCO_LOG.TXT
             raise self._diverged("became unstable (NaN or huge values)")
-        if np.abs(self.data.qvel).max() > RUNAWAY:
+        if np.abs(self.data.qvel[self._watched_dofs()]).max(initial=0.0) > RUNAWAY:
             raise self._diverged(f"ran away (a body moves faster than {RUNAWAY:g} m/s or rad/s)")
+
+    def _watched_dofs(self) -> np.ndarray:
+        """Every degree of freedom but those of removed blocks: a parked block falls freely far
+        below the floor where the model has no gravity compensation compiled in (vanish mode,
+        no arm), and after 100 s it would pass for a runaway."""
+        if self._watched is None or self._watched[0] != len(self.removed):
+            keep = np.ones(self.model.nv, bool)
+            for n in self.removed:
+                adr = self.model.jnt_dofadr[self.model.body_jntadr[self.body_id(n)]]
+                keep[adr : adr + 6] = False
+            self._watched = (len(self.removed), keep)
+        return self._watched[1]
 
     def _diverged(self, what: str) -> SimulationError:
         # steps_done, not data.time: MuJoCo has reset the time when the state went NaN
@@ -207,7 +220,9 @@ class World:
     # ------------------------------------------------------------------------- removal
 
     def vanish(self, block: str) -> None:
-        """The block leaves the world at once: no contacts, parked far away, weightless."""
+        """The block leaves the world at once: no contacts, parked far away (weightless where the
+        model compiles gravity compensation in, i.e. with the arm; else it falls, touching
+        nothing, and neither the rest rule nor the runaway check looks at it)."""
         i = self.body_id(block)
         self.set_contacts(block, False)
         self.model.body_gravcomp[i] = 1.0

@@ -104,3 +104,18 @@ def test_a_logged_run_from_a_checkpoint_logs_what_the_whole_run_logs(bundled, tm
         assert _messages(tmp_path / f"s{k}" / "run.mcap") == _messages(
             tmp_path / f"a{k}" / "run.mcap"
         )
+
+
+def test_a_parked_block_falling_fast_is_no_runaway_but_a_pile_block_is(bundled):
+    from disasm.errors import SimulationError
+    from disasm.sim.world import RUNAWAY, RUNAWAY_EVERY
+
+    world = Settled.of(bundled["c2"]).world()
+    world.vanish("b6")  # parked far below; vanish mode has no gravity compensation compiled in
+    dof = world.model.jnt_dofadr[world.model.body_jntadr[world.body_id("b6")]]
+    world.data.qvel[dof + 2] = -2 * RUNAWAY  # as after 200 s of free fall
+    world.step(RUNAWAY_EVERY)  # checked on the way: nothing to say
+    pile = world.model.jnt_dofadr[world.model.body_jntadr[world.body_id("b1")]]
+    world.data.qvel[pile] = 2 * RUNAWAY  # a block of the pile this fast is a runaway
+    with pytest.raises(SimulationError, match="ran away"):
+        world._check_diverged()
