@@ -99,23 +99,55 @@ def _shortest_over_all_blocks(pile, target, analyzer):
     return None
 
 
+def _shortest_from(pile, target, analyzer, blocks):
+    others = pile.ordered(set(blocks) - {target})
+    for length in range(len(others) + 1):
+        for s in itertools.permutations(others, length):
+            if _safe_step_by_step(pile, (*s, target), analyzer):
+                return (*s, target)
+    return None
+
+
+# Prop. 1 is the paper's, proved for QS (both readings of line 22); the other analyzers are
+# not monotonic in the same way (see the lp counterexample below)
+PROP_1_HOLDS = ("qs", "qs-literal")
+
+
 @settings(max_examples=examples(60), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(dropped_piles(2, 6))
 def test_pd_sequences_are_safe_step_by_step_and_shortest(scene):
     pile = pile_of(scene)
-    for analyzer in ANALYZERS.values():
+    for name, analyzer in ANALYZERS.items():
         for target in scene.names:
             plan = pile_dec(target, pile, analyzer)
-            best = _shortest_over_all_blocks(pile, target, analyzer)
-            if plan.sequence is None:
-                # Prop. 1: nothing outside fall(b, B) helps, so no sequence at all exists
-                assert best is None
-            else:
+            # PD searches fall(b, B) (Alg. 4 line 7) completely: its answer is the shortest
+            # sequence drawn from there, or none when there is none
+            within = _shortest_from(pile, target, analyzer, plan.falls)
+            assert (plan.sequence is None) == (within is None)
+            if name in PROP_1_HOLDS:  # Prop. 1: nothing outside fall(b, B) helps
+                best = _shortest_over_all_blocks(pile, target, analyzer)
+                assert (best is None) == (plan.sequence is None)
+                assert best is None or len(best) == len(plan.sequence)
+            if plan.sequence is not None:
                 assert plan.sequence[-1] == target
                 assert _safe_step_by_step(pile, plan.sequence, analyzer)
-                assert best is not None and len(plan.sequence) == len(best)
+                assert len(plan.sequence) == len(within)
                 assert set(plan.sequence[:-1]) <= set(plan.falls)
             assert plan.analyzer_calls <= worst_case_calls(len(plan.falls))
+
+
+def test_prop_1_does_not_hold_for_lp():
+    """Exact statics is not monotonic: a block outside fall(b, B) can be the key. Pulling b1
+    drops only b4 by lp, but once b4 is gone, pulling b1 tips b3 off b2 instead; taking b3 off
+    first (safe once b4 is gone) clears the way. Found by the property test above."""
+    rows = [("b1", 0.0, 0.0, 0.2, 0.15, 0.5), ("b2", 0.4, 0.0, 0.15, 0.1, 0.5),
+            ("b3", 0.2, 0.1, 0.4, 0.1, 0.5), ("b4", 0.55, 0.2, 0.1, 0.1, 0.5)]  # fmt: skip
+    scene = scene_of(rows)
+    pile, lp = pile_of(scene), ANALYZERS["lp"]
+    plan = pile_dec("b1", pile, lp)
+    assert plan.falls == ("b4",) and plan.sequence is None
+    assert _shortest_over_all_blocks(pile, "b1", lp) == ("b4", "b3", "b1")
+    assert pile_dec("b1", pile, ANALYZERS["qs"]).sequence is not None
 
 
 @settings(max_examples=examples(30), deadline=None)
