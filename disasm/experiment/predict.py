@@ -50,8 +50,9 @@ def time_calls(analyzer: Analyzer, rel: Relations) -> tuple[float, int]:
 @dataclass(frozen=True)
 class PredictTask:
     """Every analyzer's plans for one scene: a unit of work for a worker process. `relations`
-    are the scene's geometric ones; without them the task reads them from the front camera's
-    render (with `params`' camera), so that the scenes are rendered in parallel too."""
+    are the scene's geometric ones; without them the task reads them itself, in the worker:
+    from the geometry, or with `perceived` from the front camera's render (with `params`'
+    camera)."""
 
     scene: Scene
     relations: Relations | None
@@ -59,6 +60,7 @@ class PredictTask:
     budget: int | None
     planner: str = "pd"
     params: SimParams | None = None
+    perceived: bool = False
 
     @property
     def weight(self) -> int:
@@ -79,9 +81,9 @@ class Predicted:
 def predict_task(task: PredictTask) -> Predicted:
     from ..reasoning import ANALYZERS
 
-    rel = task.relations or _seen(task.scene, task.params)
-    # relations given are the geometric ones; perceived ones are compared with them
-    match = task.relations is not None or set(rel.pairs()) == set(relations_of(task.scene).pairs())
+    geometric = task.relations or (None if task.perceived else relations_of(task.scene))
+    rel = geometric or _seen(task.scene, task.params)
+    match = geometric is not None or set(rel.pairs()) == set(relations_of(task.scene).pairs())
     plans, seconds, calls = {}, {}, {}
     for a in task.analyzers:
         seconds[a], calls[a] = time_calls(ANALYZERS[a], rel)

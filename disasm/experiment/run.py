@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..planning import Plan
 from ..reasoning import Analyzer
-from ..relations import Pile, Relations, relations_of
+from ..relations import Pile, Relations
 from ..scene import Scene
 from .jobs import Job, RunSettings, pd_jobs, run_all, runs_to_make, settle, trial_jobs
 from .paper import PD_TARGETS, paper_pd
@@ -106,8 +106,8 @@ def evaluate(request: Request, hooks: Hooks = Hooks()) -> Evaluation:
             f"predicting from {'the geometry' if request.geometry else 'the front camera'}..."
         )
     names = [a.name for a in request.analyzers]
-    tasks = [PredictTask(s, relations_of(s) if request.geometry else None, tuple(names),
-                         request.pd_budget, request.planner, request.params)
+    tasks = [PredictTask(s, None, tuple(names), request.pd_budget, request.planner,
+                         request.params, perceived=not request.geometry)
              for s in request.scenes]  # fmt: skip
     if hooks.planning:
         hooks.planning(len(tasks), ", ".join(names))
