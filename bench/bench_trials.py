@@ -122,7 +122,9 @@ def _rollout_pile(start: Settled) -> list[tuple[str, ...]]:
         mujoco.mj_forward(m, d)
         state = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
         mujoco.mj_getState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        models.append(m), states.append(state), warm.append(d.qacc_warmstart.copy())
+        models.append(m)
+        states.append(state)
+        warm.append(d.qacc_warmstart.copy())
     n = len(models)
     before = np.array(states)
     nq = models[0].nq

@@ -16,7 +16,6 @@ from .parallel import parallel_map
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen
     from ..sim.params import SimParams
-    from ..sim.runner import RunOutcome
     from ..sim.settled import Checkpoint, Settled, Shelf
 
 
@@ -64,10 +63,6 @@ def run_job(
         )  # fmt: skip
     except DisasmError as exc:
         return {"error": str(exc), "steps": []}
-    return _kept(out)
-
-
-def _kept(out: RunOutcome) -> dict[str, Any]:
     return {
         "error": out.error,
         "steps": [
@@ -97,8 +92,7 @@ def run_batch(
 ) -> list[dict[str, Any]]:
     """The jobs of one pile, each from the pile settled and checked once for them all (`start`,
     or settled here); in vanish mode, each distinct beginning of their sequences simulated once
-    (sim/sequences)."""
-    from ..sim.sequences import run_sequences
+    (through checkpoints on the pile's shelf, sim/settled.Shelf)."""
     from ..sim.settled import Shelf
 
     start = start or settle(batch[0].scene, settings)
@@ -106,8 +100,6 @@ def run_batch(
         return [{"error": start, "steps": []} for _ in batch]
     if settings.mode == "arm":  # an arm run plans all its pulls before it moves
         return [run_job(j, settings, start) for j in batch]
-    if settings.folder is None:
-        return [_kept(o) for o in run_sequences(start, [j.sequence for j in batch])]
     shelf = Shelf(start, [j.sequence for j in batch])
     return [run_job(j, settings, shelf.start_for(j.sequence), shelf) for j in batch]
 

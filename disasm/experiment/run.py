@@ -122,7 +122,7 @@ def evaluate(request: Request, hooks: Hooks = Hooks()) -> Evaluation:
             out[: len(tasks)],
             dict(zip(request.scenes, out[len(tasks) :], strict=True)),
         )
-        return _simulated(request, tasks, planned, starts, hooks, pool)
+        return _simulated(request, settings, tasks, planned, starts, hooks, pool)
 
 
 def _plan_or_settle(item: PredictTask | Scene, settings: RunSettings) -> Any:
@@ -147,7 +147,7 @@ def _pool(request: Request) -> contextlib.AbstractContextManager[ProcessPoolExec
 
 
 def _simulated(
-    request: Request, tasks: list[PredictTask], planned: list[Predicted],
+    request: Request, settings: RunSettings, tasks: list[PredictTask], planned: list[Predicted],
     starts: dict[Scene, Any], hooks: Hooks, pool: ProcessPoolExecutor | None,
 ) -> Evaluation:  # fmt: skip
     """Simulate every trial and PD sequence of the plans, and collect the evaluation."""
@@ -158,8 +158,6 @@ def _simulated(
     matches = {t.scene.name: p.relations_match for t, p in zip(tasks, planned, strict=True)}
     us = {n: 1e6 * sum(p.seconds[n] for p in planned) / max(sum(p.calls[n] for p in planned), 1)
           for n in names}  # fmt: skip
-    settings = RunSettings(request.mode, request.folder, request.params, request.seed,
-                           request.images)  # fmt: skip
     runs = Runs.of(request.scenes, names, plans_by)
     if hooks.jobs:
         hooks.jobs(len(runs.jobs))

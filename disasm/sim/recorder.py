@@ -124,8 +124,7 @@ class Recorder:
             self._transforms()
         if self.renderer is not None and self.steps % self.image_every == 0:
             self._image()
-        if len(self.world.events) > self.events_seen:
-            self._events()
+        self._events()
 
     def record(self) -> None:
         """Write the present state at once (start, end, after a removal)."""
@@ -177,8 +176,6 @@ class Recorder:
                  "translation": _xyz(p), "rotation": _xyzw(q)}
                 for name, p, q in zip(self.body_names, pos, quat, strict=True)
             ]})  # fmt: skip
-        if len(self.world.removed) == len(self.removed):
-            return
         gone = set(self.world.removed) - self.removed
         if gone:
             self.removed |= gone
@@ -198,6 +195,8 @@ class Recorder:
 
     def _events(self) -> None:
         events = self.world.events
+        if len(events) == self.events_seen:  # the common case, every step: nothing new
+            return
         for e in events[self.events_seen :]:
             self.log.event(e.time, e.message, e.level)
         self.events_seen = len(events)

@@ -150,10 +150,10 @@ def simulate(
         writer = McapLog(mcap, about) if mcap else None
     except OSError as exc:
         raise EnvironmentProblem(_write_failure(out or Path("."), exc)) from None
+    if writer and shelf:
+        writer.tape = []  # kept for the checkpoints; the replay below goes onto it too
     if writer and begun:
         writer.replay(begun.tape or ())
-    if writer and shelf:
-        writer.tape = list(begun.tape or ()) if begun else []
     recorder = (
         Recorder(world, writer, images, begun.recorder if begun else None) if writer else None
     )
@@ -375,12 +375,4 @@ def with_thresholds(
 
 def rest_problem(scene: Scene, params: SimParams = DEFAULT) -> str | None:
     """Why the intact pile does not stay at rest in simulation, or None when it does."""
-    world = World.from_xml(scene, to_xml(build_tree(scene, params, arm=False)), params)
-    restore_warnings = warnings_into(world)  # not into MUJOCO_LOG.TXT in the user's folder
-    try:
-        world.check_at_rest()
-    except SimulationError as exc:
-        return str(exc)
-    finally:
-        restore_warnings()
-    return None
+    return Settled.of(scene, params).problem

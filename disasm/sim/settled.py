@@ -60,19 +60,23 @@ class Settled:
     def after(self, world: World) -> Settled:
         """A snapshot of `world`, a world of this pile part-way through a run, to go on from
         (copies: the world runs on unchanged)."""
-        model = copy.copy(world.model)
-        data = mujoco.MjData(model)
-        mujoco.mj_copyData(data, model, world.data)
+        model, data = _copied(world.model, world.data)
         return Settled(self.scene, self.params, self.arm, self.xml, model, data, world.steps_done,
                        tuple(world.events), None, tuple(world.removed))  # fmt: skip
 
     def world(self) -> World:
         """A world of its own in the settled state: the same bits as if it had run the check."""
-        model = copy.copy(self.model)  # mj_copyModel: every array, not a view
-        data = mujoco.MjData(model)
-        mujoco.mj_copyData(data, model, self.data)
+        model, data = _copied(self.model, self.data)
         return World(self.scene, model, data, self.params, removed=list(self.removed),
                      events=list(self.events), steps_done=self.steps_done)  # fmt: skip
+
+
+def _copied(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """A model and its data, copied whole (mj_copyModel: every array, not a view)."""
+    model = copy.copy(model)
+    copied = mujoco.MjData(model)
+    mujoco.mj_copyData(copied, model, data)
+    return model, copied
 
 
 Prefix = tuple[str, ...]
