@@ -9,7 +9,8 @@ load MuJoCo when called.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import contextlib
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -132,11 +133,33 @@ def simulate(
     check_block_names(scene, "blocks", sequence)
     check_mode(mode)
     from .sim.params import DEFAULT
+    from .sim.runner import RUN_FILES
     from .sim.runner import simulate as run
 
-    return run(scene, sequence, mode, out_dir=out_dir, params=params or DEFAULT,  # type: ignore[arg-type]
-               keep_going=keep_going, pull_friction=pull_friction, log=log, images=images,
-               seed=seed, command=command, progress=progress)  # fmt: skip
+    with _claimed(out_dir, RUN_FILES, command, [scene], progress, "run"):
+        return run(scene, sequence, mode, out_dir=out_dir, params=params or DEFAULT,  # type: ignore[arg-type]
+                   keep_going=keep_going, pull_friction=pull_friction, log=log, images=images,
+                   seed=seed, command=command, progress=progress)  # fmt: skip
+
+
+@contextlib.contextmanager
+def _claimed(
+    out_dir: Path | None, owned: Sequence[str], command: str, scenes: Sequence[Scene],
+    progress: Callable[[str], None] | None, what: str,
+) -> Iterator[None]:  # fmt: skip
+    """The output folder claimed (outputs.claim) for the command's length, and a line naming
+    what an earlier command's files were removed; nothing without a folder."""
+    if out_dir is None:
+        yield
+        return
+    from .outputs import claim
+
+    inputs = [Path(s.source) for s in scenes if s.source]
+    with claim(out_dir, owned, command=command, inputs=inputs) as taken:
+        if taken.removed and progress:
+            progress(f"removed what an earlier {what} left in {out_dir}: "
+                     f"{', '.join(taken.removed)}")  # fmt: skip
+        yield
 
 
 def evaluate(
@@ -242,16 +265,14 @@ def unload(
         params=params or DEFAULT, command=command,
         log=out_dir / "episode.mcap" if out_dir is not None and log else None,
     )  # fmt: skip
-    if out_dir is not None:
-        from .sim.runner import prepare_out_dir
-        from .unload.report import EPISODE_FILES
+    from .unload.report import EPISODE_FILES
 
-        prepare_out_dir(out_dir, EPISODE_FILES)
-    episode = run(scene, settings, progress)
-    if out_dir is not None:
-        from .unload.report import write_episode
+    with _claimed(out_dir, EPISODE_FILES, command, [scene], progress, "episode"):
+        episode = run(scene, settings, progress)
+        if out_dir is not None:
+            from .unload.report import write_episode
 
-        write_episode(episode, out_dir)
+            write_episode(episode, out_dir)
     return episode
 
 
@@ -276,12 +297,10 @@ def unload_benchmark(
         [a.strip() for a in analyzers.split(",")] if isinstance(analyzers, str) else list(analyzers)
     )
     get_analyzers(names, "analyzer")
-    if out_dir is not None:
-        from .sim.runner import prepare_out_dir
-
-        prepare_out_dir(out_dir, UNLOAD_BENCHMARK_FILES)
-    return run(scenes, names, mode, workers=workers or default_workers(), max_calls=max_calls,
-               out_dir=out_dir, command=command, on_done=on_done)  # fmt: skip
+    with _claimed(out_dir, UNLOAD_BENCHMARK_FILES, command, scenes, None, "unload benchmark"):
+        return run(scenes, names, mode, workers=workers or default_workers(),
+                   max_calls=max_calls, out_dir=out_dir, command=command,
+                   on_done=on_done)  # fmt: skip
 
 
 def benchmark(

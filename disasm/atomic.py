@@ -1,14 +1,19 @@
 """Files that are either whole or absent: written to a temporary name beside the target, then
 renamed onto it. A reader (or a user) never finds a half-written summary.json passing for a
-finished one, whatever stops the writer: Ctrl-C, SIGTERM, a full disk."""
+finished one, whatever stops the writer: Ctrl-C, SIGTERM, a full disk. Each file is noted in
+its folder's journal (`outputs`), and only a regular file of ours is ever replaced."""
 
 from __future__ import annotations
 
+import contextlib
 import errno
+import hashlib
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from .errors import EnvironmentProblem
+from .outputs import check_replaceable, is_ours, note
 
 
 def os_error_reason(exc: OSError) -> str:
@@ -16,18 +21,50 @@ def os_error_reason(exc: OSError) -> str:
     return "the disk is full" if exc.errno == errno.ENOSPC else (exc.strerror or str(exc))
 
 
-def write_text(path: Path, text: str) -> None:
+def write_text(path: Path, text: str, inputs: Sequence[Path] = (), *, mine: bool = False) -> None:
     """Write `text` to `path` atomically; a full disk or another OS error is one clear line."""
+    write_bytes(path, text.encode("utf-8"), inputs, mine=mine)
+
+
+def write_bytes(
+    path: Path, data: bytes, inputs: Sequence[Path] = (), *, mine: bool = False
+) -> None:
+    """Write `data` to `path` atomically. Refused (one line, nothing written) when `path` is
+    not a regular file, is one of `inputs`, or is a file disasm cannot prove it wrote in a
+    folder it keeps a journal of (unless `mine`: the caller has read and checked it as its own,
+    as `--resume` does a benchmark's stream)."""
     path = Path(path)
+    check_replaceable(path, inputs, journaled=not mine)
     tmp = path.with_name(f".{path.name}.partial")
     try:
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
+        fd, tmp = _create(tmp)
+        try:
+            note(tmp, whole=False)
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view) :]
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         os.replace(tmp, path)
+        note(path, digest=hashlib.sha256(data).hexdigest())
     except OSError as exc:
-        tmp.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):  # a read-only file system refuses this too
+            tmp.unlink()
         raise EnvironmentProblem(
             f"{path}: cannot write it: {os_error_reason(exc)}; nothing was left there"
         ) from None
+
+
+def _create(tmp: Path) -> tuple[int, Path]:
+    """The temporary file, new: one an earlier, killed writer of ours left is replaced, and
+    beside anybody else's the name gets this process's id."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL
+    try:
+        return os.open(tmp, flags, 0o644), tmp
+    except FileExistsError:
+        if is_ours(tmp):
+            tmp.unlink()
+        else:
+            tmp = tmp.with_name(f"{tmp.name}.{os.getpid()}")
+        return os.open(tmp, flags, 0o644), tmp

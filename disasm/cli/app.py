@@ -17,6 +17,7 @@ from ..provenance import version_text
 from .benchmark import benchmark
 from .evaluate import evaluate
 from .generate import generate
+from .help import Command
 from .log import log
 from .perceive import perceive
 from .plan import plan
@@ -29,9 +30,22 @@ app = typer.Typer(
     "QS and PD as published (Walega et al.), plus simulation.",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help: prose that wraps, as click writes it
 )
-for _command in (plan, simulate, unload, perceive, evaluate, benchmark, generate, log, view):
-    app.command()(_command)
+# the command list's one line each (a docstring's first sentence is cut off there)
+SUMMARIES = {
+    plan: "What falls if each block is pulled; with --target, PD's shortest safe sequence.",
+    simulate: "Take blocks off a pile in MuJoCo and report which others moved.",
+    unload: "Take a pile apart from the camera: look, decide, pull, look again.",
+    perceive: "Read the front camera (or any front picture) into blocks and relations.",
+    evaluate: "The paper's experiment: every block's prediction against simulation.",
+    benchmark: "Random piles at rest, every analyzer against simulation (--resume goes on).",
+    generate: "Random piles that stay at rest in simulation, as scene files.",
+    log: "Summarise a run's or an unload episode's MCAP log.",
+    view: "Open a scene in MuJoCo's viewer.",
+}
+for _command, _summary in SUMMARIES.items():
+    app.command(cls=Command, short_help=_summary)(_command)
 
 
 def _print_version(value: bool) -> None:

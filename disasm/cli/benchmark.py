@@ -18,8 +18,13 @@ from .output import command, echo_lines, progress, say
 
 @command(interrupted="interrupted: the piles finished so far are kept (continue with --resume)")
 def benchmark(
-    piles: Annotated[int, typer.Option(help="How many random piles.", min=1)] = 200,
-    seed: Annotated[int, typer.Option(help="Pile k of a seed is always the same pile.")] = 0,
+    piles: Annotated[
+        int,
+        typer.Option(
+            help="How many random piles (at most 100,000).", callback=o.counted(1, 100_000, "piles")
+        ),
+    ] = 200,
+    seed: Annotated[int, o.seed_option("Pile k of a seed is always the same pile")] = 0,
     blocks: o.BlocksOpt = "8..20",
     style: o.StyleOpt = "mixed",
     analyzer: Annotated[
@@ -27,11 +32,16 @@ def benchmark(
     ] = "qs,qs+,lp,lp-nominal,lp-maxset,lp-maxset-nominal",
     mode: o.ModeOpt = "vanish",
     pd_budget: Annotated[
-        int, typer.Option(help="Analyzer calls the planner may make per target.", min=1)
+        int,
+        typer.Option(
+            help="Analyzer calls the planner may make per target.",
+            callback=o.counted(1, 10**12, "analyzer calls"),
+        ),
     ] = 2000,
     planner: o.PlannerOpt = "pd",
     out: Annotated[
-        Path | None, typer.Option(help="Output folder (default runs/<time>_benchmark/).")
+        Path | None,
+        typer.Option(help="Output folder (default runs/<time>_benchmark/).", parser=o.out_path),
     ] = None,
     resume: Annotated[
         bool,

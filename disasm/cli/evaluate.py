@@ -41,7 +41,8 @@ def evaluate(
     pd_budget: Annotated[
         int,
         typer.Option(
-            help="Analyzer calls the planner may make per target before giving up.", min=1
+            help="Analyzer calls the planner may make per target before giving up.",
+            callback=o.counted(1, 10**12, "analyzer calls"),
         ),
     ] = 10_000,
     planner: o.PlannerOpt = "pd",
@@ -53,11 +54,12 @@ def evaluate(
         ),
     ] = False,
     out: Annotated[
-        Path | None, typer.Option(help="Output folder (default runs/<time>_evaluate/).")
+        Path | None,
+        typer.Option(help="Output folder (default runs/<time>_evaluate/).", parser=o.out_path),
     ] = None,
     workers: o.WorkersOpt = None,
     seed: Annotated[
-        int, typer.Option(help="Recorded with every run; the simulation is deterministic.")
+        int, o.seed_option("Recorded with every run; the simulation is deterministic")
     ] = 0,
     moved_cm: o.MovedCmOpt = None,
     moved_deg: o.MovedDegOpt = None,

@@ -2,20 +2,29 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from . import options as o
-from .output import command, progress, say
+from .output import LateBar, command, say
 
 
 @command()
 def generate(
-    out: Annotated[Path, typer.Option(help="Folder for the scene files (created if missing).")],
-    n: Annotated[int, typer.Option("--n", help="How many piles.", min=1)] = 10,
-    seed: Annotated[int, typer.Option(help="Pile k of a seed is always the same pile.")] = 0,
+    out: Annotated[
+        Path,
+        typer.Option(help="Folder for the scene files (created if missing).", parser=o.out_path),
+    ],
+    n: Annotated[
+        int,
+        typer.Option(
+            "--n", help="How many piles (at most 100,000).", callback=o.counted(1, 100_000, "piles")
+        ),
+    ] = 10,
+    seed: Annotated[int, o.seed_option("Pile k of a seed is always the same pile")] = 0,
     blocks: o.BlocksOpt = "8..30",
     style: o.StyleOpt = "mixed",
     workers: o.WorkersOpt = None,
@@ -27,10 +36,11 @@ def generate(
 
     draw = o.draw_of(blocks, style)
     workers = workers or default_workers()
-    gen.pile_folder(out)  # before the bar: a bad --out is one line
-    with progress(n, f"drawing {n} piles at rest ({workers} workers)") as bar:
+    made_by = "disasm generate " + " ".join(sys.argv[2:])
+    with LateBar(n, f"drawing {n} piles at rest ({workers} workers)") as bar:
         written = gen.generate_piles(out, n, seed, draw, max_attempts, workers,
-                                     on_done=lambda _: bar.update(1))  # fmt: skip
+                                     on_start=bar.start, on_done=lambda _: bar.update(1),
+                                     command=made_by)  # fmt: skip
     if written.others:
         say(f"note: {out} also holds {len(written.others)} other scene files "
             f"({written.others[0]}, ...); '{out}/*.yaml' would take them too")  # fmt: skip

@@ -55,6 +55,29 @@ def within(low: float, high: float, unit: str) -> Any:
     return check
 
 
+def counted(low: int, high: int, what: str) -> Any:
+    """An option callback: a whole number from `low` to `high` (the limit is quoted, so a
+    billion piles is one line at once instead of memory filling up before the first pile)."""
+
+    def check(value: int | None) -> int | None:
+        if value is not None and not (low <= value <= high):
+            raise typer.BadParameter(f"{value} is not a whole number from {low:,} to {high:,} "
+                                     f"({what})")  # fmt: skip
+        return value
+
+    return check
+
+
+MAX_SEED = 2**32 - 1  # one rule for every seed: NumPy's generators take no negative one
+
+
+def seed_option(help: str) -> Any:
+    """A `--seed`: every command takes the same whole numbers, 0 to 2^32 - 1."""
+    return typer.Option(
+        help=f"{help} (0 to {MAX_SEED:,}).", callback=counted(0, MAX_SEED, "a seed")
+    )
+
+
 def cluster_address(value: str | None) -> str | None:
     """Checked before anything is written: `bogus` used to leave an empty --out and a
     traceback."""
@@ -86,8 +109,19 @@ DensityOpt = Annotated[
                  callback=within(1e-3, 1e5, "kg/m^3")),
 ]  # fmt: skip
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
+
+
+def out_path(text: str) -> Path:
+    """An --out value: an empty one (an unset $OUT) is refused instead of meaning the current
+    folder."""
+    if not text.strip():
+        raise typer.BadParameter("is empty (an unset variable?); name a new or empty folder")
+    return Path(text)
+
+
 SceneOutOpt = Annotated[
-    Path | None, typer.Option(help="Output folder (default runs/<time>_<scene>/).")
+    Path | None,
+    typer.Option(help="Output folder (default runs/<time>_<scene>/).", parser=out_path),
 ]
 BlocksOpt = Annotated[str, typer.Option(help="Blocks per pile, N..M.")]
 StyleOpt = Annotated[
@@ -98,7 +132,10 @@ StyleOpt = Annotated[
         autocompletion=_completing(*STYLES),
     ),
 ]
-MaxAttemptsOpt = Annotated[int, typer.Option(help="Draws per pile before giving up.", min=1)]
+MaxAttemptsOpt = Annotated[
+    int,
+    typer.Option(help="Draws per pile before giving up.", callback=counted(1, 100_000, "draws")),
+]
 ClusterOpt = Annotated[
     str | None,
     typer.Option(
@@ -110,7 +147,10 @@ ClusterOpt = Annotated[
 ]
 WorkersOpt = Annotated[
     int | None,
-    typer.Option(help="Parallel processes (default and at most: the number of cores).", min=1),
+    typer.Option(
+        help="Parallel processes (default and at most: the number of cores).",
+        callback=counted(1, 4096, "processes"),
+    ),
 ]
 PlannerOpt = Annotated[
     str,
@@ -121,7 +161,11 @@ PlannerOpt = Annotated[
     ),
 ]
 MaxCallsOpt = Annotated[
-    int | None, typer.Option(help="Stop planning after this many analyzer calls.", min=1)
+    int | None,
+    typer.Option(
+        help="Stop planning after this many analyzer calls.",
+        callback=counted(1, 10**12, "analyzer calls"),
+    ),
 ]
 ModeOpt = Annotated[
     str,

@@ -93,3 +93,27 @@ def progress(length: int, label: str, eta: bool = False) -> Iterator[Any]:
     with typer.progressbar(length=length, label=label, file=sys.stderr, show_pos=True,
                            show_eta=eta) as bar:  # fmt: skip
         yield bar
+
+
+class LateBar:
+    """A progress bar that appears only when the work starts (`start`, or the first `update`):
+    a command refused by its checks prints its one line and no bar."""
+
+    def __init__(self, length: int, label: str):
+        self._stack = contextlib.ExitStack()
+        self._bar: Any = None
+        self.length, self.label = length, label
+
+    def start(self, *_: Any) -> None:
+        if self._bar is None:
+            self._bar = self._stack.enter_context(progress(self.length, self.label))
+
+    def update(self, n: int = 1) -> None:
+        self.start()
+        self._bar.update(n)
+
+    def __enter__(self) -> LateBar:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stack.close()

@@ -33,6 +33,7 @@ def perceive(
     out: Annotated[
         Path | None,
         typer.Option(
+            parser=o.out_path,
             help="Output folder (default runs/<time>_<scene>/); for a picture, the "
             "scene file to write (default: print it).",
             show_default=False,
@@ -53,7 +54,7 @@ def perceive(
             callback=o.within(0, 99, "pixels"),
         ),
     ] = 0,
-    seed: Annotated[int, typer.Option(help="Seed of the noise.")] = 0,
+    seed: Annotated[int, o.seed_option("Seed of the noise")] = 0,
     sweep: Annotated[
         bool, typer.Option("--sweep", help="Measure relation accuracy over noise, blur and c.")
     ] = False,

@@ -31,7 +31,7 @@ def simulate(
     out: o.SceneOutOpt = None,
     as_json: o.JsonOpt = False,
     seed: Annotated[
-        int, typer.Option(help="Recorded in the manifest; the simulation is deterministic.")
+        int, o.seed_option("Recorded in the manifest; the simulation is deterministic")
     ] = 0,
     keep_going: Annotated[
         bool, typer.Option("--keep-going", help="Go on after a step that made blocks move.")

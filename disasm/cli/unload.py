@@ -46,7 +46,12 @@ def unload(
     planner: o.PlannerOpt = "pd",
     mode: o.ModeOpt = "vanish",
     max_pulls: Annotated[
-        int | None, typer.Option(help="Stop after this many pulls.", min=1, show_default=False)
+        int | None,
+        typer.Option(
+            help="Stop after this many pulls.",
+            show_default=False,
+            callback=o.counted(1, 100_000, "pulls"),
+        ),
     ] = None,
     accept_risk: Annotated[
         bool,
@@ -68,6 +73,7 @@ def unload(
     out: Annotated[
         Path | None,
         typer.Option(
+            parser=o.out_path,
             help="The episode's folder: episode.json, report.md, strip.png "
             "(default runs/<time>_<scene>_unload/).",
             show_default=False,
@@ -76,7 +82,11 @@ def unload(
     as_json: o.JsonOpt = False,
     workers: o.WorkersOpt = None,
     max_calls: Annotated[
-        int, typer.Option(help="Analyzer calls each search may make.", min=1)
+        int,
+        typer.Option(
+            help="Analyzer calls each search may make.",
+            callback=o.counted(1, 10**12, "analyzer calls"),
+        ),
     ] = 200_000,
     log: Annotated[
         bool, typer.Option(help="Write episode.mcap (Foxglove); --no-log is faster.")

@@ -25,7 +25,7 @@ from ..provenance import versions
 from ..relations import relations_of
 from ..scene_file import parse_scene
 from ..scene_write import scene_yaml
-from .generate import Draw, Generated, features, settled_pile, write_piles
+from .generate import Draw, Generated, features, pile_name, settled_pile, write_piles
 from .jobs import RunSettings, run_batch
 from .parallel import parallel_map
 from .predict import PredictTask, predict_task
@@ -120,14 +120,21 @@ def run_benchmark(
     """Run (or, with `resume`, finish) a benchmark of `piles` piles into `folder`: piles.jsonl
     as piles finish, then piles/ (the scene files), report.md, manifest.json and summary.json
     (last)."""
-    from ..sim.runner import prepare_out_dir
+    from ..outputs import claim
 
+    # read before the folder is claimed: a refused --resume writes nothing
+    kept = _resumable(folder, spec) if resume else None
+    keep = (STREAM_FILE, "piles") if resume else ()
+    with claim(folder, BENCHMARK_FILES, command=command, keep=keep) as taken:
+        if taken.removed and hooks.say:
+            hooks.say(f"removed what an earlier benchmark left in {folder}: "
+                      f"{', '.join(taken.removed)}")  # fmt: skip
+        return _run(spec, piles, folder, kept, workers, cluster, command, hooks)
+
+
+def _run(spec: Spec, piles: int, folder: Path, kept: Stream | None, workers: int,
+         cluster: str | None, command: str, hooks: Hooks) -> Benchmark:  # fmt: skip
     path = folder / STREAM_FILE
-    kept = _resumable(path, spec) if resume else None
-    if kept is None:
-        stale = prepare_out_dir(folder, BENCHMARK_FILES)
-        if stale and hooks.say:
-            hooks.say(f"removed what an earlier benchmark left in {folder}: {', '.join(stale)}")
     done = {i: p for i, p in (kept.piles.items() if kept else ()) if i < piles}
     todo = [i for i in range(piles) if i not in done]
     if hooks.start:
@@ -153,11 +160,13 @@ def run_benchmark(
     return result
 
 
-def _resumable(path: Path, spec: Spec) -> Stream | None:
-    """The stream to continue, or None when there is none yet; a stream of another benchmark
-    is an error naming what differs."""
-    if not path.exists():
-        return None
+def _resumable(folder: Path, spec: Spec) -> Stream:
+    """The stream to continue; none, or a stream of another benchmark, is an error naming what
+    differs."""
+    path = folder / STREAM_FILE
+    if not path.exists() and not path.is_symlink():
+        why = f"'{folder}' holds no benchmark to resume (no {STREAM_FILE}); run without --resume"
+        raise InputError([Problem("--resume", "", why + " to start one")])
     stream = read_stream(path)
     want = spec.header()
     differs = [k for k in want if stream.header.get(k) != want[k]]
@@ -165,6 +174,12 @@ def _resumable(path: Path, spec: Spec) -> Stream | None:
         raise InputError([Problem(str(path), "", (
             f"--resume: this folder holds another benchmark (its {', '.join(differs)} "
             "differ); use another --out, or run without --resume to start over"))])  # fmt: skip
+    strays = [p.name for p in stream.piles.values() if p.name != pile_name(spec.seed, p.index)]
+    if strays:
+        raise InputError([Problem(str(path), "", (
+            f"--resume: {', '.join(strays[:3])} {'is' if len(strays) == 1 else 'are'} not a "
+            f"pile of seed {spec.seed}; this stream was edited or mixed with another "
+            "benchmark's: run without --resume to start over"))])  # fmt: skip
     return stream
 
 

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..atomic import os_error_reason, write_text
 from ..errors import EXIT_NO, DisasmError, InputError, Problem
+from ..outputs import claim, make_folder
 from ..provenance import SCHEMA_VERSION
 from ..relations import Relations, pivots, projection, relations_of
 from ..scene import PALETTE, Block, Scene, scene_problems
@@ -165,6 +166,11 @@ def _scatter(rng: np.random.Generator, n: int) -> list[tuple[float, float, float
     return out
 
 
+def pile_name(seed: int, index: int) -> str:
+    """Pile `index` of `seed`: s0_001, ..."""
+    return f"s{seed}_{index:03d}"
+
+
 def draw_scene(seed: int, index: int, draw: Draw = Draw(), attempt: int = 0) -> Scene:
     """Pile `index` of `seed` (its `attempt`-th redraw): valid geometry, not yet known at rest."""
     style = draw.style_of(index)
@@ -182,7 +188,7 @@ def draw_scene(seed: int, index: int, draw: Draw = Draw(), attempt: int = 0) -> 
         if len(dropper.blocks) < lo:
             continue
         scene = Scene(
-            name=f"s{seed}_{index:03d}", blocks=tuple(dropper.blocks),
+            name=pile_name(seed, index), blocks=tuple(dropper.blocks),
             description=f"random {style} pile {index} of seed {seed} (attempt {attempt})",
         )  # fmt: skip
         if not scene_problems(scene):
@@ -302,19 +308,25 @@ class PileFiles:
 
 def generate_piles(
     out_dir: Path, n: int, seed: int = 0, draw: Draw = Draw(), max_attempts: int = 200,
-    workers: int = 1, on_done: Callable[[int], None] | None = None,
+    workers: int = 1, on_done: Callable[[int], None] | None = None, command: str = "",
+    on_start: Callable[[], None] | None = None,
 ) -> PileFiles:  # fmt: skip
     """`n` piles at rest (pile k of a seed is always the same pile), drawn in parallel and
     written into `out_dir` as scene files with an `index.json`; the files are the same whatever
     the workers."""
-    pile_folder(out_dir)
-    try:
-        pile_k = partial(pile_at_rest, seed, draw=draw, max_attempts=max_attempts)
-        piles = parallel_map(pile_k, range(n), workers, on_done)
-        return write_piles(out_dir, piles, seed, draw)
-    except OSError as exc:
-        raise InputError([Problem("out_dir", "", f"{out_dir}: cannot write: "
-                                  f"{os_error_reason(exc)}")]) from None  # fmt: skip
+    with claim(out_dir, GENERATED_FILES, command=command):
+        if on_start:
+            on_start()
+        try:
+            pile_k = partial(pile_at_rest, seed, draw=draw, max_attempts=max_attempts)
+            piles = parallel_map(pile_k, range(n), workers, on_done)
+            return write_piles(out_dir, piles, seed, draw)
+        except OSError as exc:
+            raise InputError([Problem("out_dir", "", f"{out_dir}: cannot write: "
+                                      f"{os_error_reason(exc)}")]) from None  # fmt: skip
+
+
+GENERATED_FILES = ("*.yaml", "index.json")  # what generate writes, cleared before it writes again
 
 
 def pile_folder(out_dir: Path) -> None:
@@ -322,7 +334,7 @@ def pile_folder(out_dir: Path) -> None:
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError([Problem(str(out_dir), "", "exists and is not a folder")])
     try:
-        out_dir.mkdir(parents=True, exist_ok=True)
+        make_folder(out_dir)
     except OSError as exc:
         raise InputError([Problem("out_dir", "", f"{out_dir}: cannot write: "
                                   f"{os_error_reason(exc)}")]) from None  # fmt: skip

@@ -81,16 +81,17 @@ def run_evaluation(request: Request, command: str = "", hooks: Hooks = Hooks()) 
     """`evaluate`, and with a folder its files: the runs' folders, then the report
     (report.md, matrices, manifest.json, summary.json last). What an earlier evaluation left in
     the folder is removed first."""
-    from ..sim.runner import prepare_out_dir
+    if request.folder is None:
+        return evaluate(request, hooks)
+    from ..outputs import claim
 
-    if request.folder is not None:
-        stale = prepare_out_dir(request.folder, EVALUATION_FILES)
-        if stale and hooks.say:
+    inputs = [Path(s.source) for s in request.scenes if s.source]
+    with claim(request.folder, EVALUATION_FILES, command=command, inputs=inputs) as taken:
+        if taken.removed and hooks.say:
             hooks.say(f"removed what an earlier evaluation left in {request.folder}: "
-                      f"{', '.join(stale)}")  # fmt: skip
-    start = time.perf_counter()
-    evaluation = evaluate(request, hooks)
-    if request.folder is not None:
+                      f"{', '.join(taken.removed)}")  # fmt: skip
+        start = time.perf_counter()
+        evaluation = evaluate(request, hooks)
         from .report import write_report
 
         write_report(evaluation, request.folder, time.perf_counter() - start, evaluation.runs,

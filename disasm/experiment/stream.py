@@ -10,13 +10,16 @@ in the `mcap` package: `read_stream` knows nothing of how lines get written.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import IO, Any
 
+from ..atomic import write_bytes
 from ..errors import InputError, Problem
+from ..outputs import note
 from .results import PdRun, Trial
 
 STREAM_FILE = "piles.jsonl"
@@ -74,7 +77,14 @@ class Stream:
 def read_stream(path: Path) -> Stream:
     """What a benchmark's stream holds. A torn last line is dropped; a bad line elsewhere is an
     error naming it."""
-    lines = path.read_text(encoding="utf-8").split("\n")
+    try:
+        if not path.is_file():
+            raise _bad(path, 0, "not a file")
+        lines = path.read_bytes().decode("utf-8").split("\n")
+    except UnicodeDecodeError as exc:
+        raise _bad(path, 0, f"not a benchmark stream: byte {exc.start} is not UTF-8 text") from None
+    except OSError as exc:
+        raise _bad(path, 0, f"cannot read it: {exc.strerror or exc}") from None
     torn = bool(lines[-1])  # a finished line ends with a newline, so the last piece is empty
     body = lines[:-1]
     if not body:
@@ -103,7 +113,7 @@ def _parse(path: Path, line: int, text: str) -> dict[str, Any]:
 
 
 def _bad(path: Path, line: int, why: str) -> InputError:
-    return InputError([Problem(str(path), "", f"line {line}: {why}")])
+    return InputError([Problem(f"{path}:{line}" if line else str(path), "", why)])
 
 
 class StreamWriter:
@@ -113,23 +123,25 @@ class StreamWriter:
         """A new stream (the header first), or, with `keep`, the one read from `path`, rewritten
         without its torn line so that appended lines start on a line of their own."""
         self.path = path
-        tmp = path.with_suffix(".jsonl.tmp")
-        with tmp.open("w", encoding="utf-8") as f:
-            f.write(json.dumps({"benchmark": header}) + "\n")
-            for pile in keep.piles.values() if keep else ():
-                f.write(json.dumps(pile.to_json()) + "\n")
-            _sync(f)
-        os.replace(tmp, path)
-        self._file: IO[str] = path.open("a", encoding="utf-8")
+        lines = [{"benchmark": header}, *(p.to_json() for p in (keep.piles.values() if keep
+                                                                  else ()))]  # fmt: skip
+        text = "".join(json.dumps(line) + "\n" for line in lines).encode()
+        write_bytes(path, text, mine=keep is not None)  # a resumed stream was read and checked
+        self._hash = hashlib.sha256(text)
+        self._file: IO[bytes] = path.open("ab")
 
     def write(self, pile: PileResult) -> None:
-        self._file.write(json.dumps(pile.to_json()) + "\n")
+        line = (json.dumps(pile.to_json()) + "\n").encode()
+        note(self.path, whole=False)  # killed while appending, it is still provably ours
+        self._file.write(line)
         _sync(self._file)
+        self._hash.update(line)
+        note(self.path, digest=self._hash.hexdigest())
 
     def close(self) -> None:
         self._file.close()
 
 
-def _sync(f: IO[str]) -> None:
+def _sync(f: IO[bytes]) -> None:
     f.flush()
     os.fsync(f.fileno())

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from ..atomic import write_text
+from ..outputs import make_folder
 from ..provenance import SCHEMA_VERSION, manifest
 from ..scene import Scene
 from .parallel import parallel_map
@@ -90,7 +91,7 @@ def _write(out: Path, jobs: list[tuple[Scene, str]], docs: list[dict[str, Any]],
            mode: str, command: str, wall_s: float) -> None:  # fmt: skip
     for (scene, analyzer), doc in zip(jobs, docs, strict=True):
         folder = out / "episodes" / scene.name
-        folder.mkdir(parents=True, exist_ok=True)
+        make_folder(folder)
         write_text(folder / f"{analyzer}.json", json.dumps(doc, indent=2) + "\n")
     about = manifest(command, mode=mode, scenes=list(dict.fromkeys(s.name for s, _ in jobs)),
                      analyzers=[r.analyzer for r in rows], wall_s=round(wall_s, 1))  # fmt: skip

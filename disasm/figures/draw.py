@@ -8,6 +8,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ..atomic import write_bytes
 from ..errors import InputError, Problem
 
 FONT = cv2.FONT_HERSHEY_SIMPLEX
@@ -24,12 +25,7 @@ def write_png(img: np.ndarray, path: Path) -> None:
     ok, data = cv2.imencode(".png", img)
     if not ok:
         raise InputError([Problem(str(path), "", "could not encode the picture as PNG")])
-    try:
-        Path(path).write_bytes(data.tobytes())
-    except OSError as exc:
-        raise InputError(
-            [Problem(str(path), "", f"cannot write the picture: {exc.strerror}")]
-        ) from None
+    write_bytes(Path(path), data.tobytes())
 
 
 def arrow(img: np.ndarray, start: tuple[int, int], end: tuple[int, int],

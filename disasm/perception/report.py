@@ -12,9 +12,9 @@ import cv2
 import numpy as np
 
 from ..atomic import write_text
-from ..errors import InputError, Problem
 from ..figures.draw import bgr, write_png
 from ..figures.pile import draw_bitmap
+from ..outputs import claim
 from ..provenance import SCHEMA_VERSION
 from ..relations import Relations, relations_of
 from ..scene import Scene
@@ -66,12 +66,6 @@ def perception_report(
 
 
 def write_perception(folder: Path, doc: PerceptionDoc) -> None:
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(
-            [Problem("out_dir", "", f"cannot write to '{folder}': {exc.strerror}")]
-        ) from None
     write_png(cv2.cvtColor(doc.rgb, cv2.COLOR_RGB2BGR), folder / "render.png")
     colors = {b.name: bgr(b.color) for b in doc.scene.blocks}
     caption = f"{doc.scene.name}: what the front camera sees, segmented (arrow: lies_on)"
@@ -87,5 +81,10 @@ def perceive_into(
     """Render, degrade, segment and score `scene`; write render.png, labels.png and
     relations.json into `out_dir`; return the summary (relations.json's object)."""
     doc = perception_report(scene, noise, blur, seed, params)
-    write_perception(out_dir, doc)
+    inputs = [Path(scene.source)] if scene.source else []
+    with claim(out_dir, PERCEPTION_FILES, command="disasm perceive", inputs=inputs):
+        write_perception(out_dir, doc)
     return doc.summary
+
+
+PERCEPTION_FILES = ("render.png", "labels.png", "relations.json")

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import write_text
+from ..outputs import claim
 from ..reasoning import QS
 from ..relations import Pile, Relations, relations_from_bitmap, relations_of
 from ..scene import Scene
@@ -128,17 +130,15 @@ def write(cells: list[Cell], folder: Path, scenes: Sequence[Scene]) -> str:
     """sweep.png, sweep.md and sweep.json into `folder`; returns sweep.md's text."""
     from ..figures.sweep import draw  # the picture imports this module's axes
 
-    folder.mkdir(parents=True, exist_ok=True)
     draw(cells, folder / "sweep.png")
     names = ", ".join(s.name for s in scenes)
     intro = (f"# Perception robustness ({names}; {len(SEEDS)} noise seeds per cell)\n\n"
              "exact: the perceived lies_on relation equals the geometric one (every block found);\n"
              "verdicts: blocks whose QS fall set equals the geometric one.\n\n")  # fmt: skip
     markdown = intro + table(cells)
-    (folder / "sweep.md").write_text(markdown)
-    (folder / "sweep.json").write_text(
-        json.dumps([dataclasses.asdict(c) for c in cells], indent=1) + "\n"
-    )
+    write_text(folder / "sweep.md", markdown)
+    write_text(folder / "sweep.json", json.dumps([dataclasses.asdict(c) for c in cells],
+                                                 indent=1) + "\n")  # fmt: skip
     return markdown
 
 
@@ -148,4 +148,7 @@ def sweep_into(
 ) -> str:  # fmt: skip
     """The whole study, written into `out_dir` (sweep.png, sweep.md, sweep.json); returns
     sweep.md's text."""
-    return write(sweep(scenes, progress, params), out_dir, scenes)
+    cells = sweep(scenes, progress, params)
+    with claim(out_dir, ("sweep.png", "sweep.md", "sweep.json"), command="disasm perceive --sweep",
+               inputs=[Path(s.source) for s in scenes if s.source]):  # fmt: skip
+        return write(cells, out_dir, scenes)

@@ -23,6 +23,7 @@ from typing import Any
 
 from mcap.writer import CompressionType, Writer
 
+from ..outputs import created
 from ..provenance import version_text
 
 TOPICS = {
@@ -107,7 +108,8 @@ class McapLog:
 
     def __init__(self, path: Path, manifest: dict[str, Any], episode: bool = False):
         self.path = Path(path)
-        self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
+        self._created = created(self.path)
+        self._file = self._created.__enter__()
         self._writer = Writer(self._file, compression=CompressionType.ZSTD)
         self._writer.start(profile="", library=version_text())
         self._channels: dict[str, int] = {}
@@ -162,8 +164,8 @@ class McapLog:
     def close(self) -> None:
         if not self.closed:
             self._writer.finish()
-            self._file.close()
             self.closed = True
+            self._created.__exit__(None, None, None)
 
     def abandon(self) -> None:
         """Close the file without finishing it (it could not be written): it stays cut off,
@@ -171,7 +173,7 @@ class McapLog:
         if not self.closed:
             self.closed = True
             with contextlib.suppress(OSError):
-                self._file.close()
+                self._created.__exit__(None, None, None)
 
     def __enter__(self) -> McapLog:
         return self

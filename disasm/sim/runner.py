@@ -17,7 +17,8 @@ from typing import Any, Literal
 import mujoco
 
 from ..atomic import os_error_reason, write_text
-from ..errors import DisasmError, EnvironmentProblem, InputError, Problem, SimulationError
+from ..errors import DisasmError, EnvironmentProblem, SimulationError
+from ..outputs import make_folder
 from ..provenance import SCHEMA_VERSION, manifest
 from ..scene import Scene
 from .arm import PullPlan
@@ -123,9 +124,10 @@ def simulate(
     leaves checkpoints on it for the runs to come (sim/settled.Shelf)."""
     out = out_dir
     if out is not None:
-        stale = prepare_out_dir(out)
-        if stale and progress:
-            progress(f"removed what an earlier run left in {out}: {', '.join(stale)}")
+        try:
+            make_folder(out)
+        except OSError as exc:
+            raise EnvironmentProblem(_write_failure(out, exc)) from None
     begun = start if isinstance(start, Checkpoint) else None
     settled = start.settled if isinstance(start, Checkpoint) else start
     if settled is not None:
@@ -292,7 +294,7 @@ def start_world(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> 
 def write_start_scene(scene: Scene, out_dir: Path) -> tuple[World, Path]:
     """The world at a run's start, and its `scene.xml` written into `out_dir` (for the viewer)."""
     world, xml = start_world(scene)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_folder(out_dir)
     write_text(out_dir / "scene.xml", xml)
     return world, out_dir / "scene.xml"
 
@@ -315,35 +317,6 @@ def remove(
 
 
 RUN_FILES = ("outcome.json", "manifest.json", "run.mcap", "scene.xml")  # what a run writes
-
-
-def prepare_out_dir(out: Path, owned: Sequence[str] = RUN_FILES) -> list[str]:
-    """Make `out` writable and clear what an earlier run left in it (only the names or globs of
-    `owned`, never anything else), so no stale file sits beside the new ones. Returns what was
-    removed, for a line saying so."""
-    import shutil
-
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
-        probe.write_text("")
-        probe.unlink()
-        removed = []
-        for pattern in owned:
-            for path in sorted(out.glob(pattern)):
-                shutil.rmtree(path) if path.is_dir() else path.unlink()
-                removed.append(path.name)
-        return removed
-    except OSError as exc:
-        raise InputError(
-            [
-                Problem(
-                    "out_dir",
-                    "",
-                    f"cannot write to '{out}': {exc.strerror or exc}; choose another folder",
-                )
-            ]
-        ) from None
 
 
 def _manifest(

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from ..atomic import write_text
+from ..outputs import make_folder
 from ..perception.blocks import Calibration, SeenBlock
 from .episode import Episode
 
@@ -16,7 +17,7 @@ def write_episode(episode: Episode, folder: Path) -> None:
     """Write the folder; episode.json last, so its presence means the rest is complete."""
     from ..figures.strip import draw_strip
 
-    folder.mkdir(parents=True, exist_ok=True)
+    make_folder(folder)
     draw_strip(panels(episode), title(episode), folder / "strip.png")
     write_text(folder / "report.md", report_md(episode))
     write_text(folder / "episode.json", json.dumps(episode.to_json(), indent=2) + "\n")

@@ -236,7 +236,7 @@ def test_a_rerun_into_the_same_folder_leaves_nothing_of_the_earlier_run(tmp_path
     assert (f"removed what an earlier run left in {out}: outcome.json, manifest.json, run.mcap, "
             "scene.xml") in result.stderr  # fmt: skip
     assert sorted(p.name for p in out.iterdir()) == [
-        "manifest.json", "notes.txt", "outcome.json", "scene.xml",
+        ".disasm", "manifest.json", "notes.txt", "outcome.json", "scene.xml",
     ]  # fmt: skip
     assert json.loads((out / "outcome.json").read_text())["mcap"] is None
 

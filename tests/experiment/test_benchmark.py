@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -50,7 +51,7 @@ def test_the_benchmark_is_generate_and_evaluate_of_the_same_piles(whole, tmp_pat
     assert "us_per_call" not in benchmarked["analyzers"]["lp"]  # measured: in the manifest
     evaluated.pop("suite"), benchmarked.pop("suite")
     assert benchmarked == evaluated
-    for f in sorted(piles.iterdir()):  # the same scene files, index.json included
+    for f in sorted(piles.glob("[!.]*")):  # the same scene files, index.json included
         assert (whole / "piles" / f.name).read_text() == f.read_text()
     stream = read_stream(whole / STREAM_FILE)  # the summary is made of the stream alone
     assert sorted(stream.piles) == [0, 1, 2]
@@ -68,6 +69,7 @@ def test_one_worker_gives_the_same_summary(whole, tmp_path):
 def test_a_torn_last_line_is_dropped_and_resume_runs_that_pile_again(whole, tmp_path):
     lines = (whole / STREAM_FILE).read_text().splitlines(keepends=True)
     assert len(lines) == 4  # the header and three piles
+    shutil.copytree(whole, tmp_path, dirs_exist_ok=True)  # a copied folder is still disasm's
     (tmp_path / STREAM_FILE).write_text("".join(lines[:3]) + lines[3][: len(lines[3]) // 2])
     stream = read_stream(tmp_path / STREAM_FILE)
     assert stream.torn and len(stream.piles) == 2
@@ -89,7 +91,7 @@ def test_resume_refuses_another_benchmarks_folder(whole, tmp_path):
     (tmp_path / STREAM_FILE).write_text('{"benchmark": {}}\nnot json\n')
     code, err = bench(tmp_path, "--resume")
     assert code == 2
-    assert err.splitlines()[-1].startswith(f"{tmp_path / STREAM_FILE}: line 2: not JSON")
+    assert err.splitlines()[-1].startswith(f"{tmp_path / STREAM_FILE}:2: not JSON")
 
 
 def test_resume_needs_the_folder():

@@ -57,7 +57,9 @@ def test_bad_options_are_one_line_each(tmp_path):
     a_file = tmp_path / "file"
     a_file.write_text("")
     result = runner.invoke(app, ["generate", "--out", str(a_file)])
-    assert result.exit_code == 2 and result.stderr == f"{a_file}: exists and is not a folder\n"
+    assert result.exit_code == 2
+    why = "is a file, not a folder; name a new or empty folder"
+    assert result.stderr == f"--out: '{a_file}' {why}\n"
 
 
 @pytest.mark.slow
