@@ -8,6 +8,7 @@ starts fast.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from typing import Annotated, Any
 
 import typer
@@ -33,7 +34,7 @@ app = typer.Typer(
     rich_markup_mode=None,  # plain help: prose that wraps, as click writes it
 )
 # the command list's one line each (a docstring's first sentence is cut off there)
-SUMMARIES = {
+SUMMARIES: dict[Callable[..., None], str] = {
     plan: "What falls if each block is pulled; with --target, PD's shortest safe sequence.",
     simulate: "Take blocks off a pile in MuJoCo and report which others moved.",
     unload: "Take a pile apart from the camera: look, decide, pull, look again.",
