@@ -257,6 +257,7 @@ def unload(
         check_block_names(scene, "target", [target])
     for n in nudges:
         check_block_names(scene, "nudge", [n.block])
+    check_resolvable([scene], params or DEFAULT)
     settings = Settings(
         analyzer=_analyzer(analyzer), planner=get_planner(planner, "planner"),
         analyzer_name=analyzer if isinstance(analyzer, str) else type(analyzer).__name__,
@@ -276,6 +277,21 @@ def unload(
     return episode
 
 
+def check_resolvable(scenes: Sequence[Scene], params: SimParams) -> None:
+    """The camera must tell the blocks apart before anything acts on what it sees: a merged
+    segment would send the gripper to a block under another (perceive only warns)."""
+    from .perception.segment import coarse_view_warning
+
+    problems = []
+    for scene in scenes:
+        why = coarse_view_warning(scene, params)
+        if why:
+            message = f"the camera cannot tell its blocks apart ({why}); unload acts only on "
+            problems.append(Problem(scene.source or scene.name, "", message + "what it sees"))
+    if problems:
+        raise InputError(problems)
+
+
 def unload_benchmark(
     scenes: Sequence[Scene], analyzers: str | Sequence[str] = ("qs", "qs+", "lp", "none"),
     mode: str = "vanish", *, workers: int | None = None, max_calls: int = 20_000,
@@ -291,12 +307,14 @@ def unload_benchmark(
     from .experiment.unloading import UNLOAD_BENCHMARK_FILES
     from .experiment.unloading import unload_benchmark as run
     from .reasoning import get_analyzers
+    from .sim.params import DEFAULT
 
     check_mode(mode)
     names = (
         [a.strip() for a in analyzers.split(",")] if isinstance(analyzers, str) else list(analyzers)
     )
     get_analyzers(names, "analyzer")
+    check_resolvable(scenes, DEFAULT)
     with _claimed(out_dir, UNLOAD_BENCHMARK_FILES, command, scenes, None, "unload benchmark"):
         return run(scenes, names, mode, workers=workers or default_workers(),
                    max_calls=max_calls, out_dir=out_dir, command=command,

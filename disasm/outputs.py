@@ -243,13 +243,16 @@ class Claim:
 
 
 def claim(
-    folder: Path, owned: Sequence[str], *, command: str = "", inputs: Sequence[Path] = (),
+    folder: Path | str, owned: Sequence[str], *, command: str = "", inputs: Sequence[Path] = (),
     keep: Sequence[str] = (), where: str = "out_dir",
 ) -> Claim:  # fmt: skip
     """Make `folder` this command's: create it, or accept it when it is empty or disasm's, lock
     it, and remove what an earlier command left under the names or globs of `owned` (but not
     those of `keep`). Anything there that disasm cannot prove it wrote, or an input of this
     command, is refused before anything is removed."""
+    if not str(folder).strip():  # Path("") would be the current folder
+        raise InputError([Problem(where, "", "the folder is empty (an unset variable?); name a "
+                                  "new or empty folder")])  # fmt: skip
     folder = Path(folder)
     try:
         return _claim(folder, owned, command, inputs, keep, where)
@@ -260,9 +263,9 @@ def claim(
 
 def _claim(folder: Path, owned: Sequence[str], command: str, inputs: Sequence[Path],
            keep: Sequence[str], where: str) -> Claim:  # fmt: skip
-    if not str(folder) or (folder.exists() and not folder.is_dir()):
-        what = "is empty (an unset variable?)" if not str(folder) else "is a file, not a folder"
-        raise InputError([Problem(where, "", f"'{folder}' {what}; name a new or empty folder")])
+    if folder.exists() and not folder.is_dir():
+        why = f"'{folder}' is a file, not a folder; name a new or empty folder"
+        raise InputError([Problem(where, "", why)])
     journal = journal_of(folder)
     if journal is None and folder.exists():
         theirs = sorted(n for n in os.listdir(folder) if n != JOURNAL)

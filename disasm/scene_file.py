@@ -75,6 +75,10 @@ def resolve_scene(arg: str) -> Path:
     )
 
 
+# how PNG, JPEG and TIFF files begin
+PICTURE_MAGIC = (b"\x89PNG\r\n\x1a\n", b"\xff\xd8\xff", b"II*\x00", b"MM\x00*")
+
+
 def load_scene(arg: str | Path) -> Scene:
     """Load and validate a scene file (or a bundled scene by name)."""
     path = resolve_scene(str(arg))
@@ -84,9 +88,17 @@ def load_scene(arg: str | Path) -> Scene:
         if size > MAX_FILE_BYTES:
             message = f"the file is {size:,} bytes; a scene file may have {MAX_FILE_BYTES:,}"
             raise SceneError([Problem(label, "", message)])
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SceneError([Problem(label, "", f"cannot read the file: {exc}")]) from None
+        data = path.read_bytes()
+        if data.startswith(PICTURE_MAGIC):
+            why = "is a picture, not a scene file (disasm perceive reads one picture at a time)"
+            raise SceneError([Problem(label, "", why)])
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        why = f"is not a text file (byte {exc.start} is not UTF-8); a scene file is YAML text"
+        raise SceneError([Problem(label, "", why)]) from None
+    except OSError as exc:
+        why = f"cannot read the file: {exc.strerror or exc}"
+        raise SceneError([Problem(label, "", why)]) from None
     return parse_scene(text, str(arg) if Path(str(arg)).is_file() else str(path))
 
 

@@ -39,6 +39,9 @@ def log(
             moved = ", ".join(s["moved"]) or "nothing"
             predicted = ", ".join(s["predicted"]) or "nothing"
             again = "; replanned" if s["replanned"] else ""
+            if s.get("failed"):
+                typer.echo(f"  {k:>2}. could not pull {s['block']}: {s['failed']}")
+                continue
             typer.echo(f"  {k:>2}. pulled {s['block']}: predicted {predicted} to fall, "
                        f"moved {moved}{again}")  # fmt: skip
         typer.echo(f"episode: {summary.verdict}; left: {', '.join(e['remaining']) or 'nothing'}")

@@ -115,7 +115,7 @@ def out_path(text: str) -> Path:
     """An --out value: an empty one (an unset $OUT) is refused instead of meaning the current
     folder."""
     if not text.strip():
-        raise typer.BadParameter("is empty (an unset variable?); name a new or empty folder")
+        raise typer.BadParameter("is empty (an unset variable?); name where to write")
     return Path(text)
 
 
@@ -189,6 +189,20 @@ ResolutionOpt = Annotated[
         show_default=False,
     ),
 ]
+
+
+def not_for(ctx: typer.Context, names: tuple[str, ...], what: str) -> None:
+    """Options typed on the command line that do nothing here are an error, not ignored."""
+    given = [n for n in names if _typed(ctx, n)]
+    if given:
+        shown = ", ".join("--" + n.replace("_", "-") for n in given)
+        verb = "does" if len(given) == 1 else "do"
+        raise InputError([Problem(shown, "", f"{verb} not apply to {what}")])
+
+
+def _typed(ctx: typer.Context, name: str) -> bool:
+    source = ctx.get_parameter_source(name)
+    return source is not None and source.name == "COMMANDLINE"
 
 
 def resolution(text: str) -> tuple[int, int]:

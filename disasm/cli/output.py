@@ -20,7 +20,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 # a library parameter -> the option that sets it, where the two are not spelt alike
 OPTION_OF = {"out_dir": "--out", "from_render": "--from-render"}
-PARAMETERS = ("analyzer", "planner", "target", "mode", "resolution", "cluster", "nudge")
+PARAMETERS = ("analyzer", "planner", "target", "mode", "resolution", "cluster", "nudge", "origin")
 
 
 def option_of(where: str) -> str:

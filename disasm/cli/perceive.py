@@ -23,6 +23,7 @@ if TYPE_CHECKING:
 
 @command()
 def perceive(
+    ctx: typer.Context,
     scenes: Annotated[
         list[str],
         typer.Argument(
@@ -88,11 +89,16 @@ def perceive(
     front picture of a pile into a scene file every command accepts."""
     from ..perception.picture import is_picture
 
-    if scenes and is_picture(scenes[0]):
+    if any(is_picture(s) for s in scenes):
         if len(scenes) > 1 or sweep:
-            raise InputError([Problem("SCENES", "", "one picture at a time, without --sweep")])
+            why = "one picture at a time, without scenes or --sweep"
+            raise InputError([Problem("SCENE", "", why)])
+        o.not_for(ctx, ("noise", "blur", "seed", "resolution"), "a picture, only to a scene's "
+                  "render")  # fmt: skip
         read_picture(Path(scenes[0]), out, as_json, px_per_m, origin, density, depth)
         return
+    o.not_for(ctx, ("px_per_m", "origin", "density", "depth"), "a scene, only to a picture (a "
+              "scene's geometry is known)")  # fmt: skip
     from ..scene_file import load_scene
 
     specs = [load_scene(s) for s in scenes]
@@ -119,6 +125,7 @@ def perceive(
 def read_picture(path: Path, out: Path | None, as_json: bool, px_per_m: float | None,
                  origin: str | None, density: float, depth: float) -> None:  # fmt: skip
     from ..atomic import write_text
+    from ..outputs import file_target
     from ..perception.blocks import SceneSettings
     from ..perception.picture import scene_from_picture
     from ..scene_write import scene_yaml
@@ -126,6 +133,8 @@ def read_picture(path: Path, out: Path | None, as_json: bool, px_per_m: float | 
     if px_per_m is None:
         raise InputError([Problem("--px-per-m", "", "a picture needs its scale: how many "
                                   "pixels one metre spans")])  # fmt: skip
+    if out is not None:
+        file_target(out, "--out", [path])  # never the picture itself, nor a device
     settings = SceneSettings(name=_name(path.stem), density=density, depth=depth,
                              description=f"read from {path.name} at {px_per_m:g} px/m")  # fmt: skip
     picture = scene_from_picture(path, px_per_m, o.point(origin, "--origin"), settings)
@@ -133,7 +142,7 @@ def read_picture(path: Path, out: Path | None, as_json: bool, px_per_m: float | 
     for w in picture.warnings:
         say(f"warning: {w}")
     if out is not None:
-        write_text(out, text)
+        write_text(out, text, [path])
     if as_json:
         cal, n = picture.calibration, len(picture.scene.blocks)
         typer.echo(json.dumps({

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from ..errors import EXIT_NO, InputError, Problem
+from ..errors import EXIT_NO, EXIT_TRIALS_FAILED, InputError, Problem
 from ..provenance import SCHEMA_VERSION
 from ..scene import DEFAULT_DENSITY
 from . import options as o
@@ -142,6 +142,11 @@ def benchmark(specs: list[Scene], analyzers: str, mode: str, out: Path | None, a
         echo_lines(table(rows))
         if out is not None:
             say(f"wrote {out}/summary.json, table.md, episodes/")
+    failed = [f"{r.analyzer}: {f}" for r in rows for f in r.failed]
+    for line in failed:
+        say(f"pull failed: {line}")
+    if failed:  # the table is whole, but some pulls it counts on could not be made
+        raise typer.Exit(EXIT_TRIALS_FAILED)
 
 
 def nudge_of(text: str) -> Nudge:

@@ -32,11 +32,12 @@ class Row:
     piles: int
     clean: int  # unloaded with no collapse
     lost: int  # blocks that moved in a step (collapses, counted per step)
-    pulls: int
+    pulls: int  # blocks taken out (a pull that failed is no pull)
     replans: int
     stuck: int  # stopped: no safe block
     budget: int  # stopped with a search budget run out
     wall_s: float
+    failed: tuple[str, ...] = ()  # "scene: block: why" for each pull the arm could not make
 
 
 def episode_of(job: tuple[Scene, str], mode: str, max_calls: int) -> dict[str, Any]:
@@ -69,9 +70,11 @@ def _row(analyzer: str, docs: list[dict[str, Any]]) -> Row:
     clean = sum(d["stop"] == "done" and not any(s["moved"] for s in d["steps"]) for d in docs)
     stuck = sum(d["stop"] == "no safe block" for d in docs)
     spent = sum(bool(d.get("exhausted")) for d in docs)
-    return Row(analyzer, len(docs), clean, sum(len(s["moved"]) for s in steps), len(steps),
-               sum(s["replanned"] for s in steps), stuck, spent,
-               sum(d["wall_s"] for d in docs))  # fmt: skip
+    failed = tuple(f"{d['scene']}: {s['block']}: {s['failed']}"
+                   for d in docs for s in d["steps"] if s.get("failed"))  # fmt: skip
+    return Row(analyzer, len(docs), clean, sum(len(s["moved"]) for s in steps),
+               len(steps) - len(failed), sum(s["replanned"] for s in steps), stuck, spent,
+               sum(d["wall_s"] for d in docs), failed)  # fmt: skip
 
 
 def table(rows: Sequence[Row]) -> list[str]:
@@ -82,7 +85,8 @@ def table(rows: Sequence[Row]) -> list[str]:
     ]
     for r in rows:
         budget = f" ({r.budget} with the search budget spent)" if r.budget else ""
-        out.append(f"| {r.analyzer} | {r.clean} of {r.piles} | {r.lost} | {r.pulls} | "
+        failed = f" ({len(r.failed)} more failed)" if r.failed else ""
+        out.append(f"| {r.analyzer} | {r.clean} of {r.piles} | {r.lost} | {r.pulls}{failed} | "
                    f"{r.replans} | {r.stuck}{budget} | {r.wall_s:.0f} s |")  # fmt: skip
     return out
 

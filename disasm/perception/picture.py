@@ -2,23 +2,34 @@
 
 The picture is all there is: blocks are its segments (`blocks.see`), in metres by the scale the
 user gives; names go bottom to top, left to right; masses are density x volume. Without an
-origin the image's left edge is x = 0 and the lowest block's bottom is the ground, z = 0.
+origin the image's left edge is x = 0 and the lowest block's bottom is the ground, z = 0. The
+scene's bitmap is the picture's own resolution, so every size in its messages is in the
+picture's pixels.
+
+It knows when it cannot read a picture: one segment filling the frame (no background it can
+tell from the boxes: noise, a white sheet) is refused, a block the frame cuts off is a warning
+naming it, and segments that are no pile of resting boxes are refused in the picture's terms.
 """
 
 from __future__ import annotations
 
+import re
+import struct
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import cv2
 import numpy as np
 
-from ..errors import InputError, Problem, SceneError
-from ..scene import Scene, scene_problems
+from ..errors import InputError, Problem
+from ..scene import RANGES, Scene, scene_problems
 from .blocks import Calibration, SceneSettings, SeenBlock, as_scene, by_position, see, snapped
 
 FILL_WARN = 0.9  # a segment filling less of its rectangle is no upright box (tilted, occluded)
+FRAME_SHARE = 0.5  # a segment over this share of the frame is the background, not a box
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
+MAX_PIXELS = 50_000_000  # about 8200 x 6100: 150 MB of RGB, a few GB while it is segmented
+MAX_BYTES = 200_000_000
 
 
 @dataclass(frozen=True)
@@ -34,13 +45,62 @@ def is_picture(arg: str) -> bool:
 
 
 def read_rgb(path: Path) -> np.ndarray:
-    """The picture's pixels (rows, cols, RGB), or a one-line error naming the file."""
+    """The picture's pixels (rows, cols, RGB), or a one-line error naming the file. Its size is
+    read from its header and checked before a pixel is decoded."""
     if not path.is_file():
-        raise InputError([Problem(str(path), "", "no such image file")])
+        raise _bad(path, "no such image file")
+    size = path.stat().st_size
+    if size > MAX_BYTES:
+        raise _bad(path, f"the file is {size:,} bytes; disasm reads pictures of up to "
+                   f"{MAX_BYTES:,}")  # fmt: skip
+    with open(path, "rb") as f:
+        head = f.read(1 << 16)
+    dims = header_size(head)
+    if dims is not None:
+        _check_pixels(path, *dims)
+    if head.startswith(PNG) and not _png_whole(path):
+        raise _bad(path, "the PNG is cut off (it has no end chunk): was it copied whole?")
     bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
     if bgr is None:
-        raise InputError([Problem(str(path), "", "cannot read it as an image (PNG, JPEG, ...)")])
+        raise _bad(path, "cannot read it as an image (PNG, JPEG, ...)")
+    _check_pixels(path, bgr.shape[1], bgr.shape[0])
     return np.ascontiguousarray(bgr[:, :, ::-1])
+
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def header_size(head: bytes) -> tuple[int, int] | None:
+    """(width, height) from a PNG's or JPEG's header, or None for another format."""
+    if head.startswith(PNG) and head[12:16] == b"IHDR":
+        width, height = struct.unpack(">II", head[16:24])
+        return int(width), int(height)
+    if head.startswith(b"\xff\xd8"):
+        i = 2
+        while i + 9 < len(head) and head[i] == 0xFF:
+            marker, length = head[i + 1], struct.unpack(">H", head[i + 2 : i + 4])[0]
+            if 0xC0 <= marker <= 0xCF and marker not in (0xC4, 0xC8, 0xCC):  # a frame header
+                h, w = struct.unpack(">HH", head[i + 5 : i + 9])
+                return w, h
+            i += 2 + length
+    return None
+
+
+def _png_whole(path: Path) -> bool:
+    with open(path, "rb") as f:
+        f.seek(max(path.stat().st_size - 12, 0))
+        return f.read(12)[4:8] == b"IEND"
+
+
+def _check_pixels(path: Path, width: int, height: int) -> None:
+    if width * height > MAX_PIXELS:
+        raise _bad(path, f"the picture is {width:,} x {height:,} px ({width * height / 1e6:.0f} "
+                   f"MP); disasm reads pictures of up to {MAX_PIXELS / 1e6:.0f} MP: scale it "
+                   "down (and --px-per-m with it)")  # fmt: skip
+
+
+def _bad(path: Path, why: str) -> InputError:
+    return InputError([Problem(str(path), "", why)])
 
 
 def scene_from_picture(
@@ -52,25 +112,69 @@ def scene_from_picture(
     cal = Calibration(px_per_m, *(origin or (0.0, 0.0)))
     _, seen = see(rgb, cal)
     if not seen:
-        raise InputError([Problem(str(path), "", "no blocks found: the segmenter wants bright "
-                                  "faces on a dark background, seen from the front")])  # fmt: skip
+        raise _bad(path, "no blocks found: the segmenter wants bright faces on a dark "
+                   "background, seen from the front")  # fmt: skip
+    height, width = rgb.shape[:2]
+    _check_frame(path, seen, cal, width, height)
+    edges = {s.label: _cut_by(s, cal, width, height) for s in seen}
     if origin is None:  # the lowest bottom is the ground
         cal = replace(cal, z_top=-min(s.z for s in seen))
         seen = _shifted(seen, cal.z_top)
     seen = by_position(snapped(seen, px_per_m), px_per_m)
     names = [f"b{i + 1}" for i in range(len(seen))]
-    scene = replace(as_scene(seen, names, settings or SceneSettings()), source=str(path))
+    if origin is not None and seen[0].z < 0:
+        raise InputError([Problem("origin", "", f"it puts {names[0]}'s bottom at z = "
+                                  f"{seen[0].z:.3f} m, below the ground: the origin is the world "
+                                  "X,Z of the picture's top-left corner")])  # fmt: skip
+    low, high, _ = RANGES["px_per_m"]
+    own = replace(settings or SceneSettings(), px_per_m=min(max(px_per_m, low), high))
+    scene = replace(as_scene(seen, names, own), source=str(path))
     problems = scene_problems(scene)
     if problems:
-        raise SceneError(problems)
-    warnings = tuple(_warnings(seen, names))
-    return Picture(scene, cal, (rgb.shape[1], rgb.shape[0]), warnings)
+        raise _not_a_pile(path, [p.message for p in problems])
+    warnings = tuple(_warnings(seen, names, edges))
+    return Picture(scene, cal, (width, height), warnings)
+
+
+def _check_frame(path: Path, seen: list[SeenBlock], cal: Calibration, width: int,
+                 height: int) -> None:  # fmt: skip
+    """A segment that fills the frame is the background: the picture shows no boxes the
+    segmenter can tell apart (pure noise, an empty wall, a white sheet)."""
+    for s in seen:
+        share = s.area_px / (width * height)
+        if share > FRAME_SHARE or len(_cut_by(s, cal, width, height)) >= 3:
+            raise _bad(path, f"one segment fills {share:.0%} of the frame, edge to edge: no box "
+                       "stands out from a background here (the segmenter wants box faces on a "
+                       "darker background, seen from the front)")  # fmt: skip
+
+
+def _cut_by(s: SeenBlock, cal: Calibration, width: int, height: int) -> list[str]:
+    """The frame's edges (left, right, top) that a block touches: it may go on beyond them."""
+    ppm = cal.px_per_m
+    c0, c1 = (s.x - cal.x_left) * ppm, (s.right - cal.x_left) * ppm
+    r0 = (cal.z_top - s.top) * ppm
+    touching = (("left", c0 < 0.5), ("right", c1 > width - 0.5), ("top", r0 < 0.5))
+    return [side for side, yes in touching if yes]
+
+
+def _not_a_pile(path: Path, messages: list[str]) -> InputError:
+    first = re.sub(r" \(blocks\[\d+\]\)", "", messages[0])
+    more = f" (and {len(messages) - 1} more problems)" if len(messages) > 1 else ""
+    return _bad(path, f"the segments are not a pile of resting boxes: {first}{more}; is this a "
+                "front picture of boxes on a darker background?")  # fmt: skip
 
 
 def _shifted(seen: list[SeenBlock], dz: float) -> list[SeenBlock]:
     return [replace(s, z=round(s.z + dz, 6), top=round(s.top + dz, 6)) for s in seen]
 
 
-def _warnings(seen: list[SeenBlock], names: list[str]) -> list[str]:
-    return [f"{n} fills only {s.fill:.0%} of its rectangle: it may be tilted or partly hidden"
-            for s, n in zip(seen, names, strict=True) if s.fill < FILL_WARN]  # fmt: skip
+def _warnings(seen: list[SeenBlock], names: list[str], edges: dict[int, list[str]]) -> list[str]:
+    out = []
+    for s, n in zip(seen, names, strict=True):
+        if edges[s.label]:
+            out.append(f"{n} touches the picture's {' and '.join(edges[s.label])} edge: the frame "
+                       "may cut it off, and its size is only what is visible")  # fmt: skip
+        if s.fill < FILL_WARN:
+            out.append(f"{n} fills only {s.fill:.0%} of its rectangle: it may be tilted or "
+                       "partly hidden")  # fmt: skip
+    return out

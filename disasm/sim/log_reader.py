@@ -12,6 +12,7 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
 from ..errors import InputError, Problem
+from ..outputs import in_use
 from ..provenance import SCHEMA_VERSION
 
 
@@ -55,7 +56,10 @@ class LogSummary:
         if o is None:
             return None
         if self.episode:
-            return f"{o['stop']}; {'clean' if o.get('clean') else 'something moved unexpectedly'}"
+            if o.get("clean"):
+                return f"{o['stop']}; clean"
+            moved = any(s["moved"] or s["seen"] for s in o["steps"])
+            return f"{o['stop']}; {'something' if moved else 'nothing'} moved unexpectedly"
         if o.get("interrupted"):
             return "interrupted before its end"
         if o.get("error"):
@@ -84,6 +88,9 @@ def _check_whole(path: Path) -> None:
     if head != MAGIC:
         raise McapError("not an MCAP file (it does not start with MCAP's magic bytes)")
     if tail != MAGIC or size < 2 * len(MAGIC):
+        writer = in_use(path.parent)
+        if writer:
+            raise McapError(f"it is still being written by {writer}; read it once that ends")
         raise McapError(
             f"the file is cut off after {size:,} bytes (no footer): its writer was killed or "
             "the disk filled up"

@@ -31,7 +31,8 @@ from .decide import Decider, Decision
 from .log import EpisodeLog
 from .look import Eye, Look, changes
 
-STOPS = ("done", "no safe block", "max pulls", "target gone", "pull failed")
+STOPS = ("done", "no safe block", "max pulls", "target gone", "target never seen", "pull failed",
+         "interrupted")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -85,6 +86,7 @@ class Episode:
     looks: tuple[Look, ...] = field(repr=False, default=())  # before each step, and the last
     calibration: Calibration | None = field(repr=False, default=None)  # the camera's
     exhausted: bool = False  # a search ran out of analyzer calls on the way
+    unapplied: tuple[str, ...] = ()  # --nudge hooks that never came to be applied, and why
 
     @property
     def pulled(self) -> tuple[str, ...]:
@@ -103,7 +105,7 @@ class Episode:
             "remaining": list(self.remaining), "stop": self.stop,
             "blocked_by": {b: list(f) for b, f in self.blocked_by.items()},
             "clean": self.clean, "exhausted": self.exhausted, "sim_s": round(self.sim_s, 3),
-            "wall_s": round(self.wall_s, 3),
+            "wall_s": round(self.wall_s, 3), "unapplied_nudges": list(self.unapplied),
         }  # fmt: skip
 
 
@@ -139,13 +141,14 @@ def unload(scene: Scene, settings: Settings,
     decider = Decider(s.analyzer, s.planner, s.target, s.accept_risk, s.max_calls)
     steps: list[Step] = []
     looks: list[Look] = []
-    episode = None
+    stop, blocked = "interrupted", {}
+    seen = None
     try:
         seen = eye.look({b.name: b for b in scene.blocks})
+        first = seen
         surprised: tuple[str, ...] = ()
-        stop, blocked = "done", {}
         while True:
-            stop = _goal_met(seen, s.target, steps)
+            stop = _goal_met(seen, s.target, steps, first)
             if stop or (s.max_pulls is not None and len(steps) >= s.max_pulls):
                 stop = stop or "max pulls"
                 break
@@ -174,21 +177,43 @@ def unload(scene: Scene, settings: Settings,
                 say(f"    the pull failed: {step.failed}")
                 break
         looks.append(seen)
-        episode = Episode(
-            scene=scene.name, target=s.target, analyzer=s.analyzer_name, planner=s.planner_name,
-            mode=s.mode, steps=tuple(steps),
-            remaining=tuple(sorted(seen.blocks, key=_scene_order(scene))), stop=stop,
-            blocked_by=blocked, sim_s=world.time, wall_s=time.perf_counter() - start,
-            looks=tuple(looks), calibration=eye.calibration, exhausted=decider.exhausted,
-        )  # fmt: skip
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: the log is closed whole, saying so
         if log:
-            log.finish(episode.to_json())
+            log.finish(_episode(scene, s, steps, looks, seen, "interrupted", {}, world, start,
+                                eye, decider).to_json())  # fmt: skip
+        raise
+    except BaseException:
+        if log:
+            log.abandon()  # cut off: `disasm log` says so, nothing passes for a finished log
+        raise
     finally:
         eye.close()
-        if log and episode is None:
-            log.abandon()  # cut off: `disasm log` says so, nothing passes for a finished log
-    assert episode is not None
+    episode = _episode(scene, s, steps, looks, seen, stop, blocked, world, start, eye, decider)
+    for why in episode.unapplied:
+        say(f"note: {why}")
+    if log:
+        log.finish(episode.to_json())
     return episode
+
+
+def _episode(scene: Scene, s: Settings, steps: list[Step], looks: list[Look], seen: Look | None,
+             stop: str, blocked: dict[str, tuple[str, ...]], world: World, start: float,
+             eye: Eye, decider: Decider) -> Episode:  # fmt: skip
+    left = seen.blocks if seen is not None else {}
+    return Episode(
+        scene=scene.name, target=s.target, analyzer=s.analyzer_name, planner=s.planner_name,
+        mode=s.mode, steps=tuple(steps), remaining=tuple(sorted(left, key=_scene_order(scene))),
+        stop=stop, blocked_by=blocked, sim_s=world.time, wall_s=time.perf_counter() - start,
+        looks=tuple(looks), calibration=eye.calibration, exhausted=decider.exhausted,
+        unapplied=_unapplied(s.nudges, len(steps)),
+    )  # fmt: skip
+
+
+def _unapplied(nudges: Sequence[Nudge], pulls: int) -> tuple[str, ...]:
+    """The nudges whose pull never came (those whose block had left are told at their step)."""
+    return tuple(f"--nudge {n.block}:{n.dx:g}@{n.after} was never applied: the episode ended "
+                 f"after {pulls} pull{'s' if pulls != 1 else ''}"
+                 for n in nudges if n.after > pulls)  # fmt: skip
 
 
 def _manifest(scene: Scene, s: Settings) -> dict[str, Any]:
@@ -197,11 +222,13 @@ def _manifest(scene: Scene, s: Settings) -> dict[str, Any]:
                     planner=s.planner_name, params=s.params.manifest())  # fmt: skip
 
 
-def _goal_met(seen: Look, target: str | None, steps: list[Step]) -> str:
+def _goal_met(seen: Look, target: str | None, steps: list[Step], first: Look) -> str:
     if target is None:
         return "done" if not seen.blocks else ""
     if any(st.block == target and not st.failed for st in steps):
         return "done"
+    if target not in first.blocks:
+        return "target never seen"
     return "" if target in seen.blocks else "target gone"
 
 
@@ -228,20 +255,24 @@ def _pull(world: World, eye: Eye, before: Look, decision: Decision, s: Settings,
     moved = world.motion_since(poses).moved
     if s.mode == "arm":  # out of the camera's view before it looks again
         drove += drive_to_park(world).distance_m
-    nudged = ""
+    nudged = []
     if moved:
         world.note(f"after {block}: moved {', '.join(moved)}", "warning")
     for n in s.nudges:
-        if n.after == k and n.block in world.present():
-            nudged = nudge(world, n)
-            world.note(f"nudge (test hook): {nudged}", "warning")
+        if n.after != k:
+            continue
+        if n.block in world.present():
+            nudged.append(nudge(world, n))
+        else:
+            nudged.append(f"{n.block} not shifted: it is no longer in the pile")
+        world.note(f"nudge (test hook): {nudged[-1]}", "warning")
     gone = "" if failed else block
     expected = {n: b for n, b in before.blocks.items() if n != gone}
     after = eye.look(expected)
     seen = changes(before, after, gone, world.params.moved_m)
     words = tuple(w for _, w in seen)
-    step = Step(block, decision.predicted, moved, words, decision.replanned, decision.risk, nudged,
-                round(drove, 3), failed)  # fmt: skip
+    step = Step(block, decision.predicted, moved, words, decision.replanned, decision.risk,
+                "; ".join(nudged), round(drove, 3), failed)  # fmt: skip
     return step, after, tuple(sorted({n for n, _ in seen}))
 
 
