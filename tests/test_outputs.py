@@ -69,7 +69,10 @@ def test_a_folder_disasm_did_not_write_is_refused_untouched(tmp_path):
 
 def test_an_empty_path_and_a_file_are_no_folders(tmp_path):
     (tmp_path / "file").write_text("x")
-    for folder, why in (("", "the folder is empty"), (tmp_path / "file", "is a file, not a folder")):
+    for folder, why in (
+        ("", "the folder is empty"),
+        (tmp_path / "file", "is a file, not a folder"),
+    ):
         with pytest.raises(InputError, match=why):
             claim(folder, OWNED)
     assert (tmp_path / "file").read_text() == "x"
