@@ -42,7 +42,7 @@ test-fast: setup  ## everything but the slow tier
 
 test-core: setup  ## the reasoning, the scene model, the CLI's parsing: no MuJoCo, no GL (< 30 s)
 	DISASM_CORE_ONLY=1 $(BIN)/pytest -n 2 -m "core and not slow" --ignore=tests/sim --ignore=tests/experiment \
-		--ignore=tests/perception
+		--ignore=tests/perception --ignore=tests/unload
 
 # The quick tier at both ends of pyproject's ranges, each in a venv of its own (not the lock).
 test-matrix: setup  ## the fast tests with the lowest and the newest versions pyproject allows

@@ -236,7 +236,11 @@ def sequence(block: str | None, blocks: str | None) -> list[str]:
         raise InputError([Problem("--block/--sequence", "", message)])
     if block is not None:
         return [block]
-    listed = [b.strip() for b in (blocks or "").split(",") if b.strip()]
+    listed = [b.strip() for b in (blocks or "").split(",")]
+    if any(not b for b in listed) and any(listed):
+        why = f"an empty block name in {blocks!r} (two commas, or one at an end)"
+        raise InputError([Problem("--sequence", "", why)])
+    listed = [b for b in listed if b]
     doubles = sorted({b for b in listed if listed.count(b) > 1})
     if doubles:
         raise InputError([Problem("--sequence", "", f"{', '.join(doubles)} appears twice; a "

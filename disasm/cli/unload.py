@@ -14,7 +14,7 @@ from ..errors import EXIT_NO, EXIT_TRIALS_FAILED, InputError, Problem
 from ..provenance import SCHEMA_VERSION
 from ..scene import DEFAULT_DENSITY
 from . import options as o
-from .output import command, echo_lines, progress, say
+from .output import LateBar, command, echo_lines, say
 
 if TYPE_CHECKING:
     from ..scene import Scene
@@ -130,7 +130,7 @@ def benchmark(specs: list[Scene], analyzers: str, mode: str, out: Path | None, a
     from ..experiment.unloading import table
 
     names = [a.strip() for a in analyzers.split(",")]
-    with progress(len(specs) * len(names), "unloading") as bar:
+    with LateBar(len(specs) * len(names), "unloading") as bar:
         rows = api.unload_benchmark(
             specs, names, mode, workers=workers, max_calls=max_calls, out_dir=out,
             command="disasm unload " + " ".join(sys.argv[2:]), on_done=lambda _: bar.update(1),

@@ -80,9 +80,9 @@ def perceive_into(
 ) -> dict[str, Any]:  # fmt: skip
     """Render, degrade, segment and score `scene`; write render.png, labels.png and
     relations.json into `out_dir`; return the summary (relations.json's object)."""
-    doc = perception_report(scene, noise, blur, seed, params)
     inputs = [Path(scene.source)] if scene.source else []
     with claim(out_dir, PERCEPTION_FILES, command="disasm perceive", inputs=inputs):
+        doc = perception_report(scene, noise, blur, seed, params)
         write_perception(out_dir, doc)
     return doc.summary
 

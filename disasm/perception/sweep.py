@@ -148,7 +148,6 @@ def sweep_into(
 ) -> str:  # fmt: skip
     """The whole study, written into `out_dir` (sweep.png, sweep.md, sweep.json); returns
     sweep.md's text."""
-    cells = sweep(scenes, progress, params)
     with claim(out_dir, ("sweep.png", "sweep.md", "sweep.json"), command="disasm perceive --sweep",
                inputs=[Path(s.source) for s in scenes if s.source]):  # fmt: skip
-        return write(cells, out_dir, scenes)
+        return write(sweep(scenes, progress, params), out_dir, scenes)

@@ -54,6 +54,13 @@ IK_STEP_RAD = 0.2  # at most this much joint motion per iteration (large errors,
 CUP_R = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])
 
 
+def cup_room(block: Block) -> tuple[float, float]:
+    """How far (x, z) the cup's centre may be from the front face's centre with the whole cup on
+    the face. One rule for the planner, which needs the arm's tolerance of room, and for the
+    suction check, which needs the cup inside it: a board the planner accepts can be held."""
+    return block.w / 2 - CUP_RADIUS_M, block.h / 2 - CUP_RADIUS_M
+
+
 @dataclass(frozen=True)
 class PullPlan:
     block: str
@@ -156,11 +163,13 @@ class Arm:
 
     def plan_pull(self, scene: Scene, block: Block) -> PullPlan:
         """The whole pull of `block`, or a SimulationError naming it when it is out of reach."""
-        if block.w < 2 * CUP_RADIUS_M or block.h < 2 * CUP_RADIUS_M:
+        if min(cup_room(block)) < SUCTION_TOLERANCE_M:
             raise SimulationError(
                 f"{scene.where(block)} block '{block.name}' cannot be gripped: its front face "
-                f"({block.w * 100:.0f} x {block.h * 100:.0f} cm) is smaller than the suction cup "
-                f"({2 * CUP_RADIUS_M * 100:.0f} cm)"
+                f"({block.w * 100:.1f} x {block.h * 100:.1f} cm) must hold the suction cup "
+                f"({2 * CUP_RADIUS_M * 100:.0f} cm) wherever within "
+                f"{SUCTION_TOLERANCE_M * 1000:.0f} mm of its centre the cup lands, so at least "
+                f"{2 * (CUP_RADIUS_M + SUCTION_TOLERANCE_M) * 100:.0f} cm each way"
             )
         face = np.array([block.cx, -scene.depth / 2, block.z + block.h / 2])
         for base in _base_candidates(face):
@@ -305,11 +314,8 @@ class Arm:
         i = self.model.body(block_body(block.name)).id
         local = data.xmat[i].reshape(3, 3).T @ (data.site_xpos[self.site] - data.xpos[i])
         on_plane = abs(local[1] + scene.depth / 2) <= SUCTION_TOLERANCE_M
-        inside = (
-            abs(local[0]) <= block.w / 2 - CUP_RADIUS_M
-            and abs(local[2]) <= block.h / 2 - CUP_RADIUS_M
-        )
-        return bool(on_plane and inside)
+        room_x, room_z = cup_room(block)
+        return bool(on_plane and abs(local[0]) <= room_x and abs(local[2]) <= room_z)
 
     def suction_on(self, data: mujoco.MjData, block: str) -> None:
         """Activate the block's weld, freezing the present cup-block pose (no snap)."""

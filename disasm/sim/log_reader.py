@@ -85,12 +85,13 @@ def _check_whole(path: Path) -> None:
         head = f.read(len(MAGIC))
         f.seek(max(0, size - len(MAGIC)))
         tail = f.read(len(MAGIC))
+    whole = head == MAGIC and tail == MAGIC and size >= 2 * len(MAGIC)
+    writer = None if whole else in_use(path.parent)
+    if writer:
+        raise McapError(f"it is still being written by {writer}; read it once that ends")
     if head != MAGIC:
         raise McapError("not an MCAP file (it does not start with MCAP's magic bytes)")
-    if tail != MAGIC or size < 2 * len(MAGIC):
-        writer = in_use(path.parent)
-        if writer:
-            raise McapError(f"it is still being written by {writer}; read it once that ends")
+    if not whole:
         raise McapError(
             f"the file is cut off after {size:,} bytes (no footer): its writer was killed or "
             "the disk filled up"

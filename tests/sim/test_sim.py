@@ -168,7 +168,7 @@ def test_a_block_out_of_reach_is_named():
 def test_a_block_smaller_than_the_cup_cannot_be_gripped():
     scene = scene_of([("a", 0.0, 0.0, 0.4, 0.2, 2), ("s", 0.1, 0.2, 0.04, 0.04, 0.2)])
     with pytest.raises(
-        SimulationError, match=r"block 's' cannot be gripped: its front face \(4 x 4 cm\)"
+        SimulationError, match=r"block 's' cannot be gripped: its front face \(4.0 x 4.0 cm\)"
     ):
         world_of(scene).arm.plan_pull(scene, scene.block("s"))
 
