@@ -8,6 +8,7 @@ its "did you mean" (and `--analyzer` takes a comma list).
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -275,11 +276,11 @@ def draw_of(blocks: str, style: str) -> Draw:
     return Draw(block_counts(blocks), style)
 
 
-def png_path(path: Path, option: str) -> None:
-    """A picture's path: in a folder that exists, ending in .png."""
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError([Problem(option, "", f"folder '{parent}' does not exist; create it or "
-                                  "choose another path")])  # fmt: skip
+def png_path(path: Path, option: str, inputs: Sequence[Path] = ()) -> None:
+    """A picture's path: in a folder that exists, ending in .png, and nothing there but a
+    regular file that disasm may replace (outputs.file_target)."""
+    from ..outputs import file_target
+
     if path.suffix.lower() != ".png":
         raise InputError([Problem(option, "", f"'{path}' should end in .png")])
+    file_target(path, option, inputs)

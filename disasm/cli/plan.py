@@ -79,7 +79,7 @@ def plan(
     params = camera(resolution, spec) if from_render else None
     pile = api.pile_of(spec, from_render, params)
     if png is not None:
-        o.png_path(png, "--png")
+        o.png_path(png, "--png", [Path(spec.source)] if spec.source else [])
     if target is None:
         found = Survey.of(pile, chosen)
         typer.echo(json.dumps(found.to_json(spec.name, chosen.name)) if as_json

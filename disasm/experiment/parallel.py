@@ -3,8 +3,9 @@ results come back in task order.
 
 Local processes are spawned, not forked: the calling process may hold an EGL context
 (perception) that a forked child must not inherit. A failure or Ctrl-C cancels what has not
-started. On a cluster (`cluster="tcp://host:8786"`, the `cluster` extra) every task may be
-retried: tasks are deterministic, so a task whose worker was lost is simply run again.
+started, and Ctrl-C (or SIGTERM) also ends the workers at once. On a cluster
+(`cluster="tcp://host:8786"`, the `cluster` extra) every task may be retried: tasks are
+deterministic, so a task whose worker was lost is simply run again.
 """
 
 from __future__ import annotations
@@ -12,8 +13,8 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
-from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, TypeVar
 
 from ..errors import EnvironmentProblem
@@ -67,17 +68,51 @@ def parallel_map(
     with contextlib.ExitStack() as stack:
         if pool is None:
             pool = stack.enter_context(worker_pool(workers))
-        futures = {pool.submit(fn, items[i]): i for i in order}
+        # a few tasks per worker in flight, not all of them: memory stays bounded however many
+        # items there are (a million piles used to fill 8 GB before the first one ran)
+        queued = iter(order)
+        futures: dict[Future[Any], int] = {}
         try:
-            for future in as_completed(futures):
-                i = futures[future]
-                results[i] = future.result()
-                finished(items[i], results[i])
+            while _top_up(pool, fn, items, queued, futures, IN_FLIGHT * workers):
+                done, _ = wait(futures, return_when=FIRST_COMPLETED)
+                for future in done:
+                    i = futures.pop(future)
+                    results[i] = future.result()
+                    finished(items[i], results[i])
+        except KeyboardInterrupt:  # stop now, not after the tasks running
+            _stop_workers(pool)
+            raise
         except BaseException:
             for future in futures:
                 future.cancel()
             raise
     return results
+
+
+IN_FLIGHT = 4  # tasks per worker submitted ahead
+
+
+def _top_up(pool: ProcessPoolExecutor, fn: Callable[[T], Any], items: Sequence[T],
+            queued: Iterator[int], futures: dict[Future[Any], int], most: int) -> bool:  # fmt: skip
+    """Submit queued items until `most` are in flight; whether any is."""
+    while len(futures) < most:
+        i = next(queued, None)
+        if i is None:
+            break
+        futures[pool.submit(fn, items[i])] = i
+    return bool(futures)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """End the pool's processes at once (they are ours, and their work is being thrown away);
+    ProcessPoolExecutor has no public way before Python 3.14."""
+    processes = getattr(pool, "_processes", None) or {}
+    for process in list(processes.values()):
+        with contextlib.suppress(Exception):
+            process.terminate()
+    # not cancel_futures: Python 3.11's pool then trips over its own cancelled futures when it
+    # finds its workers gone (InvalidStateError from its manager thread)
+    pool.shutdown(wait=False)
 
 
 def worker_pool(workers: int) -> ProcessPoolExecutor:

@@ -13,8 +13,13 @@ naming it, and segments that are no pile of resting boxes are refused in the pic
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
 import struct
+import sys
+import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -60,9 +65,11 @@ def read_rgb(path: Path) -> np.ndarray:
         _check_pixels(path, *dims)
     if head.startswith(PNG) and not _png_whole(path):
         raise _bad(path, "the PNG is cut off (it has no end chunk): was it copied whole?")
-    bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    with _decoder_stderr() as said:
+        bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
     if bgr is None:
-        raise _bad(path, "cannot read it as an image (PNG, JPEG, ...)")
+        why = f" ({said[-1]})" if said else ""
+        raise _bad(path, f"cannot read it as an image (PNG, JPEG, ...){why}")
     _check_pixels(path, bgr.shape[1], bgr.shape[0])
     return np.ascontiguousarray(bgr[:, :, ::-1])
 
@@ -84,6 +91,25 @@ def header_size(head: bytes) -> tuple[int, int] | None:
                 return w, h
             i += 2 + length
     return None
+
+
+@contextlib.contextmanager
+def _decoder_stderr() -> Iterator[list[str]]:
+    """The decoders' own lines (libpng writes "libpng error: ..." straight to the process's
+    stderr) caught, so that a bad picture is one line of ours; the last is quoted in it."""
+    said: list[str] = []
+    sys.stderr.flush()
+    with tempfile.TemporaryFile() as caught:
+        saved = os.dup(2)
+        os.dup2(caught.fileno(), 2)
+        try:
+            yield said
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            caught.seek(0)
+            said += [ln.strip() for ln in caught.read().decode(errors="replace").splitlines()
+                     if ln.strip()]  # fmt: skip
 
 
 def _png_whole(path: Path) -> bool:

@@ -568,3 +568,54 @@ def test_help_names_what_each_option_wants_at_80_columns(monkeypatch, command):
     else:
         flags = [ln for ln in lines if ln.strip().startswith(("--json", "--help"))]
         assert all(ln.split()[1][0].isupper() for ln in flags)  # no metavar on a flag
+
+
+@pytest.mark.render
+def test_a_corrupt_picture_is_one_line_of_ours_quoting_the_decoder(tmp_path):
+    import cv2
+
+    data = bytearray(cv2.imencode(".png", boxes())[1].tobytes())
+    data[len(data) // 2 : len(data) // 2 + 20] = bytes(20)  # inside the image data, IEND kept
+    pic = tmp_path / "corrupt.png"
+    pic.write_bytes(bytes(data))
+    result = run("perceive", pic, "--px-per-m", "1000")
+    assert result.exit_code == 2
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f"{pic}: cannot read it as an image (PNG, JPEG, ...) (libpng error: ")
+
+
+@pytest.mark.parametrize(
+    ("name", "why"),
+    [("scene.yaml", "it is this command's input"), ("pipe.png", "a named pipe")],
+)
+def test_plan_draws_over_neither_its_scene_nor_a_pipe(tmp_path, name, why):
+    scene = tmp_path / "scene.png"  # a scene file under a picture's name: its own --png
+    scene.write_text((ROOT / "scenes" / "c2.yaml").read_text())
+    os.mkfifo(tmp_path / "pipe.png")
+    target = scene if name == "scene.yaml" else tmp_path / name
+    result = run("plan", scene if name == "scene.yaml" else ROOT / "scenes" / "c2.yaml",
+                 "--png", target)  # fmt: skip
+    assert result.exit_code == 2 and why in result.stderr, result.stderr
+    assert (tmp_path / "pipe.png").is_fifo() and "name: c2" in scene.read_text()
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_a_huge_benchmark_stays_small_and_stops_within_seconds_of_sigterm(tmp_path):
+    out = tmp_path / "bench"
+    proc = disasm("benchmark", "--piles", "100000", "--out", str(out))
+    try:
+        wait_for(out / "piles.jsonl", '"benchmark"')
+        time.sleep(2)
+        rss_kb = int(Path(f"/proc/{proc.pid}/status").read_text().split("VmRSS:")[1].split()[0])
+        assert rss_kb < 400_000  # the queue of 100 000 piles is not all in memory
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)
+        assert time.monotonic() - sent < 5
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert "interrupted: the piles finished so far are kept" in err
+    children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True)
+    assert children.stdout == ""

@@ -151,3 +151,19 @@ def test_on_a_dask_cluster_with_a_worker_killed_mid_run_the_summary_is_the_same(
                                cluster=address, on_pile=kill_a_worker)  # fmt: skip
     assert killed == [True] and len(result.piles) == 3  # it died with a pile in hand
     assert (tmp_path / "summary.json").read_bytes() == (whole / "summary.json").read_bytes()
+
+
+def test_resume_refuses_a_pile_of_another_seed_mixed_into_the_stream(whole, tmp_path):
+    shutil.copytree(whole, tmp_path, dirs_exist_ok=True)
+    lines = (tmp_path / STREAM_FILE).read_text().splitlines(keepends=True)
+    pile = json.loads(lines[2])
+    pile["name"] = "s1_001"  # a line of seed 1's benchmark pasted in
+    lines[2] = json.dumps(pile) + "\n"
+    (tmp_path / STREAM_FILE).write_text("".join(lines))
+    before = (tmp_path / STREAM_FILE).read_bytes()
+    code, err = bench(tmp_path, "--resume")
+    assert code == 2
+    assert err == (f"{tmp_path / STREAM_FILE}: --resume: s1_001 is not a pile of seed 0; this "
+                   "stream was edited or mixed with another benchmark's: run without --resume to "
+                   "start over\n")  # fmt: skip
+    assert (tmp_path / STREAM_FILE).read_bytes() == before
