@@ -187,3 +187,41 @@ def dropped_piles(draw, min_blocks=2, max_blocks=6):
             Block(f"b{i + 1}", round(x, 4), round(z, 4), round(w, 4), round(h, 4), mass, "#c8a064")
         )
     return Scene(name="random", blocks=tuple(blocks))
+
+
+def run_entry(args: list[str]) -> tuple[int, str]:
+    """The console entry point itself (`disasm ARGS`), where a usage error is formatted as one
+    line: its exit code and its stderr (stdout is dropped)."""
+    import contextlib
+    import io
+    import sys
+
+    from disasm.cli import main
+
+    err = io.StringIO()
+    old, sys.argv = sys.argv, ["disasm", *map(str, args)]
+    try:
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 1
+    finally:
+        sys.argv = old
+    return code, err.getvalue()
+
+
+def mounted_tmpfs(folder: Path, options: str):
+    """A tmpfs mounted on `folder` with `options` (needs root, as here and in CI), for a fixture
+    to yield; the test is skipped where mounting is not allowed."""
+    import subprocess
+
+    folder.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(folder)],
+                             capture_output=True, text=True)  # fmt: skip
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs ({options}) here: {mounted.stderr.strip()}")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", "-l", str(folder)], check=True)

@@ -4,8 +4,6 @@ documented exit code, never a traceback, and nothing of the user's is destroyed.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import os
 import signal
@@ -22,6 +20,8 @@ from typer.testing import CliRunner
 
 from disasm.cli import app
 
+from ..conftest import mounted_tmpfs, run_entry
+
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -34,21 +34,9 @@ def run(*args: str):
 
 
 def entry(*args: str) -> tuple[int, str]:
-    """The console entry point itself, where a usage error is formatted as one line."""
-    from disasm.cli import main
-
-    err = io.StringIO()
-    old, sys.argv = sys.argv, ["disasm", *map(str, args)]
-    try:
-        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-            main()
-        code = 0
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 1
-    finally:
-        sys.argv = old
-    assert "Traceback" not in err.getvalue(), err.getvalue()
-    return code, err.getvalue()
+    code, err = run_entry(list(args))
+    assert "Traceback" not in err, err
+    return code, err
 
 
 def snapshot(folder: Path) -> dict[str, bytes | str]:
@@ -118,14 +106,7 @@ def test_perceive_replaces_no_device_pipe_or_folder(tmp_path):
 @pytest.fixture
 def read_only(tmp_path):
     """A read-only file system (needs root, as here and in CI)."""
-    folder = tmp_path / "ro"
-    folder.mkdir()
-    made = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(folder)],
-                          capture_output=True, text=True)  # fmt: skip
-    if made.returncode != 0:
-        pytest.skip(f"cannot mount a read-only tmpfs here: {made.stderr.strip()}")
-    yield folder
-    subprocess.run(["umount", "-l", str(folder)], check=True)
+    yield from mounted_tmpfs(tmp_path / "ro", "ro,size=64k")
 
 
 @pytest.mark.render

@@ -8,9 +8,7 @@ examples every run."""
 from __future__ import annotations
 
 import contextlib
-import io
 import os
-import sys
 import tempfile
 from pathlib import Path
 
@@ -19,9 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from disasm.cli import main
-
-from ..conftest import examples
+from ..conftest import examples, run_entry
 from .test_careless_user import png_header, snapshot
 
 CODES = (0, 1, 2, 3, 4)
@@ -30,20 +26,6 @@ CODES = (0, 1, 2, 3, 4)
 def fuzz(n: int) -> settings:
     return settings(max_examples=examples(n), deadline=None, derandomize=True,
                     suppress_health_check=list(HealthCheck))  # fmt: skip
-
-
-def entry(args: list[str]) -> tuple[int, str]:
-    err = io.StringIO()
-    old, sys.argv = sys.argv, ["disasm", *args]
-    try:
-        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-            main()
-        code = 0
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 1
-    finally:
-        sys.argv = old
-    return code, err.getvalue()
 
 
 @contextlib.contextmanager
@@ -120,7 +102,7 @@ def test_random_pictures_and_options_never_break_perceive(kind, seed, args):
     with folder_with_user_files() as folder:
         Path("pic.png").write_bytes(picture_bytes(kind, seed))
         before = snapshot(folder)
-        code, err = entry(["perceive", "pic.png", *args])
+        code, err = run_entry(["perceive", "pic.png", *args])
         after = snapshot(folder)
     outs = [args[i + 1] for i, a in enumerate(args[:-1]) if a == "--out"]
     check(code, err, before, after, outs[-1] if outs else None)
@@ -150,7 +132,7 @@ def test_random_unload_options_never_break_unload(args):
     with folder_with_user_files() as folder:
         Path("two.yaml").write_text(PILE)
         before = snapshot(folder)
-        code, err = entry(["unload", "two.yaml", "--no-log", "--max-pulls", "2", *args])
+        code, err = run_entry(["unload", "two.yaml", "--no-log", "--max-pulls", "2", *args])
         after = snapshot(folder)
     check(code, err, before, after, None)
 
@@ -171,7 +153,7 @@ def test_random_streams_never_break_resume(lines, raw, binary, torn):
         text = raw if binary else "\n".join(lines).encode() + (b"" if torn else b"\n")
         Path("bench/piles.jsonl").write_bytes(text)
         before = snapshot(folder)
-        code, err = entry(["benchmark", "--piles", "2", "--out", "bench", "--resume"])
+        code, err = run_entry(["benchmark", "--piles", "2", "--out", "bench", "--resume"])
         after = snapshot(folder)
     assert code == 2, err  # no random stream is a benchmark to resume
     check(code, err, before, after, None)

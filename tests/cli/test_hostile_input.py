@@ -12,6 +12,8 @@ from disasm.cli import app
 from disasm.scene import MAX_FILE_BYTES
 from disasm.scene_file import parse_scene
 
+from ..conftest import mounted_tmpfs
+
 runner = CliRunner()
 GOOD = "{name: b1, x: 0, z: 0, w: 0.2, h: 0.2, mass: 1}"
 
@@ -287,16 +289,7 @@ def test_a_cut_off_log_says_so(tmp_path):
 @pytest.fixture
 def full_disk(tmp_path):
     """A 64 kB tmpfs: a run's log fills it (needs root, as here and in CI)."""
-    import subprocess
-
-    folder = tmp_path / "small"
-    folder.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(folder)],
-                             capture_output=True, text=True)  # fmt: skip
-    if mounted.returncode != 0:
-        pytest.skip(f"cannot mount a small tmpfs here: {mounted.stderr.strip()}")
-    yield folder
-    subprocess.run(["umount", "-l", str(folder)], check=True)
+    yield from mounted_tmpfs(tmp_path / "small", "size=64k")
 
 
 @pytest.mark.sim

@@ -5,8 +5,6 @@ examples every run (a new finding is a new test, not a flaky build)."""
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import os
 import tempfile
@@ -15,9 +13,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from disasm.cli import main
-
-from ..conftest import examples
+from ..conftest import examples, run_entry
 
 HOSTILE = [
     "!!float abc", "!foo 0", "!!timestamp 2001-99-99", "!!python/name:os.system", "*undefined",
@@ -81,22 +77,6 @@ options = st.lists(
 ).map(lambda groups: [a for g in groups for a in g])
 
 
-def run(args: list[str]) -> tuple[int, str]:
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-        import sys
-
-        old, sys.argv = sys.argv, ["disasm", *args]
-        try:
-            main()
-            code = 0
-        except SystemExit as exc:
-            code = exc.code if isinstance(exc.code, int) else 1
-        finally:
-            sys.argv = old
-    return code, err.getvalue()
-
-
 @settings(max_examples=examples(500), deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])  # fmt: skip
 @given(text=scene_texts(), args=options)
@@ -106,7 +86,7 @@ def test_hostile_scenes_and_options_never_break_the_front_door(text, args):
         os.chdir(folder)
         try:
             Path("scene.yaml").write_text(text, encoding="utf-8")
-            code, err = run(["plan", "scene.yaml", *args])
+            code, err = run_entry(["plan", "scene.yaml", *args])
             written = sorted(p.name for p in Path(folder).iterdir())
         finally:
             os.chdir(here)
