@@ -87,7 +87,7 @@ def perceive(
 ) -> None:
     """Render the front camera, segment it, and compare what it sees with the scene; or read a
     front picture of a pile into a scene file every command accepts."""
-    from ..perception.picture import is_picture
+    from ..perception import is_picture
 
     if any(is_picture(s) for s in scenes):
         if len(scenes) > 1 or sweep:

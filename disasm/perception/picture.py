@@ -32,7 +32,6 @@ from .blocks import Calibration, SceneSettings, SeenBlock, as_scene, by_position
 
 FILL_WARN = 0.9  # a segment filling less of its rectangle is no upright box (tilted, occluded)
 FRAME_SHARE = 0.5  # a segment over this share of the frame is the background, not a box
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
 MAX_PIXELS = 50_000_000  # about 8200 x 6100: 150 MB of RGB, a few GB while it is segmented
 MAX_BYTES = 200_000_000
 
@@ -43,10 +42,6 @@ class Picture:
     calibration: Calibration
     size_px: tuple[int, int]  # width, height
     warnings: tuple[str, ...]
-
-
-def is_picture(arg: str) -> bool:
-    return Path(arg).suffix.lower() in IMAGE_SUFFIXES
 
 
 def read_rgb(path: Path) -> np.ndarray:

@@ -600,3 +600,12 @@ def test_a_huge_benchmark_stays_small_and_stops_within_seconds_of_sigterm(tmp_pa
     assert "interrupted: the piles finished so far are kept" in err
     children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True)
     assert children.stdout == ""
+
+
+@pytest.mark.render
+def test_a_scale_the_segmenter_cannot_read_at_is_one_line_not_twenty(tmp_path):
+    pic = picture(tmp_path / "pile.png", boxes())
+    result = run("perceive", pic, "--px-per-m", "1e5")
+    assert result.exit_code == 2
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f"{pic}: ") and "blocks[" not in line and "tolerance_px" not in line
