@@ -1,9 +1,9 @@
 """`--help` as a well-kept command line writes it: each option with the metavar that names what it
 wants (SCENE, BLOCK, N, FILE) and none on a flag, no Python types, and prose that wraps.
 
-Typer shows every parameter's type (`<list[str]>`, `<bool>` on a flag); here the names column
-is built from the parameter's own declaration, and the help column is Typer's (the help text and
-its default).
+Typer shows every parameter's type (`<list[str]>`, `<bool>` on a flag); here both columns are
+built from the parameter's own declaration (its names, its metavar, its help and its default),
+so the help reads the same whatever Typer version draws it (0.16 escaped its brackets, `\[`).
 """
 
 from __future__ import annotations
@@ -26,13 +26,12 @@ class Command(TyperCommand):
     def format_options(self, ctx: Any, formatter: Any) -> None:
         args, opts = [], []
         for param in self.get_params(ctx):
-            record = param.get_help_record(ctx)
-            if record is None:
+            if getattr(param, "hidden", False):
                 continue
             if param.param_type_name == "argument":
-                args.append((_usage(param), record[1]))
+                args.append((_usage(param), _help(param)))
             else:
-                opts.append((_names(param), record[1]))
+                opts.append((_names(param), _help(param)))
         for title, rows in (("Arguments", args), ("Options", opts)):
             if rows:
                 with formatter.section(title):
@@ -60,6 +59,21 @@ def metavar_of(param: Any) -> str:
 def _usage(param: Any) -> str:
     name = metavar_of(param) + ("..." if param.nargs != 1 else "")
     return name if param.required else f"[{name}]"
+
+
+def _help(param: Any) -> str:
+    """The help text, then what Typer would add in brackets: a default, or "required"."""
+    text = " ".join((getattr(param, "help", None) or "").split())
+    extra = []
+    if param.param_type_name == "argument":
+        extra += ["required"] if param.required else []
+    elif param.show_default and param.default is not None and not callable(param.default):
+        if not getattr(param, "is_flag", False):
+            extra.append(f"default: {param.default}")
+        elif param.secondary_opts:  # --log / --no-log: the one in force
+            chosen = param.opts if param.default else param.secondary_opts
+            extra.append(f"default: {chosen[0].lstrip('-')}")
+    return f"{text}  [{'; '.join(extra)}]" if extra else text
 
 
 def _names(param: Any) -> str:

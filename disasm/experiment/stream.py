@@ -90,7 +90,7 @@ def read_stream(path: Path) -> Stream:
     if not body:
         raise _bad(path, 1, "it is empty: no header line")
     header = _parse(path, 1, body[0])
-    if "benchmark" not in header:
+    if not isinstance(header.get("benchmark"), dict):
         raise _bad(path, 1, "the first line is not a benchmark header")
     piles = {}
     for k, line in enumerate(body[1:], 2):
