@@ -3,7 +3,7 @@ wants (SCENE, BLOCK, N, FILE) and none on a flag, no Python types, and prose tha
 
 Typer shows every parameter's type (`<list[str]>`, `<bool>` on a flag); here both columns are
 built from the parameter's own declaration (its names, its metavar, its help and its default),
-so the help reads the same whatever Typer version draws it (0.16 escaped its brackets, `\[`).
+so the help reads the same whatever Typer version draws it (0.16 escaped its brackets with a backslash).
 """
 
 from __future__ import annotations
