@@ -2,8 +2,8 @@
 wants (SCENE, BLOCK, N, FILE) and none on a flag, no Python types, and prose that wraps.
 
 Typer shows every parameter's type (`<list[str]>`, `<bool>` on a flag); here both columns are
-built from the parameter's own declaration (its names, its metavar, its help and its default),
-so the help reads the same whatever Typer version draws it (0.16 escaped its brackets with a backslash).
+built from the parameter's own declaration (its names, metavar, help and default), so the help
+reads the same whatever Typer version draws it (0.16 put a backslash before its brackets).
 """
 
 from __future__ import annotations
