@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
 .PHONY: setup lock demo test test-fast test-core test-matrix bench benchmark unload-benchmark lint \
-	format clean
+	format clean perception-benchmark
 
 setup: $(STAMP)
 
@@ -75,6 +75,10 @@ unload-benchmark: setup  ## unload 50 random piles (vanish) and C1-C3 (arm) with
 		--mode vanish --max-calls 20000 --out $(UNLOAD_BENCHMARK)/vanish
 	$(BIN)/disasm unload all-configs --analyzer qs,qs+,lp,none --mode arm --max-calls 20000 \
 		--out $(UNLOAD_BENCHMARK)/arm
+
+# The eye on 318 pictures drawn outside the renderer (six styles of disasm/perception/foreign.py).
+perception-benchmark: setup  ## perceive on foreign pictures: fully right, refused, confident wrong
+	$(BIN)/python bench/perception_benchmark.py
 
 lint: setup  ## ruff (style) and mypy (types; a `# type: ignore` that hides nothing fails too)
 	$(BIN)/ruff check disasm tests bench examples

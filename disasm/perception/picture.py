@@ -129,7 +129,14 @@ def scene_from_picture(
     settings: SceneSettings | None = None,
 ) -> Picture:  # fmt: skip
     """The scene a front picture shows; `origin` is the world (x, z) of its top-left corner."""
-    rgb = read_rgb(path)
+    return scene_from_rgb(read_rgb(path), px_per_m, origin, settings, path)
+
+
+def scene_from_rgb(
+    rgb: np.ndarray, px_per_m: float, origin: tuple[float, float] | None = None,
+    settings: SceneSettings | None = None, path: Path = Path("picture"),
+) -> Picture:  # fmt: skip
+    """As `scene_from_picture`, from pixels already read (`path` names them in messages)."""
     cal = Calibration(px_per_m, *(origin or (0.0, 0.0)))
     _, seen = see(rgb, cal)
     if not seen:
