@@ -147,3 +147,15 @@ def test_the_journal_forgets_what_is_gone(tmp_path):
     lines = (tmp_path / "out" / JOURNAL).read_text().splitlines()
     # one holder line, the records of what is there now (3 files, 2 folders, and no more)
     assert len([ln for ln in lines if '"p"' in ln]) <= 2 * 5 + 2
+
+
+def test_a_folder_inside_another_s_keeps_its_own_journal_and_lock(tmp_path):
+    filled(tmp_path / "runs")
+    with claim(tmp_path / "runs" / "trials" / "a", ("run.mcap",)):  # new: a journal of its own
+        write_text(tmp_path / "runs" / "trials" / "a" / "run.mcap", "log")
+        with claim(tmp_path / "runs" / "trials" / "b", ("run.mcap",)):  # a sibling is not locked
+            pass
+    assert (tmp_path / "runs" / "trials" / "a" / JOURNAL).is_file()
+    with claim(tmp_path / "runs", OWNED) as taken:  # the outer sweep proves it by that journal
+        assert "trials" in taken.removed
+    assert not (tmp_path / "runs" / "trials").exists()

@@ -63,15 +63,8 @@ def _claim(folder: Path, owned: Sequence[str], command: str, inputs: Sequence[Pa
     if folder.exists() and not folder.is_dir():
         why = f"'{folder}' is a file, not a folder; name a new or empty folder"
         raise InputError([Problem(where, "", why)])
-    journal = journal_of(folder)
-    if journal is None and folder.exists():
-        theirs = sorted(n for n in os.listdir(folder) if n != JOURNAL)
-        if theirs:
-            why = f"'{folder}' holds files disasm did not write ({_listing(theirs)})"
-            raise InputError([Problem(where, "", why + "; choose a new or empty folder")])
+    journal = _journal_for(folder, where)
     make_folder(folder)
-    if journal is None:
-        journal = folder / JOURNAL
     lock = _lock(journal, folder, command, where)
     try:
         removable, theirs = _sweep(folder, journal, owned, keep, inputs)
@@ -90,6 +83,22 @@ def _claim(folder: Path, owned: Sequence[str], command: str, inputs: Sequence[Pa
         raise
     shown = dict.fromkeys(p.relative_to(folder).parts[0] for p in removable)
     return Claim(folder, tuple(shown), lock)
+
+
+def _journal_for(folder: Path, where: str) -> Path:
+    """The journal a claim of `folder` keeps and locks: its own; for a new or empty folder a new
+    one of its own (even inside another command's folder, so sibling runs do not wait on one
+    lock); for a folder that holds files and no journal, the nearest above it that can prove
+    them, or a refusal."""
+    own = folder / JOURNAL
+    theirs = sorted(n for n in os.listdir(folder) if n != JOURNAL) if folder.is_dir() else []
+    if own.is_file() or not theirs:
+        return own
+    above = journal_of(folder)
+    if above is None:
+        why = f"'{folder}' holds files disasm did not write ({_listing(theirs)})"
+        raise InputError([Problem(where, "", why + "; choose a new or empty folder")])
+    return above
 
 
 def _listing(names: Sequence[str], shown: int = 3) -> str:
@@ -149,8 +158,16 @@ def in_use(folder: Path) -> str | None:
 
 def _sweep(folder: Path, journal: Path, owned: Sequence[str], keep: Sequence[str],
            inputs: Sequence[Path]) -> tuple[list[Path], list[str]]:  # fmt: skip
-    """What to remove (files, then folders deepest first) and what is in the way."""
-    records = read_records(journal)
+    """What to remove (files, then folders deepest first) and what is in the way. Each path is
+    proved by the journal nearest above it (a run folder inside may keep its own)."""
+    journals: dict[Path, dict[str, dict[str, Any]]] = {}
+
+    def record(path: Path) -> dict[str, Any] | None:
+        nearest = journal_of(path.parent) or journal
+        if nearest not in journals:
+            journals[nearest] = read_records(nearest)
+        return journals[nearest].get(relative(nearest, path))
+
     files: list[Path] = []
     dirs: list[Path] = []
     theirs: list[str] = []
@@ -161,12 +178,11 @@ def _sweep(folder: Path, journal: Path, owned: Sequence[str], keep: Sequence[str
                 continue
             for path in _tree(top):
                 st = os.lstat(path)
-                rel = relative(journal, path)
                 if path.name == JOURNAL and path != top:
                     files.append(path)
                 elif any(same(path, i) for i in inputs):
                     theirs.append(f"{path.relative_to(folder)} (an input of this command)")
-                elif not proven(path, st, records.get(rel)):
+                elif not proven(path, st, record(path)):
                     theirs.append(str(path.relative_to(folder)))
                 else:
                     (dirs if stat.S_ISDIR(st.st_mode) else files).append(path)
