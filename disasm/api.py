@@ -89,7 +89,7 @@ def pile_of(scene: Scene, from_render: bool = False, params: SimParams | None = 
     """
     if not from_render:
         return Pile.of(relations_of(scene))
-    from .perception.segment import relations_seen
+    from .perception.seen import relations_seen
     from .sim.params import DEFAULT
 
     return Pile.of(relations_seen(scene, params or DEFAULT))

@@ -92,7 +92,7 @@ def predict_task(task: PredictTask) -> Predicted:
 
 
 def _seen(scene: Scene, params: SimParams | None) -> Relations:
-    from ..perception.segment import relations_seen  # renders: only when asked for
+    from ..perception.seen import relations_seen  # renders: only when asked for
     from ..sim.params import DEFAULT
 
     return relations_seen(scene, params or DEFAULT)

@@ -31,7 +31,6 @@ import cv2
 import numpy as np
 
 from ..bitmap import GROUND_LABEL, LabelBitmap
-from ..errors import InputError, Problem
 from ..relations import Relations, relations_from_bitmap
 from ..scene import Scene
 from ..sim.camera import FrontImage, render_front
@@ -299,31 +298,6 @@ def perceived_relations(scene: Scene, perception: Perception) -> Relations:
     """The relations QS reads, taken from the perceived bitmap (masses from the scene)."""
     masses = {b.name: b.mass for b in scene.blocks}
     return relations_from_bitmap(perception.bitmap, masses, scene.tolerance_px, scene.friction)
-
-
-def relations_seen(scene: Scene, params: SimParams = DEFAULT) -> Relations:
-    """The relations read from what the front camera sees, without the scene's help: segments
-    read as blocks (`blocks.see`), named by overlap with the pile as specified
-    (`track.track`: the state the robot was told), relations from the segments' pixels. Every
-    block must have been found, and nothing else."""
-    from .blocks import Calibration, relations_of_segments, see  # blocks imports this module
-    from .track import track
-
-    image = render_front(scene, params)
-    v = image.view
-    cal = Calibration(v.px_per_m, v.x_left, v.z_top)
-    segments, seen = see(image.rgb, cal)
-    tracked = track({b.name: b for b in scene.blocks}, seen)
-    if tracked.missing or tracked.new:
-        raise InputError([Problem(
-            scene.source or scene.name, "",
-            f"perception did not see {scene.name} as the scene has it (missing: "
-            f"{', '.join(tracked.missing) or 'none'}; {len(tracked.new)} unmatched "
-            f"segments); reason on the geometry instead, or see disasm perceive {scene.name}",
-        )])  # fmt: skip
-    masses = {b.name: b.mass for b in scene.blocks}
-    return relations_of_segments(segments, tracked.names, scene.names, cal, masses,
-                                 scene.tolerance_px, scene.friction)  # fmt: skip
 
 
 def oracle_iou(perception: Perception, oracle: dict[str, np.ndarray]) -> dict[str, float]:

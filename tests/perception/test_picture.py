@@ -123,3 +123,18 @@ def test_a_file_that_is_no_picture_is_named(tmp_path):
     result = runner.invoke(app, ["perceive", str(bad), "--px-per-m", "500"])
     assert result.exit_code == 2
     assert result.stderr.strip() == f"{bad}: cannot read it as an image (PNG, JPEG, ...)"
+
+
+def test_the_eye_imports_one_way():
+    """picture -> segments -> blocks -> names from look to look -> relations (issue 24): no
+    module of the eye imports one later in this chain, not even inside a function."""
+    import ast
+    from pathlib import Path
+
+    chain = ["segment", "blocks", "track", "picture", "seen"]
+    folder = Path(__file__).resolve().parents[2] / "disasm" / "perception"
+    for k, name in enumerate(chain):
+        tree = ast.parse((folder / f"{name}.py").read_text())
+        imported = {n.module.rsplit(".", 1)[-1] for n in ast.walk(tree)
+                    if isinstance(n, ast.ImportFrom) and n.level == 1 and n.module}  # fmt: skip
+        assert not imported & set(chain[k:]), (name, imported & set(chain[k:]))
