@@ -19,7 +19,7 @@ from .planning import Plan, get_planner
 from .planning import survey as _survey
 from .reasoning import Analyzer, get_analyzer
 from .relations import Pile, relations_of
-from .scene import Scene, check_block_names
+from .scene import Scene, check_block_names, source_files
 
 if TYPE_CHECKING:  # annotations only: these load MuJoCo
     from .experiment import Evaluation, Hooks
@@ -154,8 +154,7 @@ def _claimed(
         return
     from .outputs import claim
 
-    inputs = [Path(s.source) for s in scenes if s.source]
-    with claim(out_dir, owned, command=command, inputs=inputs) as taken:
+    with claim(out_dir, owned, command=command, inputs=source_files(scenes)) as taken:
         if taken.removed and progress:
             progress(f"removed what an earlier {what} left in {out_dir}: "
                      f"{', '.join(taken.removed)}")  # fmt: skip

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from .errors import Problem, unknown_block
 
@@ -95,6 +96,11 @@ class Scene:
         """'file:line' of a block (or of the file) for messages about this scene."""
         src = self.source or self.name
         return f"{src}:{block.line}" if block is not None and block.line else src
+
+
+def source_files(scenes: Sequence[Scene]) -> list[Path]:
+    """The files the scenes were read from: a command's inputs, which it never writes over."""
+    return [Path(s.source) for s in scenes if s.source]
 
 
 # ----------------------------------------------------------------------------- geometry

@@ -84,8 +84,9 @@ def run_evaluation(request: Request, command: str = "", hooks: Hooks = Hooks()) 
     if request.folder is None:
         return evaluate(request, hooks)
     from ..outputs import claim
+    from ..scene import source_files
 
-    inputs = [Path(s.source) for s in request.scenes if s.source]
+    inputs = source_files(request.scenes)
     with claim(request.folder, EVALUATION_FILES, command=command, inputs=inputs) as taken:
         if taken.removed and hooks.say:
             hooks.say(f"removed what an earlier evaluation left in {request.folder}: "

@@ -143,8 +143,8 @@ def scene_from_rgb(
         raise _bad(path, "no blocks found: the segmenter wants bright faces on a dark "
                    "background, seen from the front")  # fmt: skip
     height, width = rgb.shape[:2]
-    _check_frame(path, seen, cal, width, height)
     edges = {s.label: _cut_by(s, cal, width, height) for s in seen}
+    _check_frame(path, seen, edges, width * height)
     if origin is None:  # the lowest bottom is the ground
         cal = replace(cal, z_top=-min(s.z for s in seen))
         seen = _shifted(seen, cal.z_top)
@@ -164,13 +164,13 @@ def scene_from_rgb(
     return Picture(scene, cal, (width, height), warnings)
 
 
-def _check_frame(path: Path, seen: list[SeenBlock], cal: Calibration, width: int,
-                 height: int) -> None:  # fmt: skip
+def _check_frame(path: Path, seen: list[SeenBlock], edges: dict[int, list[str]],
+                 frame_px: int) -> None:  # fmt: skip
     """A segment that fills the frame is the background: the picture shows no boxes the
     segmenter can tell apart (pure noise, an empty wall, a white sheet)."""
     for s in seen:
-        share = s.area_px / (width * height)
-        if share > FRAME_SHARE or len(_cut_by(s, cal, width, height)) >= 3:
+        share = s.area_px / frame_px
+        if share > FRAME_SHARE or len(edges[s.label]) >= 3:
             raise _bad(path, f"one segment fills {share:.0%} of the frame, edge to edge: no box "
                        "stands out from a background here (the segmenter wants box faces on a "
                        "darker background, seen from the front)")  # fmt: skip

@@ -17,7 +17,7 @@ from ..figures.pile import draw_bitmap
 from ..outputs import claim
 from ..provenance import SCHEMA_VERSION
 from ..relations import Relations, relations_of
-from ..scene import Scene
+from ..scene import Scene, source_files
 from ..sim.params import DEFAULT, SimParams
 from .segment import Perception, oracle_iou, perceive, perceived_relations
 
@@ -80,8 +80,7 @@ def perceive_into(
 ) -> dict[str, Any]:  # fmt: skip
     """Render, degrade, segment and score `scene`; write render.png, labels.png and
     relations.json into `out_dir`; return the summary (relations.json's object)."""
-    inputs = [Path(scene.source)] if scene.source else []
-    with claim(out_dir, PERCEPTION_FILES, command="disasm perceive", inputs=inputs):
+    with claim(out_dir, PERCEPTION_FILES, command="disasm perceive", inputs=source_files([scene])):
         doc = perception_report(scene, noise, blur, seed, params)
         write_perception(out_dir, doc)
     return doc.summary

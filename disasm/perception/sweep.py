@@ -21,7 +21,7 @@ from ..atomic import write_text
 from ..outputs import claim
 from ..reasoning import QS
 from ..relations import Pile, Relations, relations_from_bitmap, relations_of
-from ..scene import Scene
+from ..scene import Scene, source_files
 from ..sim.camera import render_front
 from ..sim.params import DEFAULT, SimParams
 from .segment import degrade, identify, inset_px, seam_px, segment
@@ -149,5 +149,5 @@ def sweep_into(
     """The whole study, written into `out_dir` (sweep.png, sweep.md, sweep.json); returns
     sweep.md's text."""
     with claim(out_dir, ("sweep.png", "sweep.md", "sweep.json"), command="disasm perceive --sweep",
-               inputs=[Path(s.source) for s in scenes if s.source]):  # fmt: skip
+               inputs=source_files(scenes)):  # fmt: skip
         return write(sweep(scenes, progress, params), out_dir, scenes)
