@@ -11,7 +11,7 @@ to the next.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -27,6 +27,7 @@ from ..scene import (
     Block,
     Scene,
 )  # fmt: skip
+from .faces import segment_picture
 from .segment import inset_px, seam_px, segment
 
 EDGE_SHARE = 0.5  # a column belongs to the block when it holds this share of its tallest column
@@ -72,7 +73,15 @@ class SeenBlock:
 
 
 def see(rgb: np.ndarray, cal: Calibration) -> tuple[np.ndarray, list[SeenBlock]]:
-    """Segment a fronto-parallel picture of a pile and read each segment as a block."""
+    """Segment a fronto-parallel picture of a pile (anyone's: `faces`) and read each segment
+    as a block."""
+    segments = segment_picture(rgb, cal.px_per_m)
+    return segments, read_blocks(segments, rgb, cal)
+
+
+def see_render(rgb: np.ndarray, cal: Calibration) -> tuple[np.ndarray, list[SeenBlock]]:
+    """As `see`, for MuJoCo's own render in the default look: its segmenter (`segment`) knows
+    that the renderer draws faces inset by half a seam, and undoes it. Never for a picture."""
     segments = segment(rgb, seam_px(cal.px_per_m), inset_px(cal.px_per_m))
     return segments, read_blocks(segments, rgb, cal)
 
@@ -114,18 +123,57 @@ def _hex(rgb: np.ndarray) -> str:
     return "#" + "".join(f"{int(v):02x}" for v in rgb)
 
 
-def snapped(blocks: Sequence[SeenBlock], px_per_m: float) -> list[SeenBlock]:
-    """Bottoms within SNAP_PX of a top below (or of z = 0) moved onto it, lowest first, so that
-    a pile read from pixels rests as the pile did (scene files reject floating blocks)."""
-    tol = SNAP_PX / px_per_m
-    done: list[SeenBlock] = []
-    for b in sorted(blocks, key=lambda s: (s.z, s.x)):
-        below = [o.top for o in done if _overlap(o, b) > tol and o.top <= b.z + tol]
-        rest = max(below, default=0.0)
-        if abs(b.z - rest) <= tol:
-            b = replace(b, z=rest)
-        done.append(b)
-    return sorted(done, key=lambda s: s.label)
+def snapped(blocks: Sequence[SeenBlock], px_per_m: float,
+            seam_px: float = SNAP_PX) -> list[SeenBlock]:  # fmt: skip
+    """The box prior on rectangles read from pixels: a bottom within `seam_px` of a top below
+    (or of z = 0) rests on it, lowest first (scene files reject floating blocks), and blocks
+    side by side that overlap by at most `seam_px` meet in the middle of the overlap (a seam
+    whose two rims the picture showed unequally)."""
+    tol = seam_px / px_per_m
+    parent: dict[tuple[str, int], tuple[str, int]] = {}
+
+    def root(k: tuple[str, int]) -> tuple[str, int]:
+        while parent.setdefault(k, k) != k:
+            k = parent[k]
+        return k
+
+    ground = ("ground", 0)
+    for b in blocks:  # edges that meet across a seam are one edge of the pile
+        if abs(b.z) <= tol:
+            parent[root(("bottom", b.label))] = root(ground)
+        for o in blocks:
+            if o is not b and _overlap(o, b) > 0 and abs(o.top - b.z) <= tol:
+                parent[root(("top", o.label))] = root(("bottom", b.label))
+    level = _levels(blocks, root, ground, px_per_m)
+    out = [replace(b, z=level.get(root(("bottom", b.label)), b.z),
+                   top=level.get(root(("top", b.label)), b.top)) for b in blocks]  # fmt: skip
+    return sorted(_side_by_side(out, tol), key=lambda s: s.label)
+
+
+def _levels(blocks: Sequence[SeenBlock], root: Callable[[tuple[str, int]], tuple[str, int]],
+            ground: tuple[str, int], px_per_m: float) -> dict[tuple[str, int], float]:  # fmt: skip
+    """One height per set of meeting edges: the ground's 0, else their mean on the pixel grid."""
+    heights: dict[tuple[str, int], list[float]] = {}
+    for b in blocks:
+        heights.setdefault(root(("bottom", b.label)), []).append(b.z)
+        heights.setdefault(root(("top", b.label)), []).append(b.top)
+    level = {k: _um(round(sum(v) / len(v) * px_per_m) / px_per_m) for k, v in heights.items()
+             if len(v) > 1}  # fmt: skip
+    level[root(ground)] = 0.0
+    return level
+
+
+def _side_by_side(blocks: list[SeenBlock], tol: float) -> list[SeenBlock]:
+    out = list(blocks)
+    for i, a in enumerate(out):
+        for j, b in enumerate(out):
+            a = out[i]
+            rows = min(a.top, b.top) - max(a.z, b.z)
+            if i == j or rows <= a.right - b.x or not (a.x < b.x < a.right <= b.x + tol):
+                continue
+            middle = _um((b.x + a.right) / 2)
+            out[i], out[j] = replace(a, right=middle), replace(b, x=middle)
+    return out
 
 
 def _overlap(a: SeenBlock, b: SeenBlock) -> float:

@@ -28,9 +28,11 @@ import numpy as np
 
 from ..errors import InputError, Problem
 from ..scene import RANGES, Scene, scene_problems
+from . import faces
 from .blocks import Calibration, SceneSettings, SeenBlock, as_scene, by_position, see, snapped
 
 FILL_WARN = 0.9  # a segment filling less of its rectangle is no upright box (tilted, occluded)
+UNSURE_PX = 2.0  # a corner this close to another block's edge may or may not rest on it
 FRAME_SHARE = 0.5  # a segment over this share of the frame is the background, not a box
 MAX_PIXELS = 50_000_000  # about 8200 x 6100: 150 MB of RGB, a few GB while it is segmented
 MAX_BYTES = 200_000_000
@@ -140,15 +142,15 @@ def scene_from_rgb(
     cal = Calibration(px_per_m, *(origin or (0.0, 0.0)))
     _, seen = see(rgb, cal)
     if not seen:
-        raise _bad(path, "no blocks found: the segmenter wants bright faces on a dark "
-                   "background, seen from the front")  # fmt: skip
+        raise _bad(path, "no boxes found: nothing in it stands out from the colours along its "
+                   "border (the wall and floor around a pile, seen from the front)")  # fmt: skip
     height, width = rgb.shape[:2]
     edges = {s.label: _cut_by(s, cal, width, height) for s in seen}
     _check_frame(path, seen, edges, width * height)
     if origin is None:  # the lowest bottom is the ground
         cal = replace(cal, z_top=-min(s.z for s in seen))
         seen = _shifted(seen, cal.z_top)
-    seen = by_position(snapped(seen, px_per_m), px_per_m)
+    seen = by_position(snapped(seen, px_per_m, faces.seam_px(px_per_m)), px_per_m)
     names = [f"b{i + 1}" for i in range(len(seen))]
     if origin is not None and seen[0].z < 0:
         raise InputError([Problem("origin", "", f"it puts {names[0]}'s bottom at z = "
@@ -160,7 +162,9 @@ def scene_from_rgb(
     problems = scene_problems(scene)
     if problems:
         raise _not_a_pile(path, [p.message for p in problems])
-    warnings = tuple(_warnings(seen, names, edges))
+    warnings = tuple(_warnings(seen, names, edges)) + tuple(
+        _unsure_contacts(seen, names, px_per_m, faces.seam_px(px_per_m))
+    )
     return Picture(scene, cal, (width, height), warnings)
 
 
@@ -205,4 +209,21 @@ def _warnings(seen: list[SeenBlock], names: list[str], edges: dict[int, list[str
         if s.fill < FILL_WARN:
             out.append(f"{n} fills only {s.fill:.0%} of its rectangle: it may be tilted or "
                        "partly hidden")  # fmt: skip
+    return out
+
+
+def _unsure_contacts(seen: list[SeenBlock], names: list[str], px_per_m: float,
+                     seam_px: int) -> list[str]:  # fmt: skip
+    """Blocks whose corner meets another's edge within UNSURE_PX: the pixels cannot tell
+    whether one rests on the other, and lies_on turns on it."""
+    out = []
+    for u, un in zip(seen, names, strict=True):
+        for low, ln in zip(seen, names, strict=True):
+            if abs(u.z - low.top) * px_per_m > seam_px:
+                continue
+            overlap = (min(u.right, low.right) - max(u.x, low.x)) * px_per_m
+            if -UNSURE_PX <= overlap <= UNSURE_PX:
+                rests = "rests" if overlap > 0 else "does not rest"
+                out.append(f"{un} {rests} on {ln} by {abs(overlap):.1f} px: too close to call "
+                           "at this resolution")  # fmt: skip
     return out

@@ -13,7 +13,7 @@ from ..relations import Relations
 from ..scene import Scene
 from ..sim.camera import render_front
 from ..sim.params import DEFAULT, SimParams
-from .blocks import Calibration, relations_of_segments, see
+from .blocks import Calibration, relations_of_segments, see_render
 from .track import track
 
 
@@ -25,7 +25,7 @@ def relations_seen(scene: Scene, params: SimParams = DEFAULT) -> Relations:
     image = render_front(scene, params)
     v = image.view
     cal = Calibration(v.px_per_m, v.x_left, v.z_top)
-    segments, seen = see(image.rgb, cal)
+    segments, seen = see_render(image.rgb, cal)
     tracked = track({b.name: b for b in scene.blocks}, seen)
     if tracked.missing or tracked.new:
         raise InputError([Problem(

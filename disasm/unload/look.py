@@ -18,7 +18,7 @@ import cv2
 import mujoco
 import numpy as np
 
-from ..perception.blocks import Calibration, SeenBlock, relations_of_segments, see
+from ..perception.blocks import Calibration, SeenBlock, relations_of_segments, see_render
 from ..perception.segment import BACKGROUND_V, seam_px
 from ..perception.track import Box, track
 from ..relations import Relations
@@ -72,7 +72,7 @@ class Eye:
         r0, r1, c0, c1 = self._crop(rgb)
         v = self.view
         window = Calibration(v.px_per_m, v.x_left + c0 / v.px_per_m, v.z_top - r0 / v.px_per_m)
-        segments, seen = see(rgb[r0:r1, c0:c1], window)
+        segments, seen = see_render(rgb[r0:r1, c0:c1], window)
         tracked = track(previous, seen)
         names = dict(tracked.names)
         new = []

@@ -356,15 +356,20 @@ def test_one_rule_for_seeds_everywhere(tmp_path, monkeypatch, args, seed):
 
 
 @pytest.mark.render
-@pytest.mark.parametrize("kind", ["noise", "white"])
+@pytest.mark.parametrize("kind", ["noise", "white", "checker"])
 def test_a_picture_with_no_boxes_in_it_is_refused_not_written_as_one_block(tmp_path, kind):
     rng = np.random.default_rng(0)
-    img = (rng.integers(0, 255, (300, 400, 3), dtype=np.uint8) if kind == "noise"
-           else np.full((300, 400, 3), 255, np.uint8))  # fmt: skip
+    board = (np.indices((300, 400)).sum(0) // 20 % 2 * 255).astype(np.uint8)
+    img = {"noise": rng.integers(0, 255, (300, 400, 3), dtype=np.uint8),
+           "white": np.full((300, 400, 3), 255, np.uint8),
+           "checker": np.dstack([board] * 3)}[kind]  # fmt: skip
     pic = picture(tmp_path / f"{kind}.png", img)
     result = run("perceive", pic, "--px-per-m", "1000", "--out", tmp_path / "pile.yaml")
     assert result.exit_code == 2
-    assert result.stderr.startswith(f"{pic}: one segment fills 100% of the frame, edge to edge")
+    assert (
+        result.stderr == f"{pic}: no boxes found: nothing in it stands out from the colours "
+        "along its border (the wall and floor around a pile, seen from the front)\n"
+    )
     assert not (tmp_path / "pile.yaml").exists()
 
 
@@ -398,8 +403,9 @@ def test_the_scene_of_a_picture_is_at_the_picture_s_scale(tmp_path):
 
 @pytest.mark.render
 def test_segments_that_are_no_pile_are_one_line_in_the_picture_s_terms(tmp_path):
-    board = (np.indices((300, 400)).sum(0) // 20 % 2 * 255).astype(np.uint8)
-    pic = picture(tmp_path / "checker.png", np.dstack([board] * 3))
+    img = boxes()
+    img[60:120, 250:330] = (60, 60, 220)  # a carton in mid-air, far above the floor
+    pic = picture(tmp_path / "floating.png", img)
     result = run("perceive", pic, "--px-per-m", "1000")
     assert result.exit_code == 2
     (line,) = result.stderr.splitlines()

@@ -17,6 +17,7 @@ from disasm.perception.track import track
 from disasm.relations import relations_of
 from disasm.scene_file import load_scene
 from disasm.sim.camera import render_front
+from disasm.sim.mjcf import SEAM_M
 
 pytestmark = pytest.mark.render
 runner = CliRunner()
@@ -43,9 +44,13 @@ def _photo(scene, folder):
 
 
 def _read(scene, folder):
-    path, view = _photo(scene, folder)
-    picture = scene_from_picture(path, view.px_per_m, (view.x_left, view.z_top))
+    picture, view = _picture(scene, folder)
     return picture.scene, view
+
+
+def _picture(scene, folder):
+    path, view = _photo(scene, folder)
+    return scene_from_picture(path, view.px_per_m, (view.x_left, view.z_top)), view
 
 
 @pytest.mark.parametrize(
@@ -53,19 +58,27 @@ def _read(scene, folder):
 )
 def test_a_picture_alone_reads_back_as_the_pile(name, tmp_path):
     truth = _scene(name)
-    seen, view = _read(truth, tmp_path)
+    picture, view = _picture(truth, tmp_path)
+    seen = picture.scene
     # the test alone knows the truth: it names what was seen after the scene, by overlap
     tracked = track({b.name: b for b in truth.blocks}, [_as_seen(i, b) for i, b in
                                                        enumerate(seen.blocks)])  # fmt: skip
     assert tracked.missing == () and tracked.new == ()
     rename = {seen.blocks[i].name: n for i, n in tracked.names.items()}
+    px, inset = 1 / view.px_per_m + 1e-6, SEAM_M / 2  # 1 um: rounding
     for i, name_of in tracked.names.items():
         got, want = seen.blocks[i], truth.block(name_of)
-        for a, b in ((got.x, want.x), (got.right, want.right), (got.z, want.z),
-                     (got.top, want.top)):  # fmt: skip
-            assert abs(a - b) <= 1 / view.px_per_m + 1e-6, (name_of, a, b)  # 1 um: rounding
+        # a picture's faces are read as they are: the render's inset faces are never grown back
+        # (only the box prior closes the seams between blocks resting on each other)
+        assert want.x - px <= got.x <= want.x + inset + px, (name_of, got.x, want.x)
+        assert want.right - inset - px <= got.right <= want.right + px, (name_of, got, want)
+        assert want.z - px <= got.z <= want.z + inset + px, (name_of, got.z, want.z)
+        assert want.top - inset - px <= got.top <= want.top + px, (name_of, got.top, want.top)
     pairs = {(rename[a], rename.get(b, b)) for a, b in relations_of(seen).pairs()}
-    assert pairs == set(relations_of(truth).pairs())
+    # a contact of less than the two insets is not in the picture; it must be warned about
+    unsure = {(rename[w.split()[0]], rename[w.split()[w.split().index("on") + 1]])
+              for w in picture.warnings if "too close to call" in w}  # fmt: skip
+    assert pairs ^ set(relations_of(truth).pairs()) <= unsure, picture.warnings
 
 
 def _as_seen(label, block):

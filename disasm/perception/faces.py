@@ -1,0 +1,172 @@
+"""Box faces in a picture the project did not render: segment labels from the pixels alone.
+
+The render segmenter (`segment`) knows MuJoCo's look: bright faces inset on black. A user's
+picture has a wall and a floor of its own, boxes of one brown, tape and labels on them. So:
+
+1. background: learnt from the picture's border (the wall around the pile and the floor
+   below it), in Lab, where lighting moves L and hardly a and b; what is far from every
+   border colour is foreground;
+2. seams: dark lines between boxes, found as valleys (a morphological black-hat along rows
+   for vertical seams, along columns for horizontal ones, after smoothing along the seam),
+   kept only where they run straight for a few centimetres; a step from brown to a white
+   label is no valley, so clutter does not cut a face;
+3. colour: a picture without seams (flat colours) separates boxes by colour steps instead;
+4. faces: connected pieces of foreground between seams, each holding a few centimetres
+   square (a box's rim cut off by its seam is no face); seam pixels go to the nearer face,
+   and a piece or a background-coloured hole enclosed by one face is clutter on it (a logo,
+   a white label) and joins it.
+
+The box prior on the rectangles read from the faces (seams closed where boxes rest on each
+other, side-by-side overlaps split) is `blocks.snapped`'s.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+BORDER_SHARE = 0.02  # of the picture's smaller side: the strip the background is learnt from
+L_WEIGHT = 0.5  # lighting changes L far more than a and b: L counts half
+MIN_BG_DISTANCE = 8.0  # Lab units: closer to a border colour than this is background
+MIN_BG_SHARE = 0.15  # a border colour on less of the border than this may be a box's
+SEAM_M = 0.012  # the widest dark line that is still a seam between two boxes
+LINE_M = 0.03  # a seam runs straight at least this far
+MIN_FACE_M = 0.03  # pieces smaller than this square are clutter or noise, not faces
+SEAMED_SHARE = 0.01  # a picture with this share of its foreground on seams shows seams
+
+
+def segment_picture(rgb: np.ndarray, px_per_m: float) -> np.ndarray:
+    """Segment labels (0: background) for a fronto-parallel picture of a pile."""
+    lab = cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2Lab)
+    fg = foreground(lab)
+    seam = seam_px(px_per_m)
+    line_px = max(5, round(LINE_M * px_per_m))
+    valleys = seams(lab[:, :, 0], seam, line_px)
+    seamed = fg.any() and valleys[fg].mean() > SEAMED_SHARE
+    boundary = valleys if seamed else colour_steps(lab)
+    pieces = _pieces(fg & ~boundary, max(3, round(MIN_FACE_M * px_per_m / 2)))
+    faces = _grow_into(pieces, fg)
+    return _merge_clutter(faces, fg)
+
+
+def seam_px(px_per_m: float) -> int:
+    """The widest dark line between two boxes that is still a seam, in pixels."""
+    return max(2, round(SEAM_M * px_per_m))
+
+
+def foreground(lab: np.ndarray) -> np.ndarray:
+    """Pixels far from every colour of the picture's border."""
+    rows, cols = lab.shape[:2]
+    s = max(2, round(BORDER_SHARE * min(rows, cols)))
+    border = np.concatenate([lab[:s].reshape(-1, 3), lab[-s:].reshape(-1, 3),
+                             lab[:, :s].reshape(-1, 3), lab[:, -s:].reshape(-1, 3)])  # fmt: skip
+    w = np.array([L_WEIGHT, 1.0, 1.0], np.float32)
+    samples = (border * w).astype(np.float32)
+    k = 4
+    cv2.setRNGSeed(0)
+    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 0.1)
+    _, own, centres = cv2.kmeans(samples, k, None, criteria, 3, cv2.KMEANS_PP_CENTERS)
+    own = own.ravel()
+    # a box the frame cuts off is on the border too, but only along a short stretch of it
+    wide = [c for c in range(k) if (own == c).mean() >= MIN_BG_SHARE]
+    spread = np.linalg.norm(samples - centres[own], axis=1)[np.isin(own, wide)]
+    centres = centres[wide]
+    limit = max(MIN_BG_DISTANCE, 2.0 * float(np.percentile(spread, 99.5)))
+    flat = (lab * w).reshape(-1, 3)
+    near = np.full(flat.shape[0], np.inf, np.float32)
+    for c in centres:
+        near = np.minimum(near, np.linalg.norm(flat - c, axis=1))
+    far = (near > limit).reshape(rows, cols).astype(np.uint8)
+    return np.asarray(cv2.morphologyEx(far, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))) > 0
+
+
+def seams(lightness: np.ndarray, seam_px: int, line_px: int) -> np.ndarray:
+    """Dark lines at most seam_px wide that run straight for line_px, along rows or columns."""
+    out = np.zeros(lightness.shape, bool)
+    across = seam_px + 2 + (1 - seam_px % 2)  # odd (a centred kernel), and closes a seam
+    for along_shape, across_shape, line in (((1, line_px), (across, 1), (1, line_px)),
+                                            ((line_px, 1), (1, across), (line_px, 1))):  # fmt: skip
+        smooth = cv2.blur(lightness, (along_shape[1], along_shape[0]))
+        hat = cv2.morphologyEx(smooth, cv2.MORPH_BLACKHAT, np.ones(across_shape, np.uint8))
+        noise = float(np.median(hat)) * 3.0 + 2.0
+        dark = (hat > noise).astype(np.uint8)
+        straight = cv2.morphologyEx(dark, cv2.MORPH_OPEN, np.ones(line, np.uint8))
+        out |= straight > 0
+    return out
+
+
+def colour_steps(lab: np.ndarray) -> np.ndarray:
+    """Where the colour changes from one pixel to the next (a picture without seams)."""
+    grad = np.zeros(lab.shape[:2], np.float32)
+    for ch in cv2.split(lab):
+        gx = cv2.Sobel(ch, cv2.CV_32F, 1, 0, ksize=3)
+        gy = cv2.Sobel(ch, cv2.CV_32F, 0, 1, ksize=3)
+        grad = np.maximum(grad, cv2.magnitude(gx, gy))
+    return grad > 8.0
+
+
+def _pieces(mask: np.ndarray, min_px: int) -> np.ndarray:
+    """Connected pieces of the mask that hold a min_px square: thinner ones (a box's rim cut
+    off by its seam, a strip above the tape) are no faces, and growth gives them to one."""
+    _, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=4)
+    core = cv2.erode(mask.astype(np.uint8), np.ones((min_px, min_px), np.uint8)) > 0
+    keep = np.unique(labels[core])
+    labels[~np.isin(labels, keep)] = 0
+    return labels
+
+
+def _grow_into(labels: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+    """Every unlabelled allowed pixel joins the nearest piece (seams split in their middle)."""
+    out = labels.copy()
+    cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+    for _ in range(64):
+        todo = allowed & (out == 0)
+        if not todo.any():
+            break
+        grown = cv2.dilate(out.astype(np.float32), cross)
+        low = -cv2.dilate(-np.where(out > 0, out, 1 << 24).astype(np.float32), cross)
+        take = todo & (grown > 0) & (grown == low)
+        if not take.any():
+            take = todo & (grown > 0)  # two pieces meet here: the larger label, a tie
+        if not take.any():
+            break
+        out[take] = grown[take].astype(out.dtype)
+    return out
+
+
+def _merge_clutter(labels: np.ndarray, fg: np.ndarray) -> np.ndarray:
+    """A piece whose surroundings are one face is clutter on that face (a logo ringed by its
+    own dark outline): it joins it. So does a hole of background colour inside one face (a
+    white label on a grey wall); a face never joins a hole."""
+    _, holes = cv2.connectedComponents((~fg).astype(np.uint8), connectivity=4)
+    edge = np.unique(np.concatenate([holes[0], holes[-1], holes[:, 0], holes[:, -1]]))
+    first = int(labels.max()) + 1
+    out = np.where(fg, labels, 0).astype(np.int32)
+    inner = ~fg & ~np.isin(holes, edge)
+    out[inner] = holes[inner] + first
+    changed = True
+    while changed:
+        changed = False
+        for k in np.unique(out[out > 0]).tolist():
+            host = _enclosing(out, k)
+            if host and host < first:
+                out[out == k] = host
+                changed = True
+    out[out >= first] = 0
+    return out
+
+
+def _enclosing(labels: np.ndarray, k: int) -> int:
+    """The one label around k's pixels (at least 95 % of its ring), or 0."""
+    rows, cols = np.nonzero(labels == k)
+    r0, r1 = max(rows.min() - 1, 0), rows.max() + 2
+    c0, c1 = max(cols.min() - 1, 0), cols.max() + 2
+    window = labels[r0:r1, c0:c1]
+    mine = (window == k).astype(np.uint8)
+    ring = (cv2.dilate(mine, np.ones((3, 3), np.uint8)) > 0) & (mine == 0)
+    around = window[ring]
+    if around.size == 0:
+        return 0
+    values, counts = np.unique(around, return_counts=True)
+    best = int(values[counts.argmax()])
+    return best if best > 0 and counts.max() >= 0.95 * around.size else 0
