@@ -32,6 +32,7 @@ MIN_BG_SHARE = 0.15  # a border colour on less of the border than this may be a 
 SEAM_M = 0.012  # the widest dark line that is still a seam between two boxes
 LINE_M = 0.03  # a seam runs straight at least this far
 MIN_FACE_M = 0.03  # pieces smaller than this square are clutter or noise, not faces
+SPLIT_SHARE = 0.6  # a seam through this share of a face's line splits the face there
 SEAMED_SHARE = 0.01  # a picture with this share of its foreground on seams shows seams
 
 
@@ -41,12 +42,13 @@ def segment_picture(rgb: np.ndarray, px_per_m: float) -> np.ndarray:
     fg = foreground(lab)
     seam = seam_px(px_per_m)
     line_px = max(5, round(LINE_M * px_per_m))
-    valleys = seams(lab[:, :, 0], seam, line_px)
+    rows, cols = seams(lab[:, :, 0], seam, line_px)
+    valleys = rows | cols
     seamed = fg.any() and valleys[fg].mean() > SEAMED_SHARE
     boundary = valleys if seamed else colour_steps(lab)
-    pieces = _pieces(fg & ~boundary, max(3, round(MIN_FACE_M * px_per_m / 2)))
-    faces = _grow_into(pieces, fg)
-    return _merge_clutter(faces, fg)
+    face_px = max(3, round(MIN_FACE_M * px_per_m / 2))
+    faces = _merge_clutter(_grow_into(_pieces(fg & ~boundary, face_px), fg), fg)
+    return _split_along(faces, rows, cols, 2 * face_px) if seamed else faces
 
 
 def seam_px(px_per_m: float) -> int:
@@ -80,19 +82,18 @@ def foreground(lab: np.ndarray) -> np.ndarray:
     return np.asarray(cv2.morphologyEx(far, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))) > 0
 
 
-def seams(lightness: np.ndarray, seam_px: int, line_px: int) -> np.ndarray:
-    """Dark lines at most seam_px wide that run straight for line_px, along rows or columns."""
-    out = np.zeros(lightness.shape, bool)
+def seams(lightness: np.ndarray, seam_px: int, line_px: int) -> tuple[np.ndarray, np.ndarray]:
+    """Dark lines at most seam_px wide that run straight for line_px: (along rows, along
+    columns), i.e. the seams above and below boxes, and those beside them."""
     across = seam_px + 2 + (1 - seam_px % 2)  # odd (a centred kernel), and closes a seam
-    for along_shape, across_shape, line in (((1, line_px), (across, 1), (1, line_px)),
-                                            ((line_px, 1), (1, across), (line_px, 1))):  # fmt: skip
-        smooth = cv2.blur(lightness, (along_shape[1], along_shape[0]))
-        hat = cv2.morphologyEx(smooth, cv2.MORPH_BLACKHAT, np.ones(across_shape, np.uint8))
-        noise = float(np.median(hat)) * 3.0 + 2.0
-        dark = (hat > noise).astype(np.uint8)
-        straight = cv2.morphologyEx(dark, cv2.MORPH_OPEN, np.ones(line, np.uint8))
-        out |= straight > 0
-    return out
+    out = []
+    for along, line in (((line_px, 1), (1, line_px)), ((1, line_px), (line_px, 1))):
+        smooth = cv2.blur(lightness, along)  # along the seam: noise averages out, seams stay
+        kernel = np.ones((across, 1) if line[0] == 1 else (1, across), np.uint8)
+        hat = cv2.morphologyEx(smooth, cv2.MORPH_BLACKHAT, kernel)
+        dark = (hat > float(np.median(hat)) * 3.0 + 2.0).astype(np.uint8)
+        out.append(cv2.morphologyEx(dark, cv2.MORPH_OPEN, np.ones(line, np.uint8)) > 0)
+    return out[0], out[1]
 
 
 def colour_steps(lab: np.ndarray) -> np.ndarray:
@@ -170,3 +171,47 @@ def _enclosing(labels: np.ndarray, k: int) -> int:
     values, counts = np.unique(around, return_counts=True)
     best = int(values[counts.argmax()])
     return best if best > 0 and counts.max() >= 0.95 * around.size else 0
+
+
+def _split_along(labels: np.ndarray, rows: np.ndarray, cols: np.ndarray,
+                 margin: int) -> np.ndarray:  # fmt: skip
+    """The box prior: a face crossed by one seam over most of its extent is two faces (a
+    seam with a gap let them run together). Split there, again until no seam crosses one."""
+    out = labels.copy()
+    queue = [int(k) for k in np.unique(out[out > 0])]
+    while queue:
+        k = queue.pop()
+        ys, xs = np.nonzero(out == k)
+        y0, x0 = ys.min(), xs.min()
+        mine = out[y0 : ys.max() + 1, x0 : xs.max() + 1] == k
+        for axis, seam in ((1, cols),):  # a seam beside boxes splits columns
+            line = _crossing(mine, seam[y0 : ys.max() + 1, x0 : xs.max() + 1], axis, margin)
+            if line is None:
+                continue
+            new = int(out.max()) + 1
+            part = np.zeros(mine.shape, bool)
+            if axis == 1:
+                part[:, line:] = mine[:, line:]
+            else:
+                part[line:, :] = mine[line:, :]
+            window = out[y0 : ys.max() + 1, x0 : xs.max() + 1]
+            window[part] = new
+            queue += [k, new]
+            break
+    return out
+
+
+def _crossing(mine: np.ndarray, seam: np.ndarray, axis: int, margin: int) -> int | None:
+    """The column (axis 1) or row (axis 0) where a seam crosses at least SPLIT_SHARE of the
+    face's pixels in that line, at least `margin` from its edges; None if none does."""
+    along = 0 if axis == 1 else 1
+    count = mine.sum(axis=along)
+    dark = (seam & mine).sum(axis=along)
+    share = np.where(count > 0, dark / np.maximum(count, 1), 0.0)
+    share[:margin] = 0
+    share[max(len(share) - margin, 0) :] = 0
+    hits = np.flatnonzero(share >= SPLIT_SHARE)
+    if hits.size == 0:
+        return None
+    run = hits[hits <= hits[0] + margin]  # the first seam's lines: split in its middle
+    return int((run[0] + run[-1] + 1) // 2)

@@ -32,6 +32,7 @@ from . import faces
 from .blocks import Calibration, SceneSettings, SeenBlock, as_scene, by_position, see, snapped
 
 FILL_WARN = 0.9  # a segment filling less of its rectangle is no upright box (tilted, occluded)
+COARSE_PX_PER_M = 200  # below this, seams and clutter are a pixel or two (measured: issue 24)
 UNSURE_PX = 2.0  # a corner this close to another block's edge may or may not rest on it
 FRAME_SHARE = 0.5  # a segment over this share of the frame is the background, not a box
 MAX_PIXELS = 50_000_000  # about 8200 x 6100: 150 MB of RGB, a few GB while it is segmented
@@ -162,7 +163,7 @@ def scene_from_rgb(
     problems = scene_problems(scene)
     if problems:
         raise _not_a_pile(path, [p.message for p in problems])
-    warnings = tuple(_warnings(seen, names, edges)) + tuple(
+    warnings = _coarse(px_per_m) + tuple(_warnings(seen, names, edges)) + tuple(
         _unsure_contacts(seen, names, px_per_m, faces.seam_px(px_per_m))
     )
     return Picture(scene, cal, (width, height), warnings)
@@ -210,6 +211,15 @@ def _warnings(seen: list[SeenBlock], names: list[str], edges: dict[int, list[str
             out.append(f"{n} fills only {s.fill:.0%} of its rectangle: it may be tilted or "
                        "partly hidden")  # fmt: skip
     return out
+
+
+def _coarse(px_per_m: float) -> tuple[str, ...]:
+    if px_per_m >= COARSE_PX_PER_M:
+        return ()
+    return (f"at {px_per_m:g} px/m a pixel is {1000 / px_per_m:.1f} mm: seams between boxes and "
+            "the tape and labels on them are a pixel or two wide, so boxes may have been split "
+            f"or run together; a picture of at least {COARSE_PX_PER_M} px/m is read "
+            "reliably",)  # fmt: skip
 
 
 def _unsure_contacts(seen: list[SeenBlock], names: list[str], px_per_m: float,
