@@ -163,9 +163,8 @@ def scene_from_rgb(
     problems = scene_problems(scene)
     if problems:
         raise _not_a_pile(path, [p.message for p in problems])
-    warnings = _coarse(px_per_m) + tuple(_warnings(seen, names, edges)) + tuple(
-        _unsure_contacts(seen, names, px_per_m, faces.seam_px(px_per_m))
-    )
+    unsure = _unsure_contacts(seen, names, px_per_m, faces.seam_px(px_per_m))
+    warnings = (*_coarse(px_per_m), *_warnings(seen, names, edges), *unsure)
     return Picture(scene, cal, (width, height), warnings)
 
 
