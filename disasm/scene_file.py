@@ -105,7 +105,7 @@ def load_scene(arg: str | Path) -> Scene:
 # ----------------------------------------------------------------------------- parsing
 
 
-class _Reader:
+class YamlReader:
     """Walks a composed YAML node tree, converting values and collecting problems."""
 
     def __init__(self, source: str):
@@ -151,9 +151,12 @@ class _Reader:
                 self.add(node, sub, f"missing; {what} needs '{key}'")
         return out
 
-    def number(self, node: yaml.Node, path: str, limits: str) -> float | None:
-        """A finite number within RANGES[limits]; the message gives the range."""
-        low, high, unit = RANGES[limits]
+    def number(
+        self, node: yaml.Node, path: str, limits: str | tuple[float, float, str]
+    ) -> float | None:
+        """A finite number within RANGES[limits] (or the (low, high, unit) given); the message
+        gives the range."""
+        low, high, unit = RANGES[limits] if isinstance(limits, str) else limits
         value = self.scalar(node) if isinstance(node, yaml.ScalarNode) else None
         if isinstance(value, str) and _NUMBER_TEXT.fullmatch(value.strip()):
             value = float(value)
@@ -193,6 +196,23 @@ class _Reader:
 UNREADABLE = object()  # a scalar YAML could not construct
 
 
+def compose_yaml(text: str, source: str, needs: str) -> yaml.Node:
+    """The YAML node tree of `text` (lines kept for messages), or a SceneError naming the line;
+    `needs` says what an empty file lacks."""
+    try:
+        root = yaml.compose(text, Loader=_COMPOSER)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = mark.line + 1 if mark is not None else 1
+        why = f"YAML syntax error: {exc.problem or exc}; fix the YAML"
+        raise SceneError([Problem(f"{source}:{line}", "", why)]) from None
+    except yaml.YAMLError as exc:
+        raise SceneError([Problem(source, "", f"YAML error: {exc}")]) from None
+    if root is None:
+        raise SceneError([Problem(f"{source}:1", "", f"the file is empty; {needs}")])
+    return root
+
+
 def _shorten(text: str, limit: int = 40) -> str:
     return text if len(text) <= limit else f"{text[:limit]}… ({len(text)} characters)"
 
@@ -211,25 +231,8 @@ def _describe(node: yaml.Node) -> str:
 
 def parse_scene(text: str, source: str) -> Scene:
     """Parse scene YAML text; `source` names the file in every message."""
-    reader = _Reader(source)
-    try:
-        root = yaml.compose(text, Loader=_COMPOSER)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line = mark.line + 1 if mark is not None else 1
-        raise SceneError(
-            [
-                Problem(
-                    f"{source}:{line}", "", f"YAML syntax error: {exc.problem or exc}; fix the YAML"
-                )
-            ]
-        ) from None
-    except yaml.YAMLError as exc:
-        raise SceneError([Problem(source, "", f"YAML error: {exc}")]) from None
-    if root is None:
-        raise SceneError(
-            [Problem(f"{source}:1", "", "the file is empty; a scene needs 'name' and 'blocks'")]
-        )
+    reader = YamlReader(source)
+    root = compose_yaml(text, source, "a scene needs 'name' and 'blocks'")
     top = reader.mapping(root, "", _TOP_KEYS, "scene")
     if top is None:
         raise SceneError(reader.problems)
@@ -244,7 +247,7 @@ def parse_scene(text: str, source: str) -> Scene:
     return scene
 
 
-def _read_settings(reader: _Reader, top: dict[str, yaml.Node]) -> dict[str, Any]:
+def _read_settings(reader: YamlReader, top: dict[str, yaml.Node]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     if "name" in top:
         out["name"] = reader.text(
@@ -268,7 +271,7 @@ def _read_settings(reader: _Reader, top: dict[str, yaml.Node]) -> dict[str, Any]
     return out
 
 
-def _read_blocks(reader: _Reader, node: yaml.Node | None, root: yaml.Node) -> list[Block]:
+def _read_blocks(reader: YamlReader, node: yaml.Node | None, root: yaml.Node) -> list[Block]:
     if node is None:
         return []
     if not isinstance(node, yaml.SequenceNode):
@@ -288,7 +291,7 @@ def _read_blocks(reader: _Reader, node: yaml.Node | None, root: yaml.Node) -> li
     return blocks
 
 
-def _read_block(reader: _Reader, node: yaml.Node, path: str, index: int) -> Block | None:
+def _read_block(reader: YamlReader, node: yaml.Node, path: str, index: int) -> Block | None:
     keys = reader.mapping(node, path, _BLOCK_KEYS, "block")
     if keys is None:
         return None

@@ -196,7 +196,8 @@ def not_for(ctx: typer.Context, names: tuple[str, ...], what: str) -> None:
     """Options typed on the command line that do nothing here are an error, not ignored."""
     given = [n for n in names if _typed(ctx, n)]
     if given:
-        shown = ", ".join("--" + n.replace("_", "-") for n in given)
+        flags = {p.name: p.opts[0] for p in ctx.command.params if p.opts}
+        shown = ", ".join(flags.get(n, "--" + n.replace("_", "-")) for n in given)
         verb = "does" if len(given) == 1 else "do"
         raise InputError([Problem(shown, "", f"{verb} not apply to {what}")])
 

@@ -76,6 +76,16 @@ def perceive(
             show_default=False,
         ),
     ] = None,
+    camera_file: Annotated[
+        Path | None,
+        typer.Option(
+            "--camera",
+            help="A picture's camera (YAML: OpenCV pinhole intrinsics, distortion and the "
+            "pose of the pile's front plane, see docs/perception.md): the picture is rectified "
+            "onto the front plane first. Instead of --px-per-m and --origin.",
+            show_default=False,
+        ),
+    ] = None,
     density: o.DensityOpt = DEFAULT_DENSITY,
     depth: Annotated[
         float,
@@ -95,10 +105,14 @@ def perceive(
             raise InputError([Problem("SCENE", "", why)])
         o.not_for(ctx, ("noise", "blur", "seed", "resolution"), "a picture, only to a scene's "
                   "render")  # fmt: skip
-        read_picture(Path(scenes[0]), out, as_json, px_per_m, origin, density, depth)
+        if camera_file is not None:
+            o.not_for(ctx, ("px_per_m", "origin"), "a picture with --camera, whose pose places "
+                      "it")  # fmt: skip
+        read_picture(Path(scenes[0]), out, as_json, px_per_m, origin, density, depth,
+                     camera_file)  # fmt: skip
         return
-    o.not_for(ctx, ("px_per_m", "origin", "density", "depth"), "a scene, only to a picture (a "
-              "scene's geometry is known)")  # fmt: skip
+    o.not_for(ctx, ("px_per_m", "origin", "density", "depth", "camera_file"), "a scene, only "
+              "to a picture (a scene's geometry is known)")  # fmt: skip
     from ..scene_file import load_scene
 
     specs = [load_scene(s) for s in scenes]
@@ -123,26 +137,34 @@ def perceive(
 
 
 def read_picture(path: Path, out: Path | None, as_json: bool, px_per_m: float | None,
-                 origin: str | None, density: float, depth: float) -> None:  # fmt: skip
+                 origin: str | None, density: float, depth: float,
+                 camera_file: Path | None = None) -> None:  # fmt: skip
     from ..atomic import write_text
     from ..outputs import file_target
     from ..perception.blocks import SceneSettings
-    from ..perception.picture import scene_from_picture
+    from ..perception.camera import load_camera
+    from ..perception.picture import scene_from_picture, scene_through_camera
     from ..scene_write import scene_yaml
 
-    if px_per_m is None:
+    if px_per_m is None and camera_file is None:
         raise InputError([Problem("--px-per-m", "", "a picture needs its scale: how many "
-                                  "pixels one metre spans")])  # fmt: skip
+                                  "pixels one metre spans (or its --camera)")])  # fmt: skip
+    inputs = [path] if camera_file is None else [path, camera_file]
     if out is not None:
-        file_target(out, "--out", [path])  # never the picture itself, nor a device
+        file_target(out, "--out", inputs)  # never the picture itself, nor a device
+    how = f"at {px_per_m:g} px/m" if camera_file is None else f"through {camera_file.name}"
     settings = SceneSettings(name=_name(path.stem), density=density, depth=depth,
-                             description=f"read from {path.name} at {px_per_m:g} px/m")  # fmt: skip
-    picture = scene_from_picture(path, px_per_m, o.point(origin, "--origin"), settings)
+                             description=f"read from {path.name} {how}")  # fmt: skip
+    if camera_file is not None:
+        picture = scene_through_camera(path, load_camera(camera_file), settings)
+    else:
+        assert px_per_m is not None
+        picture = scene_from_picture(path, px_per_m, o.point(origin, "--origin"), settings)
     text = scene_yaml(picture.scene, f"read by disasm perceive from {path.name}", digits=6)
     for w in picture.warnings:
         say(f"warning: {w}")
     if out is not None:
-        write_text(out, text, [path])
+        write_text(out, text, inputs)
     if as_json:
         cal, n = picture.calibration, len(picture.scene.blocks)
         typer.echo(json.dumps({

@@ -37,12 +37,17 @@ class Reading:
 
 def read_back(drawn: Drawn) -> Reading:
     """Read one drawn picture as `perceive` would, and score it against its truth."""
+    from ..perception.camera import rectify
     from ..perception.picture import scene_from_rgb
 
     truth = drawn.truth
     settings = SceneSettings(name=truth.name, depth=truth.depth)
+    rgb, ppm, origin = drawn.rgb, drawn.px_per_m, drawn.origin
     try:
-        seen = scene_from_rgb(drawn.rgb, drawn.px_per_m, drawn.origin, settings)
+        if drawn.camera is not None:  # as perceive IMAGE --camera reads it
+            flat = rectify(rgb, drawn.camera)
+            rgb, ppm, origin = flat.rgb, flat.px_per_m, flat.origin
+        seen = scene_from_rgb(rgb, ppm, origin, settings)
     except DisasmError as exc:
         return Reading(truth.name, drawn.style, "refused", 0, len(truth.blocks), 0, None,
                        str(exc).splitlines()[0])  # fmt: skip
@@ -50,7 +55,7 @@ def read_back(drawn: Drawn) -> Reading:
     found = {t: s for t, s in pairs.items() if _iou(truth.block(t), s) >= FOUND_IOU}
     matched = {s.name for s in found.values()}
     extra = sum(s.name not in matched for s in seen.scene.blocks)
-    edges = [_edge_m(truth.block(t), s) * drawn.px_per_m for t, s in found.items()]
+    edges = [_edge_m(truth.block(t), s) * ppm for t, s in found.items()]
     named = {s.name: t for t, s in found.items()}
     right = (len(found) == len(truth.blocks) and not extra
              and _lies_on(truth) == _lies_on(seen.scene, named))  # fmt: skip

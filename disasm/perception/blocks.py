@@ -61,7 +61,7 @@ class SeenBlock:
     top: float
     color: str  # "#rrggbb", the segment's median colour
     area_px: int
-    fill: float  # the segment's pixels over its rectangle's: well below 1, no upright box
+    fill: float  # IoU of the segment with its rectangle: well below 1, no upright box
 
     @property
     def w(self) -> float:
@@ -93,7 +93,8 @@ def read_blocks(segments: np.ndarray, rgb: np.ndarray, cal: Calibration) -> list
         c0, c1 = _span(cols)
         r0, r1 = _span(rows)
         colour = np.median(rgb[rows, cols], axis=0).astype(int)
-        fill = rows.size / ((c1 - c0) * (r1 - r0))
+        inside = int(((rows >= r0) & (rows < r1) & (cols >= c0) & (cols < c1)).sum())
+        fill = inside / (rows.size + (c1 - c0) * (r1 - r0) - inside)  # IoU with its rectangle
         edges = (_um(cal.x(c0)), _um(cal.x(c1)), _um(cal.z(r1)), _um(cal.z(r0)))
         out.append(SeenBlock(label, *edges, _hex(colour), rows.size, fill))
     return out

@@ -26,13 +26,15 @@ import cv2
 import numpy as np
 
 BORDER_SHARE = 0.02  # of the picture's smaller side: the strip the background is learnt from
-L_WEIGHT = 0.5  # lighting changes L far more than a and b: L counts half
+L_WEIGHT = 0.3  # light and shadow change L far more than a and b: L counts less
 MIN_BG_DISTANCE = 8.0  # Lab units: closer to a border colour than this is background
 MIN_BG_SHARE = 0.15  # a border colour on less of the border than this may be a box's
 SEAM_M = 0.012  # the widest dark line that is still a seam between two boxes
 LINE_M = 0.03  # a seam runs straight at least this far
 MIN_FACE_M = 0.03  # pieces smaller than this square are clutter or noise, not faces
 SPLIT_SHARE = 0.6  # a seam through this share of a face's line splits the face there
+BRIDGE_PX = 3  # a neck this narrow between two pieces of face joins nothing
+CONTAINED_SHARE = 0.8  # a piece with this share of its rectangle in another's is part of it
 SEAMED_SHARE = 0.01  # a picture with this share of its foreground on seams shows seams
 
 
@@ -48,6 +50,7 @@ def segment_picture(rgb: np.ndarray, px_per_m: float) -> np.ndarray:
     boundary = valleys if seamed else colour_steps(lab)
     face_px = max(3, round(MIN_FACE_M * px_per_m / 2))
     faces = _merge_clutter(_grow_into(_pieces(fg & ~boundary, face_px), fg), fg)
+    faces = _merge_contained(faces)
     return _split_along(faces, rows, cols, 2 * face_px) if seamed else faces
 
 
@@ -109,8 +112,13 @@ def colour_steps(lab: np.ndarray) -> np.ndarray:
 def _pieces(mask: np.ndarray, min_px: int) -> np.ndarray:
     """Connected pieces of the mask that hold a min_px square: thinner ones (a box's rim cut
     off by its seam, a strip above the tape) are no faces, and growth gives them to one."""
-    _, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=4)
-    core = cv2.erode(mask.astype(np.uint8), np.ones((min_px, min_px), np.uint8)) > 0
+    # a bridge a pixel or two wide (where two seams nearly meet at a corner) joins no faces;
+    # in a coarse picture such a bridge is all there is of a face's corner
+    thinned = mask.astype(np.uint8)
+    if min_px >= 2 * BRIDGE_PX:
+        thinned = cv2.erode(thinned, np.ones((BRIDGE_PX, BRIDGE_PX), np.uint8))
+    _, labels = cv2.connectedComponents(thinned, connectivity=4)
+    core = cv2.erode(thinned, np.ones((min_px, min_px), np.uint8)) > 0
     keep = np.unique(labels[core])
     labels[~np.isin(labels, keep)] = 0
     return labels
@@ -155,6 +163,44 @@ def _merge_clutter(labels: np.ndarray, fg: np.ndarray) -> np.ndarray:
                 changed = True
     out[out >= first] = 0
     return out
+
+
+def _merge_contained(labels: np.ndarray) -> np.ndarray:
+    """A piece whose rectangle lies mostly inside another's is part of that face (a corner
+    that a logo's outline cut off): boxes seen from the front never overlap."""
+    out = labels.copy()
+    while True:
+        boxes = _boxes(out)
+        pair = next(((a, b) for a, ra in boxes.items() for b, rb in boxes.items()
+                     if a != b and _area(ra) < _area(rb)
+                     and _inter(ra, rb) >= CONTAINED_SHARE * _area(ra)), None)  # fmt: skip
+        if pair is None:
+            return out
+        out[out == pair[0]] = pair[1]
+
+
+_Box = tuple[int, int, int, int]  # rows [r0, r1), columns [c0, c1)
+
+
+def _boxes(labels: np.ndarray) -> dict[int, _Box]:
+    rows, cols = np.nonzero(labels)
+    values = labels[rows, cols]
+    out = {}
+    for k in np.unique(values).tolist():
+        mine = values == k
+        r, c = rows[mine], cols[mine]
+        out[k] = (int(r.min()), int(r.max()) + 1, int(c.min()), int(c.max()) + 1)
+    return out
+
+
+def _area(b: _Box) -> int:
+    return (b[1] - b[0]) * (b[3] - b[2])
+
+
+def _inter(a: _Box, b: _Box) -> int:
+    h = min(a[1], b[1]) - max(a[0], b[0])
+    w = min(a[3], b[3]) - max(a[2], b[2])
+    return max(h, 0) * max(w, 0)
 
 
 def _enclosing(labels: np.ndarray, k: int) -> int:
@@ -202,12 +248,13 @@ def _split_along(labels: np.ndarray, rows: np.ndarray, cols: np.ndarray,
 
 
 def _crossing(mine: np.ndarray, seam: np.ndarray, axis: int, margin: int) -> int | None:
-    """The column (axis 1) or row (axis 0) where a seam crosses at least SPLIT_SHARE of the
-    face's pixels in that line, at least `margin` from its edges; None if none does."""
+    """The column (axis 1) or row (axis 0) where a seam at least 2 x `margin` long crosses at
+    least SPLIT_SHARE of the face's pixels in that line, at least `margin` from its edges;
+    None if none does."""
     along = 0 if axis == 1 else 1
     count = mine.sum(axis=along)
     dark = (seam & mine).sum(axis=along)
-    share = np.where(count > 0, dark / np.maximum(count, 1), 0.0)
+    share = np.where(dark >= 2 * margin, dark / np.maximum(count, 1), 0.0)  # long seams only
     share[:margin] = 0
     share[max(len(share) - margin, 0) :] = 0
     hits = np.flatnonzero(share >= SPLIT_SHARE)

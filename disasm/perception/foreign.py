@@ -11,14 +11,18 @@ segmenter. Each picture comes with its calibration, so `perceive` reads it as a 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
 from ..scene import Scene
+from .camera import Camera
 
-STYLES = ("flat", "cardboard", "labelled", "blurred", "jpeg", "low-res")
+STYLES = ("flat", "cardboard", "labelled", "shadowed", "blurred", "jpeg", "low-res", "perspective")
+CLUTTERED = ("labelled", "shadowed", "blurred", "jpeg", "low-res", "perspective")
+YAW_DEG, PITCH_DEG, DISTANCE_M = 10.0, -4.0, 3.0  # the perspective camera, aimed at the pile
 PX_PER_M = 400.0  # the drawing's scale; low-res divides it by 3
 MARGIN_M = 0.25  # wall around the pile; the floor shows below z = 0
 CARDBOARD = ((96, 140, 178), (84, 126, 166), (110, 150, 190), (74, 112, 150))  # BGR browns
@@ -33,6 +37,7 @@ class Drawn:
     style: str
     px_per_m: float
     origin: tuple[float, float]  # world (x, z) of the top-left corner
+    camera: Camera | None = None  # the perspective style's: read the picture through it
 
 
 def draw_picture(scene: Scene, style: str, seed: int = 0) -> Drawn:
@@ -47,15 +52,22 @@ def draw_picture(scene: Scene, style: str, seed: int = 0) -> Drawn:
     height = round((z_top + MARGIN_M) * PX_PER_M)
     ground_row = round(z_top * PX_PER_M)
     img = _background(style, width, height, ground_row, rng)
-    for k, b in enumerate(scene.blocks):
-        c0, c1 = round((b.x - x_left) * PX_PER_M), round((b.right - x_left) * PX_PER_M)
-        r0, r1 = round((z_top - b.top) * PX_PER_M), round((z_top - b.z) * PX_PER_M)
-        _face(img, style, (c0, r0, c1, r1), b.color, k, rng)
+    boxes = [(round((b.x - x_left) * PX_PER_M), round((z_top - b.top) * PX_PER_M),
+              round((b.right - x_left) * PX_PER_M), round((z_top - b.z) * PX_PER_M))
+             for b in scene.blocks]  # fmt: skip
+    if style == "shadowed":
+        _shadows(img, boxes, ground_row)
+    for box, b in zip(boxes, scene.blocks, strict=True):
+        _face(img, style, box, b.color, rng)
+    camera = None
+    if style == "perspective":
+        img, camera = _through_camera(img, scene, (x_left, z_top))
     img = _camera(img, style, rng)
     ppm = PX_PER_M / 3 if style == "low-res" else PX_PER_M
     if style == "low-res":
         img = cv2.resize(img, (width // 3, height // 3), interpolation=cv2.INTER_AREA)
-    return Drawn(np.ascontiguousarray(img[:, :, ::-1]), scene, style, ppm, (x_left, z_top))
+    rgb = np.ascontiguousarray(img[:, :, ::-1])
+    return Drawn(rgb, scene, style, ppm, (x_left, z_top), camera)
 
 
 def _background(style: str, width: int, height: int, ground_row: int,
@@ -68,7 +80,7 @@ def _background(style: str, width: int, height: int, ground_row: int,
     return img
 
 
-def _face(img: np.ndarray, style: str, box: tuple[int, int, int, int], color: str, k: int,
+def _face(img: np.ndarray, style: str, box: tuple[int, int, int, int], color: str,
           rng: np.random.Generator) -> None:  # fmt: skip
     c0, r0, c1, r1 = box
     if style == "flat":
@@ -83,7 +95,7 @@ def _face(img: np.ndarray, style: str, box: tuple[int, int, int, int], color: st
     face[:2] *= 0.85
     face[-2:] *= 0.75
     img[r0:r1, c0:c1] = np.clip(face, 0, 255).astype(np.uint8)
-    if style != "cardboard":
+    if style in CLUTTERED:
         _clutter(img, box, rng)
 
 
@@ -101,6 +113,55 @@ def _clutter(img: np.ndarray, box: tuple[int, int, int, int], rng: np.random.Gen
             cv2.line(img, (lx + 3, line), (lx + lw - 4, line), (40, 40, 40), 1)
         centre = (c0 + int(w * 0.78), r0 + int(h * 0.25))
         cv2.circle(img, centre, max(3, min(w, h) // 10), (60, 60, 150), -1)
+
+
+def _shadows(img: np.ndarray, boxes: list[tuple[int, int, int, int]], ground_row: int) -> None:
+    """Soft shadows the boxes cast on the wall behind them, down and to the right (a lamp up
+    on the left): under an overhang the wall is darker."""
+    dx, dy = round(0.04 * PX_PER_M), round(0.06 * PX_PER_M)
+    mask = np.zeros(img.shape[:2], np.float32)
+    for c0, r0, c1, r1 in boxes:
+        mask[r0 + dy : min(r1 + dy, ground_row), c0 + dx : c1 + dx] = 1.0
+    mask = cv2.GaussianBlur(mask, (0, 0), 0.015 * PX_PER_M)
+    img[:] = np.clip(img * (1.0 - 0.45 * mask[:, :, None]), 0, 255).astype(np.uint8)
+
+
+def _through_camera(img: np.ndarray, scene: Scene,
+                    origin: tuple[float, float]) -> tuple[np.ndarray, Camera]:  # fmt: skip
+    """The drawing as a pinhole camera sees it from DISTANCE_M, turned YAW_DEG about the
+    vertical and PITCH_DEG about the horizontal, aimed at the pile's middle."""
+    height, width = img.shape[:2]
+    x_left, z_top = origin
+    target = np.array(
+        [
+            (min(b.x for b in scene.blocks) + max(b.right for b in scene.blocks)) / 2,
+            -max(b.top for b in scene.blocks) / 2,
+            0.0,
+        ]
+    )  # object frame: Y down
+    yaw, pitch = math.radians(YAW_DEG), math.radians(PITCH_DEG)
+    turn = np.array([[math.cos(yaw), 0, -math.sin(yaw)], [0, 1, 0],
+                     [math.sin(yaw), 0, math.cos(yaw)]])  # fmt: skip
+    tilt = np.array([[1, 0, 0], [0, math.cos(pitch), -math.sin(pitch)],
+                     [0, math.sin(pitch), math.cos(pitch)]])  # fmt: skip
+    rotation = tilt @ turn  # object -> camera
+    centre = target - DISTANCE_M * rotation.T @ np.array([0.0, 0.0, 1.0])
+    tvec = -rotation @ centre
+    rvec = cv2.Rodrigues(rotation)[0].ravel()
+    f = PX_PER_M * DISTANCE_M
+    camera = Camera(f, f, (width - 1) / 2, (height - 1) / 2, _three(rvec), _three(tvec),
+                    size=(width, height))  # fmt: skip
+    drawing_from_plane = np.array([[PX_PER_M, 0, -x_left * PX_PER_M - 0.5],
+                                   [0, -PX_PER_M, z_top * PX_PER_M - 0.5], [0, 0, 1]])  # fmt: skip
+    to_drawing = drawing_from_plane @ np.linalg.inv(camera.plane_to_image())
+    seen = cv2.warpPerspective(img, to_drawing, (width, height),
+                               flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                               borderMode=cv2.BORDER_REPLICATE)  # fmt: skip
+    return np.asarray(seen), camera
+
+
+def _three(v: np.ndarray) -> tuple[float, float, float]:
+    return float(v[0]), float(v[1]), float(v[2])
 
 
 def _camera(img: np.ndarray, style: str, rng: np.random.Generator) -> np.ndarray:

@@ -29,10 +29,13 @@ import numpy as np
 from ..errors import InputError, Problem
 from ..scene import RANGES, Scene, scene_problems
 from . import faces
+from .camera import Camera, rectify
 from .blocks import Calibration, SceneSettings, SeenBlock, as_scene, by_position, see, snapped
 
 FILL_WARN = 0.9  # a segment filling less of its rectangle is no upright box (tilted, occluded)
 COARSE_PX_PER_M = 200  # below this, seams and clutter are a pixel or two (measured: issue 24)
+ALIGNED_PX = 1.5  # edges this close line up
+ALIKE_LEVELS = 12  # median colours this close (per channel) look alike
 UNSURE_PX = 2.0  # a corner this close to another block's edge may or may not rest on it
 FRAME_SHARE = 0.5  # a segment over this share of the frame is the background, not a box
 MAX_PIXELS = 50_000_000  # about 8200 x 6100: 150 MB of RGB, a few GB while it is segmented
@@ -135,6 +138,13 @@ def scene_from_picture(
     return scene_from_rgb(read_rgb(path), px_per_m, origin, settings, path)
 
 
+def scene_through_camera(path: Path, camera: Camera,
+                         settings: SceneSettings | None = None) -> Picture:  # fmt: skip
+    """The scene a picture by `camera` shows: rectified onto the front plane, then read."""
+    flat = rectify(read_rgb(path), camera, str(path))
+    return scene_from_rgb(flat.rgb, flat.px_per_m, flat.origin, settings, path)
+
+
 def scene_from_rgb(
     rgb: np.ndarray, px_per_m: float, origin: tuple[float, float] | None = None,
     settings: SceneSettings | None = None, path: Path = Path("picture"),
@@ -164,7 +174,8 @@ def scene_from_rgb(
     if problems:
         raise _not_a_pile(path, [p.message for p in problems])
     unsure = _unsure_contacts(seen, names, px_per_m, faces.seam_px(px_per_m))
-    warnings = (*_coarse(px_per_m), *_warnings(seen, names, edges), *unsure)
+    alike = _look_alike(seen, names, px_per_m)
+    warnings = (*_coarse(px_per_m), *_warnings(seen, names, edges), *unsure, *alike)
     return Picture(scene, cal, (width, height), warnings)
 
 
@@ -207,9 +218,36 @@ def _warnings(seen: list[SeenBlock], names: list[str], edges: dict[int, list[str
             out.append(f"{n} touches the picture's {' and '.join(edges[s.label])} edge: the frame "
                        "may cut it off, and its size is only what is visible")  # fmt: skip
         if s.fill < FILL_WARN:
-            out.append(f"{n} fills only {s.fill:.0%} of its rectangle: it may be tilted or "
-                       "partly hidden")  # fmt: skip
+            out.append(f"{n} matches its rectangle only {s.fill:.0%}: it may be tilted, partly "
+                       "hidden, or two boxes run together")  # fmt: skip
     return out
+
+
+def _look_alike(seen: list[SeenBlock], names: list[str], px_per_m: float) -> list[str]:
+    """Blocks that touch, line up edge for edge and have one colour: one box, which tape or
+    print across it cut in two, looks just like that."""
+    out = []
+    tol = ALIGNED_PX / px_per_m
+    for i, a in enumerate(seen):
+        for b, bn in zip(seen[i + 1 :], names[i + 1 :], strict=True):
+            stacked = _near(a.x, b.x, tol) and _near(a.right, b.right, tol) and (
+                _near(a.top, b.z, tol) or _near(b.top, a.z, tol))  # fmt: skip
+            beside = _near(a.z, b.z, tol) and _near(a.top, b.top, tol) and (
+                _near(a.right, b.x, tol) or _near(b.right, a.x, tol))  # fmt: skip
+            if (stacked or beside) and _same_colour(a.color, b.color):
+                out.append(f"{names[i]} and {bn} line up edge for edge and look alike: they may "
+                           "be one box that tape or print across it cut in two")  # fmt: skip
+    return out
+
+
+def _near(a: float, b: float, tol: float) -> bool:
+    return abs(a - b) <= tol
+
+
+def _same_colour(a: str, b: str) -> bool:
+    return all(
+        abs(int(a[i : i + 2], 16) - int(b[i : i + 2], 16)) <= ALIKE_LEVELS for i in (1, 3, 5)
+    )
 
 
 def _coarse(px_per_m: float) -> tuple[str, ...]:
