@@ -114,9 +114,9 @@ def _pieces(mask: np.ndarray, min_px: int) -> np.ndarray:
     off by its seam, a strip above the tape) are no faces, and growth gives them to one."""
     # a bridge a pixel or two wide (where two seams nearly meet at a corner) joins no faces;
     # in a coarse picture such a bridge is all there is of a face's corner
-    thinned = mask.astype(np.uint8)
+    thinned: np.ndarray = mask.astype(np.uint8)
     if min_px >= 2 * BRIDGE_PX:
-        thinned = cv2.erode(thinned, np.ones((BRIDGE_PX, BRIDGE_PX), np.uint8))
+        thinned = np.asarray(cv2.erode(thinned, np.ones((BRIDGE_PX, BRIDGE_PX), np.uint8)))
     _, labels = cv2.connectedComponents(thinned, connectivity=4)
     core = cv2.erode(thinned, np.ones((min_px, min_px), np.uint8)) > 0
     keep = np.unique(labels[core])

@@ -122,8 +122,8 @@ def _shadows(img: np.ndarray, boxes: list[tuple[int, int, int, int]], ground_row
     mask = np.zeros(img.shape[:2], np.float32)
     for c0, r0, c1, r1 in boxes:
         mask[r0 + dy : min(r1 + dy, ground_row), c0 + dx : c1 + dx] = 1.0
-    mask = cv2.GaussianBlur(mask, (0, 0), 0.015 * PX_PER_M)
-    img[:] = np.clip(img * (1.0 - 0.45 * mask[:, :, None]), 0, 255).astype(np.uint8)
+    soft = np.asarray(cv2.GaussianBlur(mask, (0, 0), 0.015 * PX_PER_M))
+    img[:] = np.clip(img * (1.0 - 0.45 * soft[:, :, None]), 0, 255).astype(np.uint8)
 
 
 def _through_camera(img: np.ndarray, scene: Scene,

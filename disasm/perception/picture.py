@@ -29,8 +29,8 @@ import numpy as np
 from ..errors import InputError, Problem
 from ..scene import RANGES, Scene, scene_problems
 from . import faces
-from .camera import Camera, rectify
 from .blocks import Calibration, SceneSettings, SeenBlock, as_scene, by_position, see, snapped
+from .camera import Camera, rectify
 
 FILL_WARN = 0.9  # a segment filling less of its rectangle is no upright box (tilted, occluded)
 COARSE_PX_PER_M = 200  # below this, seams and clutter are a pixel or two (measured: issue 24)

@@ -9,6 +9,7 @@ import yaml
 from typer.testing import CliRunner
 
 from disasm.cli import app
+from disasm.errors import SceneError
 from disasm.experiment.eyesight import read_back
 from disasm.experiment.families import FAMILIES, family_pile
 from disasm.perception.blocks import SeenBlock, snapped
@@ -16,7 +17,6 @@ from disasm.perception.camera import parse_camera, rectify
 from disasm.perception.faces import segment_picture
 from disasm.perception.foreign import STYLES, draw_picture
 from disasm.scene_file import load_scene
-from disasm.errors import SceneError
 
 from ..conftest import scene_of
 
@@ -104,8 +104,9 @@ def test_perceive_reads_a_picture_through_its_camera(tmp_path):
     cv2.imwrite(str(pic), drawn.rgb[:, :, ::-1])
     c = drawn.camera
     cam = tmp_path / "cam.yaml"
-    cam.write_text(yaml.safe_dump({"size": list(c.size), "fx": c.fx, "fy": c.fy, "cx": c.cx,
-                                   "cy": c.cy, "rvec": list(c.rvec), "tvec": list(c.tvec)}))  # fmt: skip
+    fields = {"size": list(c.size), "fx": c.fx, "fy": c.fy, "cx": c.cx, "cy": c.cy,
+              "rvec": list(c.rvec), "tvec": list(c.tvec)}  # fmt: skip
+    cam.write_text(yaml.safe_dump(fields))
     out = tmp_path / "seen.yaml"
     result = runner.invoke(app, ["perceive", str(pic), "--camera", str(cam), "--out", str(out)])
     assert result.exit_code == 0, result.output
