@@ -51,8 +51,8 @@ def read_back(drawn: Drawn) -> Reading:
     except DisasmError as exc:
         return Reading(truth.name, drawn.style, "refused", 0, len(truth.blocks), 0, None,
                        str(exc).splitlines()[0])  # fmt: skip
-    pairs = {t.name: max(seen.scene.blocks, key=lambda s: _iou(t, s)) for t in truth.blocks}
-    found = {t: s for t, s in pairs.items() if _iou(truth.block(t), s) >= FOUND_IOU}
+    pairs = {t.name: max(seen.scene.blocks, key=lambda s: iou(t, s)) for t in truth.blocks}
+    found = {t: s for t, s in pairs.items() if iou(truth.block(t), s) >= FOUND_IOU}
     matched = {s.name for s in found.values()}
     extra = sum(s.name not in matched for s in seen.scene.blocks)
     edges = [_edge_m(truth.block(t), s) * ppm for t, s in found.items()]
@@ -65,7 +65,7 @@ def read_back(drawn: Drawn) -> Reading:
                    round(max(edges), 2) if edges else None, why)  # fmt: skip
 
 
-def _iou(a: Block, b: Block) -> float:
+def iou(a: Block, b: Block) -> float:
     w = min(a.right, b.right) - max(a.x, b.x)
     h = min(a.top, b.top) - max(a.z, b.z)
     inter = max(w, 0.0) * max(h, 0.0)
