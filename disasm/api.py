@@ -295,6 +295,7 @@ def unload_benchmark(
     scenes: Sequence[Scene], analyzers: str | Sequence[str] = ("qs", "qs+", "lp", "none"),
     mode: str = "vanish", *, workers: int | None = None, max_calls: int = 20_000,
     out_dir: Path | None = None, command: str = "", on_done: Callable[[Any], None] | None = None,
+    params: SimParams | None = None,
 ) -> list[Any]:  # fmt: skip
     """Unload every scene with every analyzer (closed loop, no nudges) and count how it went.
 
@@ -313,11 +314,11 @@ def unload_benchmark(
         [a.strip() for a in analyzers.split(",")] if isinstance(analyzers, str) else list(analyzers)
     )
     get_analyzers(names, "analyzer")
-    check_resolvable(scenes, DEFAULT)
+    check_resolvable(scenes, params or DEFAULT)
     with _claimed(out_dir, UNLOAD_BENCHMARK_FILES, command, scenes, None, "unload benchmark"):
         return run(scenes, names, mode, workers=workers or default_workers(),
                    max_calls=max_calls, out_dir=out_dir, command=command,
-                   on_done=on_done)  # fmt: skip
+                   on_done=on_done, params=params or DEFAULT)  # fmt: skip
 
 
 def benchmark(

@@ -63,6 +63,7 @@ def evaluate(
     ] = 0,
     moved_cm: o.MovedCmOpt = None,
     moved_deg: o.MovedDegOpt = None,
+    look: o.LookOpt = "default",
     images: Annotated[
         bool, typer.Option(help="Put front-camera frames into each run's log (about 2x slower).")
     ] = False,
@@ -72,15 +73,16 @@ def evaluate(
     analyzer or several) against simulation for every block, PD's sequences executed,
     classification matrices and a report beside the paper's results."""
     from .. import api
-    from ..sim.params import DEFAULT
+    from ..sim.params import DEFAULT, with_look
     from ..sim.runner import with_thresholds
 
     api.check_mode(mode)
     folder = out or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}_evaluate"
+    params = with_look(with_thresholds(DEFAULT, moved_cm, moved_deg), look)
     with _bars(mode, cluster, workers) as hooks:
         evaluation = api.evaluate(
             scenes, analyzers=analyzer, mode=mode, geometry=geometry, out_dir=folder,
-            workers=workers, seed=seed, params=with_thresholds(DEFAULT, moved_cm, moved_deg),
+            workers=workers, seed=seed, params=params,
             images=images, pd_budget=pd_budget, planner=planner, cluster=cluster,
             command="disasm evaluate " + " ".join(sys.argv[2:]), hooks=hooks,
         )  # fmt: skip

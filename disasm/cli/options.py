@@ -173,6 +173,22 @@ ModeOpt = Annotated[
     typer.Option(help="arm: the arm pulls each block out; vanish: it leaves the world at once.",
                  autocompletion=_completing(*MODES)),
 ]  # fmt: skip
+LOOKS = ("default", "cardboard")  # sim.params.LOOKS, without importing the simulation here
+
+
+def _look(value: str) -> str:
+    if value not in LOOKS:
+        raise typer.BadParameter(f"unknown look {value!r}; use one of {', '.join(LOOKS)}")
+    return value
+
+
+LookOpt = Annotated[
+    str,
+    typer.Option(help="How the world looks to its cameras: default (each block in its colour on "
+                 "black) or cardboard (one textured brown with tape and labels, before a grey "
+                 "wall, under a lamp; read as anyone's picture).", callback=_look,
+                 autocompletion=_completing(*LOOKS)),
+]  # fmt: skip
 MovedCmOpt = Annotated[
     float | None,
     typer.Option(help="A block moved if displaced more than this (default 1 cm; 0.01-100).",

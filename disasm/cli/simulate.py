@@ -45,6 +45,7 @@ def simulate(
     ] = 0.0,
     moved_cm: o.MovedCmOpt = None,
     moved_deg: o.MovedDegOpt = None,
+    look: o.LookOpt = "default",
     log: Annotated[
         bool, typer.Option(help="Write run.mcap (Foxglove); --no-log is faster.")
     ] = True,
@@ -59,12 +60,13 @@ def simulate(
     blocks = o.sequence(block, sequence)
     check_block_names(spec, "--sequence" if sequence else "--block", blocks)
     api.check_mode(mode)
-    from ..sim.params import DEFAULT
+    from ..sim.params import DEFAULT, with_look
     from ..sim.runner import default_out_dir, with_thresholds
 
     result = api.simulate(
         spec, blocks, mode, out_dir=out or default_out_dir(spec),
-        params=with_thresholds(DEFAULT, moved_cm, moved_deg), keep_going=keep_going,
+        params=with_look(with_thresholds(DEFAULT, moved_cm, moved_deg), look),
+        keep_going=keep_going,
         pull_friction=pull_friction, log=log, images=images, seed=seed,
         command="disasm simulate " + " ".join(sys.argv[2:]), progress=say,
     )  # fmt: skip

@@ -91,6 +91,7 @@ def unload(
     log: Annotated[
         bool, typer.Option(help="Write episode.mcap (Foxglove); --no-log is faster.")
     ] = True,
+    look: o.LookOpt = "default",
 ) -> None:
     """Take a pile apart from the camera: look, decide, pull, let it settle, look again (exit
     code 1 unless the goal was met with nothing unexpected moving)."""
@@ -101,16 +102,18 @@ def unload(
         if target or nudge:
             why = "a benchmark (several scenes or analyzers) unloads every pile whole, undisturbed"
             raise InputError([Problem("--target/--nudge", "", why)])
-        benchmark(specs, analyzer, mode, out, as_json, workers, max_calls)
+        benchmark(specs, analyzer, mode, out, as_json, workers, max_calls, look)
         return
     episode(specs[0], target, analyzer, planner, mode, max_pulls, accept_risk, nudge, density,
-            out, as_json, max_calls, log)  # fmt: skip
+            out, as_json, max_calls, log, look)  # fmt: skip
 
 
 def episode(spec: Scene, target: str | None, analyzer: str, planner: str, mode: str,
             max_pulls: int | None, accept_risk: bool, nudge: list[str] | None, density: float,
-            out: Path | None, as_json: bool, max_calls: int, log: bool) -> None:  # fmt: skip
+            out: Path | None, as_json: bool, max_calls: int, log: bool,
+            look: str = "default") -> None:  # fmt: skip
     from .. import api
+    from ..sim.params import DEFAULT, with_look
     from ..sim.runner import default_out_dir
 
     folder = out or default_out_dir(spec).with_name(default_out_dir(spec).name + "_unload")
@@ -118,6 +121,7 @@ def episode(spec: Scene, target: str | None, analyzer: str, planner: str, mode: 
         spec, target, analyzer, planner, mode, max_pulls=max_pulls, max_calls=max_calls,
         accept_risk=accept_risk, nudges=[nudge_of(n) for n in nudge or ()], density=density,
         out_dir=folder, log=log, command="disasm unload " + " ".join(sys.argv[2:]), progress=say,
+        params=with_look(DEFAULT, look),
     )  # fmt: skip
     typer.echo(json.dumps(result.to_json()) if as_json else "\n".join(lines(result, folder)))
     if not result.clean:
@@ -125,15 +129,17 @@ def episode(spec: Scene, target: str | None, analyzer: str, planner: str, mode: 
 
 
 def benchmark(specs: list[Scene], analyzers: str, mode: str, out: Path | None, as_json: bool,
-              workers: int | None, max_calls: int) -> None:  # fmt: skip
+              workers: int | None, max_calls: int, look: str = "default") -> None:  # fmt: skip
     from .. import api
     from ..experiment.unloading import table
+    from ..sim.params import DEFAULT, with_look
 
     names = [a.strip() for a in analyzers.split(",")]
     with LateBar(len(specs) * len(names), "unloading") as bar:
         rows = api.unload_benchmark(
             specs, names, mode, workers=workers, max_calls=max_calls, out_dir=out,
             command="disasm unload " + " ".join(sys.argv[2:]), on_done=lambda _: bar.update(1),
+            params=with_look(DEFAULT, look),
         )  # fmt: skip
     if as_json:
         typer.echo(json.dumps({"schema_version": SCHEMA_VERSION, "mode": mode,

@@ -21,6 +21,7 @@ from ..atomic import write_text
 from ..outputs import make_folder
 from ..provenance import SCHEMA_VERSION, manifest
 from ..scene import Scene
+from ..sim.params import DEFAULT, SimParams
 from .parallel import parallel_map
 
 UNLOAD_BENCHMARK_FILES = ("summary.json", "table.md", "manifest.json", "episodes")
@@ -40,23 +41,27 @@ class Row:
     failed: tuple[str, ...] = ()  # "scene: block: why" for each pull the arm could not make
 
 
-def episode_of(job: tuple[Scene, str], mode: str, max_calls: int) -> dict[str, Any]:
+def episode_of(job: tuple[Scene, str], mode: str, max_calls: int,
+               params: SimParams = DEFAULT) -> dict[str, Any]:  # fmt: skip
     """One episode, as its JSON (a worker's task: module level, so it pickles)."""
     from ..api import unload
 
     scene, analyzer = job
-    return unload(scene, analyzer=analyzer, mode=mode, max_calls=max_calls, log=False).to_json()
+    return unload(scene, analyzer=analyzer, mode=mode, max_calls=max_calls, log=False,
+                  params=params).to_json()  # fmt: skip
 
 
 def unload_benchmark(
     scenes: Sequence[Scene], analyzers: Sequence[str], mode: str = "vanish", *,
     workers: int = 1, max_calls: int = 20_000, out_dir: Path | None = None,
     command: str = "", on_done: Callable[[Any], None] | None = None,
+    params: SimParams = DEFAULT,
 ) -> list[Row]:  # fmt: skip
     """Unload every scene with every analyzer; the table's rows, in the analyzers' order."""
     jobs = [(s, a) for s in scenes for a in analyzers]
     start = time.perf_counter()
-    docs = parallel_map(partial(episode_of, mode=mode, max_calls=max_calls), jobs, workers,
+    task = partial(episode_of, mode=mode, max_calls=max_calls, params=params)
+    docs = parallel_map(task, jobs, workers,
                         on_done=on_done, weight=lambda j: len(j[0].blocks))  # fmt: skip
     rows = [_row(a, [d for (_, b), d in zip(jobs, docs, strict=True) if b == a])
             for a in analyzers]  # fmt: skip

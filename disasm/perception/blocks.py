@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..bitmap import GROUND_LABEL, LabelBitmap
-from ..relations import Relations, relations_from_bitmap
+from ..relations import Relations, relations_from_bitmap, relations_of
 from ..scene import (
     DEFAULT_DENSITY,
     DEFAULT_DEPTH_M,
@@ -27,6 +27,7 @@ from ..scene import (
     Block,
     Scene,
 )  # fmt: skip
+from .faces import seam_px as seam_px_of_picture
 from .faces import segment_picture
 from .segment import inset_px, seam_px, segment
 
@@ -77,6 +78,14 @@ def see(rgb: np.ndarray, cal: Calibration) -> tuple[np.ndarray, list[SeenBlock]]
     as a block."""
     segments = segment_picture(rgb, cal.px_per_m)
     return segments, read_blocks(segments, rgb, cal)
+
+
+def see_world(rgb: np.ndarray, cal: Calibration,
+              look: str = "default") -> tuple[np.ndarray, list[SeenBlock]]:  # fmt: skip
+    """What a MuJoCo camera shows, read by the segmenter its look needs: the default look's
+    inset faces on black by `see_render`, the cardboard look (a wall, one brown, seams of
+    their own) like anyone's picture, by `see`."""
+    return see_render(rgb, cal) if look == "default" else see(rgb, cal)
 
 
 def see_render(rgb: np.ndarray, cal: Calibration) -> tuple[np.ndarray, list[SeenBlock]]:
@@ -231,3 +240,23 @@ def relations_of_segments(
     below[below == 0] = GROUND_LABEL
     bitmap = LabelBitmap(labels, tuple(order), ppm, cal.x_left, cal.z_top - len(labels) / ppm)
     return relations_from_bitmap(bitmap, {n: masses[n] for n in order}, tolerance_px, friction)
+
+
+def relations_of_look(
+    look: str, segments: np.ndarray, seen: Sequence[SeenBlock], names: dict[int, str],
+    order: Sequence[str], cal: Calibration, masses: dict[str, float], tolerance_px: int,
+    friction: float,
+) -> Relations:  # fmt: skip
+    """The relations the analyzers read from a MuJoCo camera in `look`: from the segments' own
+    pixels in the default look (its segmenter already made touching faces touch), from the
+    rectangles after the box prior (`snapped`) in a look read as anyone's picture, whose seams
+    are split by growth, not drawn to the pixel."""
+    if look == "default" or not seen:  # (nothing seen: no rectangles to rasterise)
+        return relations_of_segments(segments, names, order, cal, masses, tolerance_px, friction)
+    ppm = cal.px_per_m
+    boxes = {names[s.label]: s for s in snapped(seen, ppm, seam_px_of_picture(ppm))
+             if s.label in names}  # fmt: skip
+    blocks = tuple(Block(n, boxes[n].x, boxes[n].z, boxes[n].w, boxes[n].h, masses[n],
+                         boxes[n].color) for n in order if n in boxes)  # fmt: skip
+    scene = Scene("seen", blocks, px_per_m=ppm, tolerance_px=tolerance_px, friction=friction)
+    return relations_of(scene)

@@ -13,7 +13,7 @@ from ..relations import Relations
 from ..scene import Scene
 from ..sim.camera import render_front
 from ..sim.params import DEFAULT, SimParams
-from .blocks import Calibration, relations_of_segments, see_render
+from .blocks import Calibration, relations_of_look, see_world
 from .track import track
 
 
@@ -25,7 +25,7 @@ def relations_seen(scene: Scene, params: SimParams = DEFAULT) -> Relations:
     image = render_front(scene, params)
     v = image.view
     cal = Calibration(v.px_per_m, v.x_left, v.z_top)
-    segments, seen = see_render(image.rgb, cal)
+    segments, seen = see_world(image.rgb, cal, params.look)
     tracked = track({b.name: b for b in scene.blocks}, seen)
     if tracked.missing or tracked.new:
         raise InputError([Problem(
@@ -35,5 +35,5 @@ def relations_seen(scene: Scene, params: SimParams = DEFAULT) -> Relations:
             f"segments); reason on the geometry instead, or see disasm perceive {scene.name}",
         )])  # fmt: skip
     masses = {b.name: b.mass for b in scene.blocks}
-    return relations_of_segments(segments, tracked.names, scene.names, cal, masses,
-                                 scene.tolerance_px, scene.friction)  # fmt: skip
+    return relations_of_look(params.look, segments, seen, tracked.names, scene.names, cal,
+                             masses, scene.tolerance_px, scene.friction)  # fmt: skip

@@ -35,6 +35,10 @@ PX_PER_M_STEP = 100  # the front camera's scale is a whole multiple of this (1 c
 CAMERA_DISTANCE_M = 6.0  # the orthographic front camera stands this far in front of the pile
 FLOOR_HALF_SIZE_M = 6.0
 ARM_PARK_M = (0.6, 1.2)  # the arm waits this far left of the front view and in front of the pile
+CARDBOARD_RGB = "0.69 0.54 0.37"  # every carton one brown (the cardboard look)
+SEAM_RGBA = "0.25 0.18 0.11 1"  # a carton's edges, seen through the face's inset
+TAPE_RGBA = "0.80 0.66 0.47 1"
+WALL_GAP_M = 0.3  # the wall stands this far behind the pile
 START_KEY = "start"  # the keyframe that holds a run's start state (scene.xml opens in it)
 
 
@@ -122,15 +126,24 @@ def build_tree(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> E
         solref=_f(params.solref_s, 1.0), solimp=_f(*params.solimp),
     )  # fmt: skip
     asset = ET.SubElement(root, "asset")
-    ET.SubElement(asset, "texture", name="grid", type="2d", builtin="checker", width="512",
-                  height="512", rgb1="0.82 0.82 0.80", rgb2="0.74 0.74 0.72")  # fmt: skip
-    ET.SubElement(asset, "material", name="floor", texture="grid", texrepeat="8 8")
     world = ET.SubElement(root, "worldbody")
-    ET.SubElement(world, "light", name="sun", pos="0 -3 4", dir="0 0.6 -0.8", directional="true",
-                  diffuse="0.4 0.4 0.4", specular="0.05 0.05 0.05", castshadow="true")  # fmt: skip
+    if params.look == "cardboard":
+        _cardboard_world(asset, world, scene, params)
+    else:
+        ET.SubElement(asset, "texture", name="grid", type="2d", builtin="checker", width="512",
+                      height="512", rgb1="0.82 0.82 0.80", rgb2="0.74 0.74 0.72")  # fmt: skip
+        ET.SubElement(asset, "material", name="floor", texture="grid", texrepeat="8 8")
+        ET.SubElement(world, "light", name="sun", pos="0 -3 4", dir="0 0.6 -0.8",
+                      directional="true", diffuse="0.4 0.4 0.4", specular="0.05 0.05 0.05",
+                      castshadow="true")  # fmt: skip
     ET.SubElement(world, "geom", name="floor", type="plane", material="floor",
                   size=_f(FLOOR_HALF_SIZE_M, FLOOR_HALF_SIZE_M, 0.1))  # fmt: skip
     _cameras(world, scene, params)
+    if params.look == "cardboard":
+        _cartons(world, scene)
+        if arm:
+            _add_arm(root, scene, arm_park_position(scene, params))
+        return root
     inset = SEAM_M / 2
     for b in scene.blocks:
         body = ET.SubElement(
@@ -148,6 +161,57 @@ def build_tree(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> E
     if arm:
         _add_arm(root, scene, arm_park_position(scene, params))
     return root
+
+
+def _cardboard_world(asset: ET.Element, world: ET.Element, scene: Scene,
+                     params: SimParams) -> None:  # fmt: skip
+    """A truck's wall of cartons: a grey wall behind the pile, a grey floor, a lamp up on the
+    left in front of the pile (no sun), one textured brown for every carton."""
+    ET.SubElement(asset, "texture", name="paper", type="2d", builtin="flat", width="256",
+                  height="256", rgb1=CARDBOARD_RGB, mark="random", random="0.25",
+                  markrgb="0.55 0.42 0.28")  # fmt: skip
+    ET.SubElement(asset, "material", name="carton", texture="paper", texrepeat="6 6",
+                  specular="0.05")  # fmt: skip
+    ET.SubElement(asset, "material", name="floor", rgba="0.42 0.43 0.44 1")
+    view = front_view(scene, params)
+    cx, cz = view.centre()
+    w, h = view.extent_m
+    ET.SubElement(world, "geom", name="wall", type="box", contype="0", conaffinity="0",
+                  pos=_f(cx, scene.depth / 2 + WALL_GAP_M, cz + h),
+                  size=_f(2 * w, 0.01, 2 * h), rgba="0.6 0.6 0.59 1")  # fmt: skip
+    ET.SubElement(world, "light", name="lamp", pos=_f(cx - 1.5, -4.0, cz + 2.5),
+                  dir=_f(1.5, 4.0, -2.5), diffuse="0.55 0.55 0.53", specular="0.05 0.05 0.05",
+                  attenuation="1 0 0", castshadow="false")  # fmt: skip
+
+
+def _cartons(world: ET.Element, scene: Scene) -> None:
+    """Each block as a carton: its simulated box hidden as always, and for cameras a textured
+    face a hair inside its edges over a dark backing (its seams), a strip of tape across the
+    top and a white label, all massless and colliding with nothing."""
+    inset, front = SEAM_M / 2, -scene.depth / 2
+    for k, b in enumerate(scene.blocks):
+        body = ET.SubElement(
+            world, "body", name=block_body(b.name), pos=_f(b.cx, 0.0, b.z + b.h / 2)
+        )
+        ET.SubElement(body, "freejoint", name=block_body(b.name))
+        ET.SubElement(body, "geom", name=block_body(b.name), type="box",
+                      size=_f(b.w / 2, scene.depth / 2, b.h / 2), mass=_f(b.mass),
+                      rgba=_rgba(b.color), group=str(COLLISION_GROUP))  # fmt: skip
+        visual = {"type": "box", "mass": "0", "contype": "0", "conaffinity": "0"}
+        ET.SubElement(body, "geom", visual, name=VISUAL_PREFIX + b.name, material="carton",
+                      size=_f(b.w / 2 - inset, scene.depth / 2, b.h / 2 - inset))  # fmt: skip
+        backing = _f(b.w / 2, scene.depth / 2 - 0.001, b.h / 2)  # just behind the face
+        ET.SubElement(body, "geom", visual, name=f"seam/{b.name}", rgba=SEAM_RGBA,
+                      pos=_f(0, 0.001, 0), size=backing)  # fmt: skip
+        tape = max(b.h / 8, 0.01)
+        ET.SubElement(body, "geom", visual, name=f"tape/{b.name}", rgba=TAPE_RGBA,
+                      pos=_f(0, front - 0.0005, b.h / 2 - b.h / 10 - tape / 2),
+                      size=_f(b.w / 2 - 0.01, 0.0005, tape / 2))  # fmt: skip
+        if b.w > 0.1 and b.h > 0.1:
+            lx = (0.1 + 0.4 * ((k * 37) % 10) / 10) * b.w - b.w / 2
+            ET.SubElement(body, "geom", visual, name=f"label/{b.name}", rgba="0.93 0.93 0.94 1",
+                          pos=_f(lx + 0.18 * b.w, front - 0.0005, -0.05 * b.h),
+                          size=_f(0.18 * b.w, 0.0005, 0.15 * b.h))  # fmt: skip
 
 
 def arm_tree() -> ET.Element:

@@ -40,12 +40,26 @@ class SimParams:
     image_width_px: int = 1280
     image_height_px: int = 960
     camera_margin_m: float = 0.15  # empty border around the pile in the front view
+    # how the world looks to cameras: "default" (each block in its colour on black, the look
+    # every published number was measured in) or "cardboard" (issue 24: one brown, textured,
+    # with tape and a label, in front of a grey wall, lit by a lamp)
+    look: str = "default"
 
     def manifest(self) -> dict[str, object]:
         return asdict(self)
 
 
 DEFAULT = SimParams()
+
+
+LOOKS = ("default", "cardboard")
+
+
+def with_look(params: SimParams, look: str) -> SimParams:
+    if look not in LOOKS:
+        raise InputError([Problem("look", "", f"unknown look {look!r}; use one of "
+                                  f"{', '.join(LOOKS)}")])  # fmt: skip
+    return replace(params, look=look)
 
 
 def with_camera(params: SimParams, width_px: int, height_px: int) -> SimParams:

@@ -18,7 +18,7 @@ import cv2
 import mujoco
 import numpy as np
 
-from ..perception.blocks import Calibration, SeenBlock, relations_of_segments, see_render
+from ..perception.blocks import Calibration, SeenBlock, relations_of_look, see_world
 from ..perception.segment import BACKGROUND_V, seam_px
 from ..perception.track import Box, track
 from ..relations import Relations
@@ -72,7 +72,7 @@ class Eye:
         r0, r1, c0, c1 = self._crop(rgb)
         v = self.view
         window = Calibration(v.px_per_m, v.x_left + c0 / v.px_per_m, v.z_top - r0 / v.px_per_m)
-        segments, seen = see_render(rgb[r0:r1, c0:c1], window)
+        segments, seen = see_world(rgb[r0:r1, c0:c1], window, self.world.params.look)
         tracked = track(previous, seen)
         names = dict(tracked.names)
         new = []
@@ -82,12 +82,15 @@ class Eye:
             new.append(names[s.label])
             self.masses[names[s.label]] = self.density * s.w * s.h * self.depth
         blocks = {names[s.label]: s for s in seen}
-        relations = self._relations(segments, names, window)
+        relations = self._relations(segments, seen, names, window)
         return Look(rgb, blocks, tracked.missing, tuple(new), relations)
 
     def _crop(self, rgb: np.ndarray) -> tuple[int, int, int, int]:
         """Rows and columns of what is not background, with a margin and the ground below:
-        segmenting the black around the pile is most of the work otherwise."""
+        segmenting the black around the pile is most of the work otherwise. A look with a wall
+        is read whole: its segmenter learns the background from the frame's border."""
+        if self.world.params.look != "default":
+            return 0, rgb.shape[0], 0, rgb.shape[1]
         bright = cv2.max(cv2.max(rgb[:, :, 0], rgb[:, :, 1]), rgb[:, :, 2]) > BACKGROUND_V
         x, y, w, h = cv2.boundingRect(bright.astype(np.uint8))
         m, rows, cols = self.margin_px, bright.shape[0], bright.shape[1]
@@ -98,13 +101,13 @@ class Eye:
         """The first image row below z = 0."""
         return math.floor(self.view.z_top * self.view.px_per_m + 0.5)
 
-    def _relations(self, segments: np.ndarray, names: dict[int, str], window: Calibration
-                   ) -> Relations:  # fmt: skip
+    def _relations(self, segments: np.ndarray, seen: list[SeenBlock], names: dict[int, str],
+                   window: Calibration) -> Relations:  # fmt: skip
         scene: Scene = self.world.scene
         order = [n for n in scene.names if n in names.values()]
         order += sorted(n for n in names.values() if n not in scene.names)
-        return relations_of_segments(segments, names, order, window, self.masses,
-                                     scene.tolerance_px, scene.friction)  # fmt: skip
+        return relations_of_look(self.world.params.look, segments, seen, names, order, window,
+                                 self.masses, scene.tolerance_px, scene.friction)  # fmt: skip
 
 
 def changes(before: Look, after: Look, pulled: str, moved_m: float) -> list[tuple[str, str]]:
