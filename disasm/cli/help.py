@@ -47,7 +47,7 @@ METAVARS = {
     "max_seconds": "SECONDS", "moved_cm": "CM", "moved_deg": "DEGREES", "style": "STYLE",
     "resolution": "WxH", "blocks": "N..M", "density": "KG/M3", "cluster": "ADDRESS",
     "px_per_m": "PX", "pull_friction": "MU", "origin": "X,Z", "nudge": "B:DX[@K]",
-    "noise": "SIGMA", "blur": "PIXELS", "depth": "METRES",
+    "noise": "SIGMA", "blur": "PIXELS", "depth": "METRES", "camera_file": "CAMERA.yaml",
 }  # fmt: skip
 
 
