@@ -32,6 +32,7 @@ MIN_BG_SHARE = 0.15  # a border colour on less of the border than this may be a 
 SEAM_M = 0.012  # the widest dark line that is still a seam between two boxes
 LINE_M = 0.03  # a seam runs straight at least this far
 MIN_FACE_M = 0.03  # pieces smaller than this square are clutter or noise, not faces
+DARK_SHARE = 0.5  # darker than this share of the foreground's median lightness: no face
 SPLIT_SHARE = 0.6  # a seam through this share of a face's line splits the face there
 BRIDGE_PX = 3  # a neck this narrow between two pieces of face joins nothing
 CONTAINED_SHARE = 0.8  # a piece with this share of its rectangle in another's is part of it
@@ -49,6 +50,11 @@ def segment_picture(rgb: np.ndarray, px_per_m: float) -> np.ndarray:
     seamed = fg.any() and valleys[fg].mean() > SEAMED_SHARE
     boundary = valleys if seamed else colour_steps(lab)
     face_px = max(3, round(MIN_FACE_M * px_per_m / 2))
+    # what is far darker than the faces and wider than a seam is no face: the side of a box
+    # seen at an angle, a gap deep in shadow
+    if fg.any():
+        lightness = lab[:, :, 0]
+        fg = fg & ~((lightness < DARK_SHARE * float(np.median(lightness[fg]))) & ~valleys)
     faces = _merge_clutter(_grow_into(_pieces(fg & ~boundary, face_px), fg), fg)
     faces = _merge_contained(faces)
     return _split_along(faces, rows, cols, 2 * face_px) if seamed else faces

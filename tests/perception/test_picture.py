@@ -120,7 +120,7 @@ def test_perceive_writes_a_scene_file_every_command_reads(tmp_path):
         (("--px-per-m", "500", "--origin", "1"),
          "--origin: expected X,Z in metres (each -1000 to 1000), such as 0,1.2; got '1'"),
         (("--px-per-m", "500", "--origin", "0,-5"),
-         "--origin: it puts b1's bottom at z = -6.616 m, below the ground"),
+         "--origin: it puts b1's bottom at z = -6.614 m, below the ground"),
     ],
 )  # fmt: skip
 def test_bad_picture_options_get_one_clear_line(tmp_path, args, message):
