@@ -14,6 +14,8 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from ..errors import DisasmError
 from ..perception.blocks import SceneSettings
 from ..perception.foreign import STYLES, Drawn, draw_picture
@@ -37,16 +39,12 @@ class Reading:
 
 def read_back(drawn: Drawn) -> Reading:
     """Read one drawn picture as `perceive` would, and score it against its truth."""
-    from ..perception.camera import rectify
     from ..perception.picture import scene_from_rgb
 
     truth = drawn.truth
     settings = SceneSettings(name=truth.name, depth=truth.depth)
-    rgb, ppm, origin = drawn.rgb, drawn.px_per_m, drawn.origin
     try:
-        if drawn.camera is not None:  # as perceive IMAGE --camera reads it
-            flat = rectify(rgb, drawn.camera)
-            rgb, ppm, origin = flat.rgb, flat.px_per_m, flat.origin
+        rgb, ppm, origin = as_given(drawn)
         seen = scene_from_rgb(rgb, ppm, origin, settings)
     except DisasmError as exc:
         return Reading(truth.name, drawn.style, "refused", 0, len(truth.blocks), 0, None,
@@ -63,6 +61,17 @@ def read_back(drawn: Drawn) -> Reading:
     why = seen.warnings[0] if seen.warnings else ""
     return Reading(truth.name, drawn.style, outcome, len(found), len(truth.blocks), extra,
                    round(max(edges), 2) if edges else None, why)  # fmt: skip
+
+
+def as_given(drawn: Drawn) -> tuple[np.ndarray, float, tuple[float, float]]:
+    """The picture as `perceive` would have it, with its scale and origin: a perspective one
+    rectified through its camera (as `--camera` does), any other as drawn."""
+    if drawn.camera is None:
+        return drawn.rgb, drawn.px_per_m, drawn.origin
+    from ..perception.camera import rectify
+
+    flat = rectify(drawn.rgb, drawn.camera)
+    return flat.rgb, flat.px_per_m, flat.origin
 
 
 def iou(a: Block, b: Block) -> float:

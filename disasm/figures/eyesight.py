@@ -29,16 +29,11 @@ def style_sheet(scene: Scene, styles: tuple[str, ...], path: Path) -> None:
 
 
 def _panel(scene: Scene, style: str) -> np.ndarray:
-    from ..experiment.eyesight import FOUND_IOU, iou
-    from ..perception.camera import rectify
+    from ..experiment.eyesight import FOUND_IOU, as_given, iou
     from ..perception.foreign import draw_picture
     from ..perception.picture import scene_from_rgb
 
-    drawn = draw_picture(scene, style)
-    rgb, ppm, (x_left, z_top) = drawn.rgb, drawn.px_per_m, drawn.origin
-    if drawn.camera is not None:
-        flat = rectify(rgb, drawn.camera)
-        rgb, ppm, (x_left, z_top) = flat.rgb, flat.px_per_m, flat.origin
+    rgb, ppm, (x_left, z_top) = as_given(draw_picture(scene, style))
     img = np.ascontiguousarray(rgb[:, :, ::-1])
     try:
         seen = scene_from_rgb(rgb, ppm, (x_left, z_top)).scene.blocks

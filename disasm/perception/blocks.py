@@ -175,9 +175,9 @@ def _levels(blocks: Sequence[SeenBlock], root: Callable[[tuple[str, int]], tuple
 
 def _side_by_side(blocks: list[SeenBlock], tol: float) -> list[SeenBlock]:
     out = list(blocks)
-    for i, a in enumerate(out):
-        for j, b in enumerate(out):
-            a = out[i]
+    for i in range(len(out)):
+        for j in range(len(out)):
+            a, b = out[i], out[j]
             rows = min(a.top, b.top) - max(a.z, b.z)
             if i == j or rows <= a.right - b.x or not (a.x < b.x < a.right <= b.x + tol):
                 continue

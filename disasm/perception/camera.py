@@ -22,6 +22,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import yaml
 
 from ..errors import InputError, Problem, SceneError
 from ..scene_file import YamlReader, compose_yaml
@@ -115,13 +116,10 @@ def parse_camera(text: str, source: str) -> Camera:
     )  # fmt: skip
 
 
-def _numbers(reader: YamlReader, node: object, path: str, least: int, most: int,
+def _numbers(reader: YamlReader, node: yaml.Node | None, path: str, least: int, most: int,
              limits: tuple[float, float, str]) -> list[float] | None:  # fmt: skip
-    import yaml
-
     if node is None:
         return None
-    assert isinstance(node, yaml.Node)
     count = f"{least}" if least == most else f"{least} or {most}"
     if not isinstance(node, yaml.SequenceNode) or not least <= len(node.value) <= most:
         reader.add(node, path, f"expected a list of {count} numbers, such as [0, 0, 1]")

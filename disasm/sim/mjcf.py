@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..scene import Scene
+from ..scene import Block, Scene
 from .params import DEFAULT, SimParams
 
 if TYPE_CHECKING:
@@ -141,23 +141,8 @@ def build_tree(scene: Scene, params: SimParams = DEFAULT, arm: bool = True) -> E
     _cameras(world, scene, params)
     if params.look == "cardboard":
         _cartons(world, scene)
-        if arm:
-            _add_arm(root, scene, arm_park_position(scene, params))
-        return root
-    inset = SEAM_M / 2
-    for b in scene.blocks:
-        body = ET.SubElement(
-            world, "body", name=block_body(b.name), pos=_f(b.cx, 0.0, b.z + b.h / 2)
-        )
-        ET.SubElement(body, "freejoint", name=block_body(b.name))
-        # first geom: the block as simulated; second: what a camera sees, inset so that blocks
-        # that touch show a seam (massless, colliding with nothing)
-        ET.SubElement(body, "geom", name=block_body(b.name), type="box",
-                      size=_f(b.w / 2, scene.depth / 2, b.h / 2), mass=_f(b.mass),
-                      rgba=_rgba(b.color), group=str(COLLISION_GROUP))  # fmt: skip
-        ET.SubElement(body, "geom", name=VISUAL_PREFIX + b.name, type="box",
-                      size=_f(b.w / 2 - inset, scene.depth / 2, b.h / 2 - inset), mass="0",
-                      contype="0", conaffinity="0", rgba=_rgba(b.color))  # fmt: skip
+    else:
+        _coloured(world, scene)
     if arm:
         _add_arm(root, scene, arm_park_position(scene, params))
     return root
@@ -184,20 +169,38 @@ def _cardboard_world(asset: ET.Element, world: ET.Element, scene: Scene,
                   attenuation="1 0 0", castshadow="false")  # fmt: skip
 
 
+def _block(world: ET.Element, scene: Scene, b: Block) -> ET.Element:
+    """The block's body, free joint and box as simulated (hidden from cameras; the
+    segmentation oracle shows it); what cameras see is added to the body by its look."""
+    body = ET.SubElement(world, "body", name=block_body(b.name), pos=_f(b.cx, 0.0, b.z + b.h / 2))
+    ET.SubElement(body, "freejoint", name=block_body(b.name))
+    ET.SubElement(body, "geom", name=block_body(b.name), type="box",
+                  size=_f(b.w / 2, scene.depth / 2, b.h / 2), mass=_f(b.mass),
+                  rgba=_rgba(b.color), group=str(COLLISION_GROUP))  # fmt: skip
+    return body
+
+
+_VISUAL = {"type": "box", "mass": "0", "contype": "0", "conaffinity": "0"}  # seen, not simulated
+
+
+def _coloured(world: ET.Element, scene: Scene) -> None:
+    """The default look: each block in its colour, inset so that blocks that touch show a
+    seam."""
+    inset = SEAM_M / 2
+    for b in scene.blocks:
+        ET.SubElement(_block(world, scene, b), "geom", name=VISUAL_PREFIX + b.name, type="box",
+                      size=_f(b.w / 2 - inset, scene.depth / 2, b.h / 2 - inset), mass="0",
+                      contype="0", conaffinity="0", rgba=_rgba(b.color))  # fmt: skip
+
+
 def _cartons(world: ET.Element, scene: Scene) -> None:
     """Each block as a carton: its simulated box hidden as always, and for cameras a textured
     face a hair inside its edges over a dark backing (its seams), a strip of tape across the
     top and a white label, all massless and colliding with nothing."""
     inset, front = SEAM_M / 2, -scene.depth / 2
+    visual = _VISUAL
     for k, b in enumerate(scene.blocks):
-        body = ET.SubElement(
-            world, "body", name=block_body(b.name), pos=_f(b.cx, 0.0, b.z + b.h / 2)
-        )
-        ET.SubElement(body, "freejoint", name=block_body(b.name))
-        ET.SubElement(body, "geom", name=block_body(b.name), type="box",
-                      size=_f(b.w / 2, scene.depth / 2, b.h / 2), mass=_f(b.mass),
-                      rgba=_rgba(b.color), group=str(COLLISION_GROUP))  # fmt: skip
-        visual = {"type": "box", "mass": "0", "contype": "0", "conaffinity": "0"}
+        body = _block(world, scene, b)
         ET.SubElement(body, "geom", visual, name=VISUAL_PREFIX + b.name, material="carton",
                       size=_f(b.w / 2 - inset, scene.depth / 2, b.h / 2 - inset))  # fmt: skip
         backing = _f(b.w / 2, scene.depth / 2 - 0.001, b.h / 2)  # just behind the face

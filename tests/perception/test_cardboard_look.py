@@ -4,7 +4,6 @@ labels before a grey wall, read by the picture segmenter, with the relations exa
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -65,5 +64,11 @@ def test_lp_empties_c1_and_c3_cleanly_from_the_cardboard_camera(name, tmp_path):
     assert len(doc["pulled"]) == len(load_scene(name).blocks)
 
 
-def test_the_look_is_in_the_settings_a_run_records():
-    assert replace(DEFAULT, look="cardboard").manifest()["look"] == "cardboard"
+def test_the_cli_offers_the_looks_the_simulation_has_and_the_library_refuses_others():
+    from disasm.cli.options import LOOKS as OFFERED
+    from disasm.errors import InputError
+    from disasm.sim.params import LOOKS
+
+    assert OFFERED == LOOKS  # the CLI keeps its own copy so that parsing loads no MuJoCo
+    with pytest.raises(InputError, match="unknown look 'wood'"):
+        with_look(DEFAULT, "wood")
