@@ -7,13 +7,12 @@ from __future__ import annotations
 
 import contextlib
 import errno
-import hashlib
 import os
 from collections.abc import Sequence
 from pathlib import Path
 
 from .errors import EnvironmentProblem
-from .outputs import check_replaceable, is_ours, note
+from .outputs import check_replaceable, is_ours, note, note_ahead
 
 
 def os_error_reason(exc: OSError) -> str:
@@ -46,8 +45,8 @@ def write_bytes(
             os.fsync(fd)
         finally:
             os.close(fd)
+        note_ahead(path, data)
         os.replace(tmp, path)
-        note(path, digest=hashlib.sha256(data).hexdigest())
     except OSError as exc:
         with contextlib.suppress(OSError):  # a read-only file system refuses this too
             tmp.unlink()
@@ -59,12 +58,10 @@ def write_bytes(
 def _create(tmp: Path) -> tuple[int, Path]:
     """The temporary file, new: one an earlier, killed writer of ours left is replaced, and
     beside anybody else's the name gets this process's id."""
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL
-    try:
-        return os.open(tmp, flags, 0o644), tmp
-    except FileExistsError:
+    if os.path.lexists(tmp):
         if is_ours(tmp):
             tmp.unlink()
         else:
             tmp = tmp.with_name(f"{tmp.name}.{os.getpid()}")
-        return os.open(tmp, flags, 0o644), tmp
+    note_ahead(tmp)
+    return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644), tmp

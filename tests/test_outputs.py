@@ -105,6 +105,52 @@ def test_a_file_whose_writer_was_killed_is_ours_by_its_inode(tmp_path):
         assert taken.removed == ("run.mcap",)
 
 
+def _killed_after(acts: int, do) -> bool:
+    """Run `do` in a forked child that SIGKILLs itself right after its `acts`-th system call
+    that makes, changes or removes a file; whether it was killed before `do` ended."""
+    import builtins
+    import io
+    import signal
+
+    pid = os.fork()
+    if pid == 0:  # the child: never returns into pytest
+        count = [0]
+
+        def counted(call):
+            def wrapped(*args, **kwargs):
+                result = call(*args, **kwargs)
+                count[0] += 1
+                if count[0] == acts:
+                    os.kill(os.getpid(), signal.SIGKILL)
+                return result
+
+            return wrapped
+
+        for name in ("open", "write", "replace", "mkdir", "unlink", "rmdir", "ftruncate"):
+            setattr(os, name, counted(getattr(os, name)))
+        builtins.open = io.open = counted(io.open)
+        try:
+            do()
+        finally:
+            os._exit(0)
+    _, status = os.waitpid(pid, 0)
+    return os.WIFSIGNALED(status)
+
+
+def test_a_command_killed_at_any_system_call_leaves_a_folder_a_rerun_can_claim(tmp_path):
+    # SIGKILL between making a file and noting it once left a file no rerun could prove
+    out = tmp_path / "out"
+    filled(out)  # the killed run sweeps and compacts what an earlier one wrote
+    killed = 0
+    while _killed_after(killed + 1, lambda: filled(out)):
+        killed += 1
+        with claim(out, OWNED) as taken:  # refused if anything left is not provably ours
+            assert in_use(out) is not None
+        assert sorted(p.name for p in out.iterdir()) == [JOURNAL], (killed, taken.removed)
+        filled(out)
+    assert killed > 50  # every call of a whole run was a place to die
+
+
 def test_a_second_claim_of_a_folder_in_use_is_refused_naming_the_first(tmp_path):
     with claim(tmp_path / "out", OWNED, command="disasm benchmark --seed 0"):
         assert "disasm benchmark --seed 0" in (in_use(tmp_path / "out") or "")
@@ -142,11 +188,14 @@ def test_a_file_of_theirs_in_a_journaled_folder_is_never_written_over(tmp_path):
 
 
 def test_the_journal_forgets_what_is_gone(tmp_path):
+    def records() -> int:
+        return sum('"p"' in line for line in (tmp_path / "out" / JOURNAL).read_text().splitlines())
+
+    filled(tmp_path / "out")
+    once = records()
     for _ in range(3):
         filled(tmp_path / "out")
-    lines = (tmp_path / "out" / JOURNAL).read_text().splitlines()
-    # one holder line, the records of what is there now (3 files, 2 folders, and no more)
-    assert len([ln for ln in lines if '"p"' in ln]) <= 2 * 5 + 2
+    assert records() == once  # each run's claim drops the records of what it removed
 
 
 def test_a_folder_inside_another_s_keeps_its_own_journal_and_lock(tmp_path):

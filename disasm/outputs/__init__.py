@@ -19,9 +19,9 @@ checked by `file_target`: never an input, only a regular file is replaced.
 
 from .claim import Claim, claim, holder, in_use
 from .files import check_replaceable, created, file_target
-from .journal import JOURNAL, is_ours, journal_of, make_folder, note, sha256_of
+from .journal import JOURNAL, is_ours, journal_of, make_folder, note, note_ahead, sha256_of
 
 __all__ = [
     "JOURNAL", "Claim", "check_replaceable", "claim", "created", "file_target", "holder",
-    "in_use", "is_ours", "journal_of", "make_folder", "note", "sha256_of",
+    "in_use", "is_ours", "journal_of", "make_folder", "note", "note_ahead", "sha256_of",
 ]  # fmt: skip

@@ -16,7 +16,17 @@ from typing import Any
 
 from ..errors import InputError, Problem
 from .files import same
-from .journal import JOURNAL, journal_of, make_folder, proven, read_records, relative
+from .journal import (
+    BOOKKEEPING,
+    COMPACTING,
+    JOURNAL,
+    journal_of,
+    make_folder,
+    proof,
+    proven,
+    read_records,
+    relative,
+)
 
 
 @dataclass
@@ -91,7 +101,9 @@ def _journal_for(folder: Path, where: str) -> Path:
     lock); for a folder that holds files and no journal, the nearest above it that can prove
     them, or a refusal."""
     own = folder / JOURNAL
-    theirs = sorted(n for n in os.listdir(folder) if n != JOURNAL) if folder.is_dir() else []
+    theirs = (
+        sorted(n for n in os.listdir(folder) if n not in BOOKKEEPING) if folder.is_dir() else []
+    )
     if own.is_file() or not theirs:
         return own
     above = journal_of(folder)
@@ -160,13 +172,13 @@ def _sweep(folder: Path, journal: Path, owned: Sequence[str], keep: Sequence[str
            inputs: Sequence[Path]) -> tuple[list[Path], list[str]]:  # fmt: skip
     """What to remove (files, then folders deepest first) and what is in the way. Each path is
     proved by the journal nearest above it (a run folder inside may keep its own)."""
-    journals: dict[Path, dict[str, dict[str, Any]]] = {}
+    journals: dict[Path, dict[str, list[dict[str, Any]]]] = {}
 
-    def record(path: Path) -> dict[str, Any] | None:
+    def records(path: Path) -> list[dict[str, Any]]:
         nearest = journal_of(path.parent) or journal
         if nearest not in journals:
             journals[nearest] = read_records(nearest)
-        return journals[nearest].get(relative(nearest, path))
+        return journals[nearest].get(relative(nearest, path), [])
 
     files: list[Path] = []
     dirs: list[Path] = []
@@ -174,18 +186,22 @@ def _sweep(folder: Path, journal: Path, owned: Sequence[str], keep: Sequence[str
     skip = {p for pattern in keep for p in folder.glob(pattern)}
     for pattern in owned:
         for top in sorted(folder.glob(pattern)):
-            if top in skip or top.name == JOURNAL:
+            if top in skip or top.name in BOOKKEEPING:
                 continue
             for path in _tree(top):
                 st = os.lstat(path)
-                if path.name == JOURNAL and path != top:
+                if path.name in BOOKKEEPING and path != top:
                     files.append(path)
                 elif any(same(path, i) for i in inputs):
                     theirs.append(f"{path.relative_to(folder)} (an input of this command)")
-                elif not proven(path, st, record(path)):
+                elif not proven(path, st, records(path)):
                     theirs.append(str(path.relative_to(folder)))
                 else:
                     (dirs if stat.S_ISDIR(st.st_mode) else files).append(path)
+    for pattern in owned:  # a killed writer's temporary file: removed if ours, else let be
+        for left in sorted(folder.glob(f".{pattern}.partial*")):
+            if left not in skip and proven(left, os.lstat(left), records(left)):
+                files.append(left)
     return files + sorted(set(dirs), key=lambda p: -len(p.parts)), theirs
 
 
@@ -200,13 +216,28 @@ def _tree(top: Path) -> Iterator[Path]:
 
 def _compact(journal: Path, fd: int) -> None:
     """Drop the records of what is gone, so the journal does not grow run after run. Rewritten
-    in place (it is the lock) while nothing else writes: killed half-way, it proves less, and
-    disasm then removes less, never more."""
+    in place (it is the lock) while nothing else writes, after the kept records are safe beside
+    it (`COMPACTING`, read with it): killed half-way, it still proves all it did."""
     kept = []
-    for rel, record in read_records(journal).items():
+    for rel, records in read_records(journal).items():
         path = journal.parent / rel
         with contextlib.suppress(OSError):
-            if proven(path, os.lstat(path), record):
+            if (record := proof(path, os.lstat(path), records)) is not None:
                 kept.append(json.dumps(record, separators=(",", ":")))
+    text = "".join(line + "\n" for line in kept).encode()
+    side = journal.with_name(COMPACTING)
+    kept_fd = os.open(side, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    try:
+        _write_synced(kept_fd, text)
+    finally:
+        os.close(kept_fd)
     os.ftruncate(fd, 0)
-    os.write(fd, "".join(line + "\n" for line in kept).encode())
+    _write_synced(fd, text)
+    side.unlink()
+
+
+def _write_synced(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view) :]
+    os.fsync(fd)

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import IO
 
 from ..errors import InputError, Problem
-from .journal import is_ours, journal_of, note
+from .journal import is_ours, journal_of, note, note_ahead
 
 
 def check_replaceable(path: Path, inputs: Sequence[Path] = (), journaled: bool = True) -> None:
@@ -84,6 +84,7 @@ def created(path: Path, inputs: Sequence[Path] = ()) -> Iterator[IO[bytes]]:
     check_replaceable(path, inputs)
     with contextlib.suppress(FileNotFoundError):
         path.unlink()
+    note_ahead(path)
     f = open(path, "xb")  # noqa: SIM115 - closed below
     note(path, whole=False)
     try:

@@ -1,9 +1,13 @@
 """The journal of an output folder, `.disasm`: what disasm made there, and the proof that it did.
 
-One JSON line per file or folder. A finished file is disasm's while it has the size and SHA-256
-noted when it was written (which survive copying the folder); a file whose writer was killed
-mid-way is disasm's while it is the inode noted when it was created; a folder is disasm's when
-it was noted as made. Workers append their lines to it at once (O_APPEND: lines never mix).
+One JSON line per file or folder. A finished file is disasm's while it has a size and SHA-256
+noted for that path (which survive copying the folder); a file whose writer was killed mid-way
+is disasm's while it is the inode last noted for that path; a folder is disasm's when it was
+noted as made. Workers append their lines to it at once (O_APPEND: lines never mix).
+
+What a file or folder will be is noted before it is made (`note_ahead`, `note_folder_ahead`):
+a writer killed between making it and noting it (SIGKILL, a power cut) leaves nothing that a
+rerun cannot prove and would refuse to replace.
 """
 
 from __future__ import annotations
@@ -17,6 +21,8 @@ from pathlib import Path
 from typing import Any
 
 JOURNAL = ".disasm"  # the bookkeeping itself: never removed, never in the way
+COMPACTING = ".disasm.compacting"  # the journal's kept records while it is rewritten
+BOOKKEEPING = (JOURNAL, COMPACTING)
 
 
 def journal_of(folder: Path) -> Path | None:
@@ -48,6 +54,22 @@ def note(path: Path, whole: bool = True, digest: str | None = None) -> None:
         _append(journal, record)
 
 
+def note_ahead(path: Path, data: bytes = b"") -> None:
+    """Note, before writing it, that `path` is about to hold `data` (b"": a file about to be
+    created, empty until its inode is noted)."""
+    journal = journal_of(Path(path).parent)
+    if journal is not None:
+        digest = hashlib.sha256(data).hexdigest()
+        _append(journal, {"p": relative(journal, path), "size": len(data), "sha256": digest})
+
+
+def note_folder_ahead(path: Path) -> None:
+    """Note, before making it, that the folder `path` is disasm's."""
+    journal = journal_of(Path(path).parent)
+    if journal is not None:
+        _append(journal, {"p": relative(journal, path), "dir": True})
+
+
 def sha256_of(path: Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as f:
@@ -69,31 +91,39 @@ def _append(journal: Path, record: dict[str, Any]) -> None:
         os.close(fd)
 
 
-def read_records(journal: Path) -> dict[str, dict[str, Any]]:
-    """Path -> its last record (a torn or foreign line proves nothing and is skipped)."""
-    out: dict[str, dict[str, Any]] = {}
-    try:
-        text = journal.read_bytes().decode("utf-8", "replace")
-    except OSError:
-        return out
+def read_records(journal: Path) -> dict[str, list[dict[str, Any]]]:
+    """Path -> its records, oldest first (a torn or foreign line proves nothing and is
+    skipped)."""
+    out: dict[str, list[dict[str, Any]]] = {}
+    text = ""
+    for path in (journal.with_name(COMPACTING), journal):  # a rewrite killed half-way
+        with contextlib.suppress(OSError):
+            text += path.read_bytes().decode("utf-8", "replace") + "\n"
     for line in text.splitlines():
         with contextlib.suppress(ValueError):
             record = json.loads(line)
             if isinstance(record, dict) and isinstance(record.get("p"), str):
-                out[record["p"]] = record
+                out.setdefault(record["p"], []).append(record)
     return out
 
 
-def proven(path: Path, st: os.stat_result, record: dict[str, Any] | None) -> bool:
-    if record is None:
-        return False
+def proof(path: Path, st: os.stat_result, records: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The record that proves `path` disasm's, or None. A content is proof wherever it stands
+    (the file is what disasm wrote there); an inode only as the path's last record, since a
+    finished file's inode number is reused once it is gone."""
     if stat.S_ISDIR(st.st_mode):
-        return bool(record.get("dir"))
-    if not stat.S_ISREG(st.st_mode):
-        return False
-    if "sha256" in record:
-        return record.get("size") == st.st_size and record["sha256"] == sha256_of(path)
-    return record.get("ino") == st.st_ino
+        return next((r for r in records if r.get("dir")), None)
+    if not stat.S_ISREG(st.st_mode) or not records:
+        return None
+    if records[-1].get("ino") == st.st_ino:
+        return records[-1]
+    sized = [r for r in records if "sha256" in r and r.get("size") == st.st_size]
+    digest = sha256_of(path) if sized else None
+    return next((r for r in sized if r["sha256"] == digest), None)
+
+
+def proven(path: Path, st: os.stat_result, records: list[dict[str, Any]]) -> bool:
+    return proof(path, st, records) is not None
 
 
 def is_ours(path: Path) -> bool:
@@ -105,7 +135,7 @@ def is_ours(path: Path) -> bool:
         st = os.lstat(path)
     except OSError:
         return False
-    return proven(Path(path), st, read_records(journal).get(relative(journal, path)))
+    return proven(Path(path), st, read_records(journal).get(relative(journal, path), []))
 
 
 def make_folder(folder: Path) -> None:
@@ -118,6 +148,6 @@ def make_folder(folder: Path) -> None:
             break
         p = p.parent
     for d in reversed(missing):
+        note_folder_ahead(d)
         with contextlib.suppress(FileExistsError):  # a worker beside us made it first
             d.mkdir()
-            note(d)
