@@ -149,7 +149,7 @@ def rectify(rgb: np.ndarray, camera: Camera, source: str = "picture") -> Rectifi
     if not (x_right > x_left and z_top > z_bottom):
         raise _bad(source, "the camera file's pose does not look at the front plane: the picture "
                    "covers no upright rectangle of it")  # fmt: skip
-    ppm = camera.px_per_m or _own_scale(to_image, to_plane, width, height)
+    ppm = camera.px_per_m or own_scale(camera, width, height)
     cols = math.floor((x_right - x_left) * ppm + 1e-6)
     rows = math.floor((z_top - z_bottom) * ppm + 1e-6)
     if cols * rows > MAX_RECTIFIED_PX or cols < 1 or rows < 1:
@@ -160,7 +160,42 @@ def rectify(rgb: np.ndarray, camera: Camera, source: str = "picture") -> Rectifi
     warped = cv2.warpPerspective(flat, to_image @ to_world, (cols, rows),
                                  flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                                  borderMode=cv2.BORDER_REPLICATE)  # fmt: skip
-    return Rectified(np.ascontiguousarray(warped), ppm, (round(x_left, 6), round(z_top, 6)))
+    return Rectified(
+        np.ascontiguousarray(warped), ppm, (round(float(x_left), 6), round(float(z_top), 6))
+    )
+
+
+def of_mujoco(pos: np.ndarray, xmat: np.ndarray, fovy_deg: float, size: tuple[int, int],
+              plane_y: float) -> Camera:  # fmt: skip
+    """The calibration of a MuJoCo perspective camera (at `pos`, its axes the columns of
+    `xmat`, rendered `size` = width, height px) for the front plane y = `plane_y`: square
+    pixels, the principal point in the middle, no distortion. MuJoCo's camera looks along its
+    -z with y up; OpenCV's along +z with y down."""
+    width, height = size
+    f = (height / 2) / math.tan(math.radians(fovy_deg) / 2)
+    flip = np.diag([1.0, -1.0, -1.0])
+    to_world = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])  # object (x, -z, 0) -> world
+    rotation = flip @ xmat.T @ to_world
+    tvec = flip @ xmat.T @ (np.array([0.0, plane_y, 0.0]) - pos)
+    rvec = cv2.Rodrigues(rotation)[0].ravel()
+    return Camera(f, f, (width - 1) / 2, (height - 1) / 2, _floats(rvec), _floats(tvec),
+                  size=(width, height))  # fmt: skip
+
+
+def _floats(v: np.ndarray) -> tuple[float, float, float]:
+    return float(v[0]), float(v[1]), float(v[2])
+
+
+def camera_yaml(camera: Camera) -> str:
+    """`camera` as a camera file `perceive IMAGE --camera` reads."""
+    lines = [f"{k}: {getattr(camera, k)!r}" for k in ("fx", "fy", "cx", "cy")]
+    lines += [f"{k}: [{', '.join(repr(v) for v in getattr(camera, k))}]"
+              for k in ("rvec", "tvec", "distortion")]  # fmt: skip
+    if camera.size is not None:
+        lines.append(f"size: [{camera.size[0]}, {camera.size[1]}]")
+    if camera.px_per_m is not None:
+        lines.append(f"px_per_m: {camera.px_per_m!r}")
+    return "\n".join(lines) + "\n"
 
 
 def _bad(source: str, why: str) -> InputError:
@@ -172,8 +207,11 @@ def _apply(h: np.ndarray, points: np.ndarray) -> np.ndarray:
     return np.asarray(out).reshape(-1, 2)
 
 
-def _own_scale(to_image: np.ndarray, to_plane: np.ndarray, width: int, height: int) -> float:
-    """Pixels per metre the camera has at the middle of the picture, the finer direction."""
+def own_scale(camera: Camera, width: int, height: int) -> float:
+    """Pixels per metre the camera has at the middle of its picture (width x height px), in
+    the finer direction, rounded."""
+    to_image = camera.plane_to_image()
+    to_plane = np.linalg.inv(to_image)
     centre = _apply(to_plane, np.array([[(width - 1) / 2, (height - 1) / 2]]))[0]
     step = 0.01
     around = centre + np.array([[0, 0], [step, 0], [0, step]])

@@ -57,7 +57,8 @@ def segment_picture(rgb: np.ndarray, px_per_m: float) -> np.ndarray:
         fg = fg & ~((lightness < DARK_SHARE * float(np.median(lightness[fg]))) & ~valleys)
     faces = _merge_clutter(_grow_into(_pieces(fg & ~boundary, face_px), fg), fg)
     faces = _merge_contained(faces)
-    return _split_along(faces, rows, cols, 2 * face_px) if seamed else faces
+    faces = _split_along(faces, rows, cols, 2 * face_px) if seamed else faces
+    return _absorb_fragments(faces, face_px)
 
 
 def seam_px(px_per_m: float) -> int:
@@ -223,6 +224,23 @@ def _enclosing(labels: np.ndarray, k: int) -> int:
     values, counts = np.unique(around, return_counts=True)
     best = int(values[counts.argmax()])
     return best if best > 0 and counts.max() >= 0.95 * around.size else 0
+
+
+def _absorb_fragments(labels: np.ndarray, min_px: int) -> np.ndarray:
+    """A segment that holds no min_px square is no face (what a split cut off a face's ragged
+    edge, seen at an angle): it joins the segment it borders most, or is dropped."""
+    out = labels.copy()
+    square = np.ones((min_px, min_px), np.uint8)
+    for k, (r0, r1, c0, c1) in _boxes(labels).items():
+        mine = (labels[r0:r1, c0:c1] == k).astype(np.uint8)
+        if cv2.erode(mine, square, borderValue=0).any():
+            continue
+        window = out[max(r0 - 1, 0) : r1 + 1, max(c0 - 1, 0) : c1 + 1]
+        own = (window == k).astype(np.uint8)
+        ring = (cv2.dilate(own, np.ones((3, 3), np.uint8)) > 0) & (own == 0)
+        around = window[ring & (window > 0)]
+        window[own > 0] = int(np.bincount(around).argmax()) if around.size else 0
+    return out
 
 
 def _split_along(labels: np.ndarray, rows: np.ndarray, cols: np.ndarray,

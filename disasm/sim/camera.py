@@ -1,4 +1,5 @@
-"""What the front camera sees: an RGB render and, for tests, MuJoCo's segmentation of the blocks.
+"""What the front camera sees: an RGB render and, for tests, MuJoCo's segmentation of the blocks;
+and, in a look other than the default, what the perspective front camera sees and where it is.
 
 The pile is rendered as the scene builds it (no physics step), with the arm parked out of view.
 The segmentation buffer shows the true boxes (the collision geoms, which cameras otherwise
@@ -14,6 +15,7 @@ import numpy as np
 
 from ..scene import Scene
 from .mjcf import (
+    ANGLED_CAMERA,
     BLOCK_PREFIX,
     COLLISION_GROUP,
     FRONT_CAMERA,
@@ -34,10 +36,25 @@ class FrontImage:
     oracle: dict[str, np.ndarray] | None = None  # block -> boolean mask, when asked for
 
 
-def render_front(scene: Scene, params: SimParams = DEFAULT, oracle: bool = False) -> FrontImage:
-    """Render the front camera at the parameters' resolution (arm parked, blocks as built)."""
+@dataclass(frozen=True, eq=False)
+class PinholeImage:
+    """A perspective camera's render, and the camera as MuJoCo placed it."""
+
+    rgb: np.ndarray  # (rows, cols, 3) uint8
+    pos: np.ndarray  # (3,) world position
+    xmat: np.ndarray  # (3, 3): its columns are the camera's x (right), y (up), z (backwards)
+    fovy_deg: float
+
+
+def _parked(scene: Scene, params: SimParams) -> World:
     world = World.from_xml(scene, to_xml(build_tree(scene, params)), params)
     world.park_arm()
+    return world
+
+
+def render_front(scene: Scene, params: SimParams = DEFAULT, oracle: bool = False) -> FrontImage:
+    """Render the front camera at the parameters' resolution (arm parked, blocks as built)."""
+    world = _parked(scene, params)
     view = front_view(scene, params)
     renderer = open_renderer(world.model, view.width_px, view.height_px)
     try:
@@ -59,3 +76,20 @@ def _oracle(renderer: mujoco.Renderer, world: World) -> dict[str, np.ndarray]:
     renderer.disable_segmentation_rendering()
     m = world.model
     return {n: seg == m.geom(BLOCK_PREFIX + n).id for n in world.scene.names}
+
+
+def render_angled(scene: Scene, params: SimParams) -> PinholeImage:
+    """Render the perspective front camera (`mjcf.angled_pose`; a look other than the default
+    has it) at the parameters' resolution, arm parked, blocks as built."""
+    if params.look == "default":
+        raise ValueError("the default look has no perspective camera; use the cardboard look")
+    world = _parked(scene, params)
+    renderer = open_renderer(world.model, params.image_width_px, params.image_height_px)
+    try:
+        renderer.update_scene(world.data, camera=ANGLED_CAMERA)
+        rgb = renderer.render().copy()
+    finally:
+        renderer.close()
+    cam = world.model.camera(ANGLED_CAMERA)
+    d = world.data.camera(ANGLED_CAMERA)
+    return PinholeImage(rgb, d.xpos.copy(), d.xmat.reshape(3, 3).copy(), float(cam.fovy[0]))

@@ -31,6 +31,9 @@ ARM_FILE = "iiwa14.xml"
 WELD_SOLREF = (0.01, 1.0)  # stiff enough to carry 8 kg with millimetre sag
 FRONT_CAMERA = "front"
 OVERVIEW_CAMERA = "overview"
+ANGLED_CAMERA = "front_angled"  # a pinhole camera, as a truck's would be (the cardboard look)
+ANGLED_YAW_DEG = 10.0  # it stands to the right of the pile's centre and turns this far to it
+ANGLED_DISTANCE_M = 4.0  # from the pile's front plane, along its line of sight
 PX_PER_M_STEP = 100  # the front camera's scale is a whole multiple of this (1 cm = whole pixels)
 CAMERA_DISTANCE_M = 6.0  # the orthographic front camera stands this far in front of the pile
 FLOOR_HALF_SIZE_M = 6.0
@@ -83,6 +86,39 @@ def front_view(scene: Scene, params: SimParams = DEFAULT) -> FrontView:
     x_left = round((cx - w_px / px_per_m / 2) * 100) / 100
     z_top = round((cz + h_px / px_per_m / 2) * 100) / 100
     return FrontView(w_px, h_px, float(px_per_m), x_left, z_top)
+
+
+@dataclass(frozen=True)
+class AngledPose:
+    """Where the perspective front camera stands and how it is turned (world frame)."""
+
+    pos: tuple[float, float, float]
+    xyaxes: tuple[float, float, float, float, float, float]
+    fovy_deg: float
+
+
+def angled_pose(scene: Scene, params: SimParams = DEFAULT) -> AngledPose:
+    """The perspective camera: `ANGLED_DISTANCE_M` from the middle of the pile's front (with
+    the front view's margin), turned `ANGLED_YAW_DEG` about the vertical to it, its field of
+    view just wide and tall enough for that rectangle (the nearer side looks bigger). It
+    stands to the right: on the left it would see the parked arm."""
+    m = params.camera_margin_m
+    x0, x1 = min(b.x for b in scene.blocks) - m, max(b.right for b in scene.blocks) + m
+    z0, z1 = -m, max(b.top for b in scene.blocks) + m
+    cx, cz, front = (x0 + x1) / 2, (z0 + z1) / 2, -scene.depth / 2
+    yaw, d = math.radians(ANGLED_YAW_DEG), ANGLED_DISTANCE_M
+    pos = np.array([cx + d * math.sin(yaw), front - d * math.cos(yaw), cz])
+    right, up = np.array([math.cos(yaw), math.sin(yaw), 0.0]), np.array([0.0, 0.0, 1.0])
+    ahead = np.cross(up, right)  # the camera looks along -z = up x right
+    aspect = params.image_width_px / params.image_height_px
+    tan_half = 0.0
+    for x, z in ((x0, z0), (x0, z1), (x1, z0), (x1, z1)):
+        v = np.array([x, front, z]) - pos
+        depth = float(v @ ahead)
+        tan_half = max(tan_half, abs(float(v @ up)) / depth, abs(float(v @ right)) / depth / aspect)
+    fovy = math.degrees(2 * math.atan(tan_half))
+    axes = tuple(float(a) for a in (*right, *up))
+    return AngledPose((float(pos[0]), float(pos[1]), float(pos[2])), axes, fovy)  # type: ignore[arg-type]
 
 
 def arm_park_position(scene: Scene, params: SimParams = DEFAULT) -> tuple[float, float, float]:
@@ -244,6 +280,10 @@ def _cameras(world: ET.Element, scene: Scene, params: SimParams) -> None:
     ET.SubElement(world, "camera", name=FRONT_CAMERA, projection="orthographic",
                   fovy=_f(view.extent_m[1]), pos=_f(cx, -CAMERA_DISTANCE_M, cz),
                   xyaxes="1 0 0 0 0 1")  # fmt: skip
+    if params.look != "default":  # the default look's XML is as published
+        angled = angled_pose(scene, params)
+        ET.SubElement(world, "camera", name=ANGLED_CAMERA, fovy=_f(angled.fovy_deg),
+                      pos=_f(*angled.pos), xyaxes=_f(*angled.xyaxes))  # fmt: skip
     span = max(view.extent_m)
     ET.SubElement(world, "camera", name=OVERVIEW_CAMERA, fovy="45",
                   pos=_f(cx - 0.6 * span, -1.6 * span, cz + 0.9 * span),

@@ -23,11 +23,56 @@ runner = CliRunner()
 CARDBOARD = with_look(DEFAULT, "cardboard")
 
 
+def _pile(name: str):
+    return draw_scene(0, int(name[3:]), Draw()) if name.startswith("s0_") else load_scene(name)
+
+
 @pytest.mark.parametrize("name", ["c1", "c2", "c3", *(f"s0_{i:03d}" for i in range(8))])
 def test_the_eye_reads_cardboard_renders_exactly(name):
-    scene = draw_scene(0, int(name[3:]), Draw()) if name.startswith("s0_") else load_scene(name)
+    scene = _pile(name)
     seen = relations_seen(scene, CARDBOARD)  # names from the pile as specified, by overlap
     assert set(seen.pairs()) == set(relations_of(scene).pairs())
+
+
+# s0_037: a carton 2 mm over the edge of the one below (1 px of the camera's own scale)
+@pytest.mark.parametrize("name", ["c1", "c2", "c3", "s0_000", "s0_011", "s0_028", "s0_037"])
+def test_the_perspective_camera_10_degrees_off_axis_reads_cardboard_renders_exactly(name):
+    scene = _pile(name)
+    seen = relations_seen(scene, CARDBOARD, angled=True)  # rectified by its own calibration
+    assert set(seen.pairs()) == set(relations_of(scene).pairs())
+
+
+def test_the_perspective_camera_s_calibration_puts_a_carton_where_mujoco_draws_it():
+    import mujoco
+
+    from disasm.perception.seen import angled_picture
+    from disasm.scene_file import parse_scene
+    from disasm.sim.mjcf import ANGLED_CAMERA, COLLISION_GROUP, build_tree, to_xml
+    from disasm.sim.recorder import open_renderer
+    from disasm.sim.world import World
+
+    text = "name: one\nblocks:\n  - {name: b1, x: 0.2, z: 0.0, w: 0.5, h: 0.4, mass: 2}\n"
+    scene = parse_scene(text, "one.yaml")
+    rgb, camera = angled_picture(scene, CARDBOARD)
+    world = World.from_xml(scene, to_xml(build_tree(scene, CARDBOARD)), CARDBOARD)
+    renderer = open_renderer(world.model, rgb.shape[1], rgb.shape[0])
+    option = mujoco.MjvOption()
+    option.geomgroup[:] = 0
+    option.geomgroup[COLLISION_GROUP] = 1  # the true box only
+    renderer.enable_segmentation_rendering()
+    renderer.update_scene(world.data, camera=ANGLED_CAMERA, scene_option=option)
+    rows, cols = np.nonzero(renderer.render()[:, :, 0] == world.model.geom("block/b1").id)
+    renderer.close()
+    # seen from the right and above, the box's left edge and its bottom edge are the front
+    # face's: the calibration projects them onto MuJoCo's silhouette within a pixel
+    left_bottom, left_top = camera.project(np.array([[0.2, 0.0], [0.2, 0.4]]))
+    assert abs(cols.min() - 0.5 - left_bottom[0]) < 1.0
+    assert abs(cols.min() - 0.5 - left_top[0]) < 1.0
+    edge = rows[cols == cols.min() + 1]  # the front face's left edge, one pixel in
+    assert abs(edge.max() + 0.5 - left_bottom[1]) < 1.0
+    assert abs(edge.min() - 0.5 - left_top[1]) < 1.0
+    assert np.degrees(np.linalg.norm(camera.rvec)) == pytest.approx(10.0, abs=0.01)
+    assert np.allclose(np.array(camera.rvec)[[0, 2]], 0.0)  # turned about the vertical alone
 
 
 def test_cardboard_is_one_brown_before_a_wall_and_the_default_look_is_as_it_was():
