@@ -78,7 +78,8 @@ unload-benchmark: setup  ## unload 50 random piles (vanish) and C1-C3 (arm) with
 
 # The eye on 318 pictures drawn outside the renderer (six styles of disasm/perception/foreign.py).
 perception-benchmark: setup  ## perceive on foreign pictures: fully right, refused, confident wrong
-	$(BIN)/python bench/perception_benchmark.py --figure docs/img/foreign_styles.png
+	$(BIN)/python bench/perception_benchmark.py --figure docs/img/foreign_styles.png \
+		--angled-figure docs/img/angled_c3.png
 
 lint: setup  ## ruff (style) and mypy (types; a `# type: ignore` that hides nothing fails too)
 	$(BIN)/ruff check disasm tests bench examples

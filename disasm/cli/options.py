@@ -182,12 +182,15 @@ def _look(value: str) -> str:
     return value
 
 
+def look_option(help: str) -> Any:
+    return typer.Option(help=help, callback=_look, autocompletion=_completing(*LOOKS))
+
+
 LookOpt = Annotated[
     str,
-    typer.Option(help="How the world looks to its cameras: default (each block in its colour on "
-                 "black) or cardboard (one textured brown with tape and labels, before a grey "
-                 "wall, under a lamp; read as anyone's picture).", callback=_look,
-                 autocompletion=_completing(*LOOKS)),
+    look_option("How the world looks to its cameras: default (each block in its colour on "
+                "black) or cardboard (one textured brown with tape and labels, before a grey "
+                "wall, under a lamp; read as anyone's picture)."),
 ]  # fmt: skip
 MovedCmOpt = Annotated[
     float | None,

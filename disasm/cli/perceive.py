@@ -86,6 +86,15 @@ def perceive(
             show_default=False,
         ),
     ] = None,
+    look: Annotated[
+        str,
+        o.look_option(
+            "How the scene looks to the camera: default (the orthographic front camera, each "
+            "block in its colour on black) or cardboard (the perspective front camera, 10 "
+            "degrees off-axis, on cartons before a wall: writes its render and camera file, "
+            "and reads them as anyone's picture)."
+        ),
+    ] = "default",
     density: o.DensityOpt = DEFAULT_DENSITY,
     depth: Annotated[
         float,
@@ -103,8 +112,8 @@ def perceive(
         if len(scenes) > 1 or sweep:
             why = "one picture at a time, without scenes or --sweep"
             raise InputError([Problem("SCENE", "", why)])
-        o.not_for(ctx, ("noise", "blur", "seed", "resolution"), "a picture, only to a scene's "
-                  "render")  # fmt: skip
+        o.not_for(ctx, ("noise", "blur", "seed", "resolution", "look"), "a picture, only to a "
+                  "scene's render")  # fmt: skip
         if camera_file is not None:
             o.not_for(ctx, ("px_per_m", "origin"), "a picture with --camera, whose pose places "
                       "it")  # fmt: skip
@@ -122,6 +131,18 @@ def perceive(
 
     params = camera(resolution, *specs)
     folder = out or default_out_dir(specs[0])
+    if look != "default":
+        if sweep:
+            raise InputError([Problem("--sweep", "", f"measures the default look; leave out "
+                                      f"--look {look}")])  # fmt: skip
+        from ..perception.angled import angled_into
+        from ..sim.params import with_look
+
+        summary = angled_into(specs[0], folder, with_look(params, look), noise, blur, seed)
+        typer.echo(json.dumps(summary) if as_json else "\n".join(angled_lines(summary, folder)))
+        if not summary["relations_match"]:
+            raise typer.Exit(EXIT_NO)
+        return
     if sweep:
         from ..perception.sweep import sweep_into
 
@@ -182,6 +203,22 @@ def _name(stem: str) -> str:
     """A scene name from a file name: letters, digits, - and _, starting with a letter."""
     name = re.sub(r"[^A-Za-z0-9_\-]", "-", stem)[:64]
     return name if name[:1].isalpha() else f"p{name}"[:64]
+
+
+def angled_lines(summary: dict[str, Any], folder: Path) -> list[str]:
+    extra = f", {len(summary['extra'])} unmatched segments" if summary["extra"] else ""
+    missing = f"; missing: {', '.join(summary['missing'])}" if summary["missing"] else ""
+    out = [f"{summary['scene']}: {len(summary['blocks']) - len(summary['extra'])} blocks found "
+           f"through the perspective camera{extra}{missing}"]  # fmt: skip
+    verdict = "equal the scene's" if summary["relations_match"] else "DIFFER from the scene's"
+    out.append(f"  perceived lies_on relations {verdict}")
+    for key, what in (("lies_on_missed", "missed"), ("lies_on_extra", "extra")):
+        if summary[key]:
+            out.append(f"  {what}: " + ", ".join(f"{a} on {b}" for a, b in summary[key]))
+    out.append(f"  wrote {folder}/angled.png, angled_camera.yaml, labels.png, relations.json")
+    out.append(f"  read it as a picture: disasm perceive {folder}/angled.png --camera "
+               f"{folder}/angled_camera.yaml")  # fmt: skip
+    return out
 
 
 def lines(spec: Scene, summary: dict[str, Any], folder: Path) -> list[str]:

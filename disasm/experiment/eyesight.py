@@ -114,5 +114,26 @@ def table(readings: Sequence[Reading]) -> list[str]:
     return out
 
 
+def cardboard_renders(piles: Sequence[Scene], angled: bool) -> list[tuple[str, str]]:
+    """Each pile rendered by MuJoCo in the cardboard look, through the orthographic front camera
+    or the perspective one (`angled`, rectified by its calibration), and read as a picture:
+    (pile, "") when its relations are exact, (pile, what differed) otherwise."""
+    from ..perception.seen import relations_seen
+    from ..sim.params import DEFAULT, with_look
+
+    params = with_look(DEFAULT, "cardboard")
+    out = []
+    for pile in piles:
+        try:
+            seen = set(relations_seen(pile, params, angled).pairs())
+        except DisasmError as exc:
+            out.append((pile.name, str(exc)))
+            continue
+        truth = set(relations_of(pile).pairs())
+        wrong = sorted(truth ^ seen)
+        out.append((pile.name, f"lies_on differs: {wrong}" if wrong else ""))
+    return out
+
+
 def summary(readings: Sequence[Reading]) -> dict[str, object]:
     return {"readings": [asdict(r) for r in readings], "table": table(readings)}

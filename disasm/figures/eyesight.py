@@ -52,3 +52,27 @@ def _panel(scene: Scene, style: str) -> np.ndarray:
     cv2.putText(img, style + verdict, (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (30, 30, 30), 2,
                 cv2.LINE_AA)  # fmt: skip
     return img
+
+
+def angled_sheet(scene: Scene, path: Path) -> None:
+    """MuJoCo's perspective front camera on `scene` in the cardboard look: the render as the
+    camera saw it, and beside it the picture rectified by its calibration with the segments
+    read outlined and named (what `perceive SCENE --look cardboard` writes)."""
+    from ..perception.angled import angled_report, labels_picture
+    from ..sim.params import DEFAULT, with_look
+
+    doc = angled_report(scene, with_look(DEFAULT, "cardboard"))
+    panels = []
+    for img, title in ((cv2.cvtColor(doc.rgb, cv2.COLOR_RGB2BGR), "as the camera saw it"),
+                       (labels_picture(doc), "rectified, the segments read")):  # fmt: skip
+        scale = PANEL_WIDTH_PX / img.shape[1]
+        img = cv2.resize(img, (PANEL_WIDTH_PX, round(img.shape[0] * scale)),
+                         interpolation=cv2.INTER_AREA)  # fmt: skip
+        img = cv2.copyMakeBorder(img, 30, 6, 6, 6, cv2.BORDER_CONSTANT, value=(255, 255, 255))
+        cv2.putText(img, title, (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (30, 30, 30), 2,
+                    cv2.LINE_AA)  # fmt: skip
+        panels.append(img)
+    height = max(p.shape[0] for p in panels)
+    write_png(np.hstack([cv2.copyMakeBorder(p, 0, height - p.shape[0], 0, 0,
+                                            cv2.BORDER_CONSTANT, value=(255, 255, 255))
+                         for p in panels]), path)  # fmt: skip

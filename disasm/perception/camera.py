@@ -188,13 +188,17 @@ def _floats(v: np.ndarray) -> tuple[float, float, float]:
 
 def camera_yaml(camera: Camera) -> str:
     """`camera` as a camera file `perceive IMAGE --camera` reads."""
-    lines = [f"{k}: {getattr(camera, k)!r}" for k in ("fx", "fy", "cx", "cy")]
-    lines += [f"{k}: [{', '.join(repr(v) for v in getattr(camera, k))}]"
+
+    def num(v: float) -> str:  # 12 digits: a rotation's 1e-16 is 0
+        return f"{v:.12g}" if abs(v) > 1e-12 else "0"
+
+    lines = [f"{k}: {num(getattr(camera, k))}" for k in ("fx", "fy", "cx", "cy")]
+    lines += [f"{k}: [{', '.join(num(v) for v in getattr(camera, k))}]"
               for k in ("rvec", "tvec", "distortion")]  # fmt: skip
     if camera.size is not None:
         lines.append(f"size: [{camera.size[0]}, {camera.size[1]}]")
     if camera.px_per_m is not None:
-        lines.append(f"px_per_m: {camera.px_per_m!r}")
+        lines.append(f"px_per_m: {num(camera.px_per_m)}")
     return "\n".join(lines) + "\n"
 
 

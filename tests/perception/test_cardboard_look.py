@@ -117,3 +117,37 @@ def test_the_cli_offers_the_looks_the_simulation_has_and_the_library_refuses_oth
     assert OFFERED == LOOKS  # the CLI keeps its own copy so that parsing loads no MuJoCo
     with pytest.raises(InputError, match="unknown look 'wood'"):
         with_look(DEFAULT, "wood")
+
+
+def test_perceive_writes_the_perspective_render_and_its_camera_file_and_reads_them_back(tmp_path):
+    from disasm.perception.blocks import SeenBlock
+    from disasm.perception.track import track
+
+    out = tmp_path / "c1"
+    result = runner.invoke(app, ["perceive", "c1", "--look", "cardboard", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "perceived lies_on relations equal the scene's" in result.stdout
+    summary = json.loads((out / "relations.json").read_text())
+    assert summary["relations_match"] and summary["look"] == "cardboard"
+    # the render and its camera file, read as a user's picture: the same pile
+    seen = tmp_path / "seen.yaml"
+    args = ["perceive", str(out / "angled.png"), "--camera", str(out / "angled_camera.yaml")]
+    read = runner.invoke(app, [*args, "--out", str(seen)])
+    assert read.exit_code == 0, read.output
+    c1, picture = load_scene("c1"), load_scene(seen)
+    tracked = track({b.name: b for b in c1.blocks},
+                    [SeenBlock(k, b.x, b.right, b.z, b.top, b.color, 0, 1.0)
+                     for k, b in enumerate(picture.blocks)])  # fmt: skip
+    assert not tracked.missing and not tracked.new
+    named = {picture.blocks[k].name: n for k, n in tracked.names.items()} | {"ground": "ground"}
+    pairs = {(named[a], named[b]) for a, b in relations_of(picture).pairs()}
+    assert pairs == set(relations_of(c1).pairs())
+
+
+def test_the_perspective_camera_is_no_option_for_a_picture_or_a_sweep(tmp_path):
+    pic = tmp_path / "p.png"
+    pic.write_bytes(b"")
+    on_picture = runner.invoke(app, ["perceive", str(pic), "--look", "cardboard"])
+    assert on_picture.exit_code == 2 and "--look: does not apply to a picture" in on_picture.stderr
+    swept = runner.invoke(app, ["perceive", "c1", "c2", "--sweep", "--look", "cardboard"])
+    assert swept.exit_code == 2 and "--sweep: measures the default look" in swept.stderr
