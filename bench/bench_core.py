@@ -12,10 +12,10 @@ import sys
 import time
 from pathlib import Path
 
+from disasm.model.relations import Pile, relations_of
+from disasm.model.scene_file import load_scene
 from disasm.planning import pile_dec
 from disasm.reasoning import QS
-from disasm.relations import Pile, relations_of
-from disasm.scene_file import load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 QS_TARGET_S = 0.010

@@ -17,11 +17,11 @@ from collections import defaultdict
 from functools import partial
 
 from disasm.experiment.generate import Draw, draw_scene
+from disasm.model.relations import Pile, relations_of
+from disasm.model.scene import Block, Scene
 from disasm.planning import pile_dec
 from disasm.planning.optimal import optimal
 from disasm.reasoning import ANALYZERS
-from disasm.relations import Pile, relations_of
-from disasm.scene import Block, Scene
 
 QS = ANALYZERS["qs"]
 PD_CALLS, PD_SECONDS = 200_000, 10.0

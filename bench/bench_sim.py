@@ -12,7 +12,7 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from disasm.scene_file import load_scene
+from disasm.model.scene_file import load_scene
 from disasm.sim.runner import simulate
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -16,8 +16,8 @@ import statistics
 import time
 
 from disasm.experiment.generate import Draw, draw_scene
+from disasm.model.relations import Pile, relations_of
 from disasm.reasoning import ANALYZERS
-from disasm.relations import Pile, relations_of
 
 from bench_planners import brick_wall  # isort: skip (bench/ is the script's folder)
 

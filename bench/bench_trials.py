@@ -27,11 +27,11 @@ from mujoco import rollout
 
 from disasm.experiment.generate import Draw, pile_at_rest
 from disasm.experiment.run import Runs
+from disasm.model.relations import Pile, relations_of
+from disasm.model.scene import Scene
 from disasm.planning import pile_dec
 from disasm.provenance import version_text
 from disasm.reasoning import ANALYZERS
-from disasm.relations import Pile, relations_of
-from disasm.scene import Scene
 from disasm.sim.runner import simulate
 from disasm.sim.sequences import run_sequences
 from disasm.sim.settled import Settled

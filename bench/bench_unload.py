@@ -18,8 +18,8 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from disasm import api
+from disasm.model.scene_file import load_scene
 from disasm.provenance import version_text
-from disasm.scene_file import load_scene
 from disasm.sim.runner import simulate, start_world
 from disasm.unload.look import Eye
 

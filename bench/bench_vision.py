@@ -8,8 +8,8 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from disasm.model.scene_file import load_scene
 from disasm.perception import segment as vision
-from disasm.scene_file import load_scene
 from disasm.sim.camera import render_front
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -22,9 +22,9 @@ from pathlib import Path
 from disasm.experiment.eyesight import benchmark, cardboard_renders, table
 from disasm.experiment.families import family_piles
 from disasm.experiment.generate import Draw, draw_scene
+from disasm.model.scene_file import load_scene
 from disasm.perception.foreign import STYLES
 from disasm.provenance import version_text
-from disasm.scene_file import load_scene
 
 
 def main() -> None:

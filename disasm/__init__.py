@@ -36,8 +36,9 @@ __version__ = "0.1.0"
 
 # public name -> the module that holds it
 _HOMES = {
-    "load_scene": "scene_file", "parse_scene": "scene_file", "Scene": "scene", "Block": "scene",
-    "relations_of": "relations", "Relations": "relations", "Pile": "relations",
+    "load_scene": "model.scene_file", "parse_scene": "model.scene_file", "Scene": "model.scene",
+    "Block": "model.scene",
+    "relations_of": "model.relations", "Relations": "model.relations", "Pile": "model.relations",
     "get_analyzer": "reasoning", "get_analyzers": "reasoning", "Analyzer": "reasoning",
     "ANALYZERS": "reasoning", "QS": "reasoning", "QSPlus": "reasoning", "LP": "reasoning",
     "MaxSetLP": "reasoning",

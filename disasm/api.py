@@ -15,11 +15,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .errors import InputError, Problem, unknown_block
+from .model.relations import Pile, relations_of
+from .model.scene import Scene, check_block_names, source_files
 from .planning import Plan, get_planner
 from .planning import survey as _survey
 from .reasoning import Analyzer, get_analyzer
-from .relations import Pile, relations_of
-from .scene import Scene, check_block_names, source_files
 
 if TYPE_CHECKING:  # annotations only: these load MuJoCo
     from .experiment import Evaluation, Hooks
@@ -246,7 +246,7 @@ def unload(
         InputError: an unknown target, analyzer, planner or mode; SimulationError: the pile is
         not at rest.
     """
-    from .scene import DEFAULT_DENSITY
+    from .model.scene import DEFAULT_DENSITY
     from .sim.params import DEFAULT
     from .unload import Settings
     from .unload import unload as run

@@ -12,9 +12,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before any test module imports mujo
 import pytest
 from hypothesis import strategies as st
 
-from disasm.relations import Pile, relations_of
-from disasm.scene import Block, Scene
-from disasm.scene_file import load_scene, parse_scene
+from disasm.model.relations import Pile, relations_of
+from disasm.model.scene import Block, Scene
+from disasm.model.scene_file import load_scene, parse_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "scenes"

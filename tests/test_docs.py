@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from disasm.cli import app
-from disasm.scene_file import parse_scene
+from disasm.model.scene_file import parse_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 

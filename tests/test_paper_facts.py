@@ -10,10 +10,10 @@ import itertools
 
 import pytest
 
+from disasm.model.relations import Pile, above_star, mass_centre, on, pivots, relations_of, under
 from disasm.planning import pile_dec
 from disasm.reasoning import QS
 from disasm.reasoning.qs import qual_stab
-from disasm.relations import Pile, above_star, mass_centre, on, pivots, relations_of, under
 
 QS_PAPER = QS()
 

@@ -39,7 +39,7 @@ def _completing(*choices: str) -> Any:
 
 
 def _scene_names(incomplete: str) -> list[str]:
-    from ..scene_file import bundled_scene_names
+    from ..model.scene_file import bundled_scene_names
 
     return [n for n in ("all-configs", *bundled_scene_names()) if n.startswith(incomplete)]
 

@@ -11,14 +11,14 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from ..errors import EXIT_NO, InputError, Problem
+from ..model.scene import DEFAULT_DENSITY, DEFAULT_DEPTH_M
 from ..provenance import SCHEMA_VERSION
-from ..scene import DEFAULT_DENSITY, DEFAULT_DEPTH_M
 from . import options as o
 from .output import command, say
 from .plan import camera
 
 if TYPE_CHECKING:
-    from ..scene import Scene
+    from ..model.scene import Scene
 
 
 @command()
@@ -122,7 +122,7 @@ def perceive(
         return
     o.not_for(ctx, ("px_per_m", "origin", "density", "depth", "camera_file"), "a scene, only "
               "to a picture (a scene's geometry is known)")  # fmt: skip
-    from ..scene_file import load_scene
+    from ..model.scene_file import load_scene
 
     specs = [load_scene(s) for s in scenes]
     if len(specs) > 1 and not sweep:
@@ -161,11 +161,11 @@ def read_picture(path: Path, out: Path | None, as_json: bool, px_per_m: float | 
                  origin: str | None, density: float, depth: float,
                  camera_file: Path | None = None) -> None:  # fmt: skip
     from ..atomic import write_text
+    from ..model.scene_write import scene_yaml
     from ..outputs import file_target
     from ..perception.blocks import SceneSettings
     from ..perception.camera import load_camera
     from ..perception.picture import scene_from_picture, scene_through_camera
-    from ..scene_write import scene_yaml
 
     if px_per_m is None and camera_file is None:
         raise InputError([Problem("--px-per-m", "", "a picture needs its scale: how many "

@@ -13,8 +13,8 @@ from . import options as o
 from .output import command, say
 
 if TYPE_CHECKING:
+    from ..model.scene import Scene
     from ..planning import Plan, Survey
-    from ..scene import Scene
     from ..sim.params import SimParams
 
 
@@ -64,10 +64,10 @@ def plan(
 ) -> None:
     """What falls if each block is pulled; with --target, a shortest safe sequence (PD's)."""
     from .. import api
+    from ..model.scene import check_block_names
+    from ..model.scene_file import load_scene
     from ..planning import Survey, get_planner
     from ..reasoning import get_analyzer
-    from ..scene import check_block_names
-    from ..scene_file import load_scene
 
     spec = load_scene(scene)
     if target is not None:

@@ -53,8 +53,8 @@ def simulate(
 ) -> None:
     """Take blocks off a pile in MuJoCo and report which others moved (exit code 1 if any did)."""
     from .. import api
-    from ..scene import check_block_names
-    from ..scene_file import load_scene
+    from ..model.scene import check_block_names
+    from ..model.scene_file import load_scene
 
     spec = load_scene(scene)
     blocks = o.sequence(block, sequence)

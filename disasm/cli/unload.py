@@ -11,13 +11,13 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from ..errors import EXIT_NO, EXIT_TRIALS_FAILED, InputError, Problem
+from ..model.scene import DEFAULT_DENSITY
 from ..provenance import SCHEMA_VERSION
-from ..scene import DEFAULT_DENSITY
 from . import options as o
 from .output import LateBar, command, echo_lines, say
 
 if TYPE_CHECKING:
-    from ..scene import Scene
+    from ..model.scene import Scene
     from ..unload import Episode, Nudge
 
 NUDGE = r"\s*([A-Za-z][\w\-]*)\s*:\s*([-+]?[\d.]+(?:[eE][-+]?\d+)?)\s*(?:@\s*(\d+))?\s*"

@@ -14,7 +14,7 @@ from .output import command, say
 @command()
 def view(scene: o.SceneArg) -> None:
     """Open the scene in MuJoCo's viewer (needs a display; otherwise says what to open instead)."""
-    from ..scene_file import load_scene
+    from ..model.scene_file import load_scene
 
     spec = load_scene(scene)
     from ..sim.runner import default_out_dir, write_start_scene

@@ -21,10 +21,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, Problem
+from ..model.relations import relations_of
+from ..model.scene_file import parse_scene
+from ..model.scene_write import scene_yaml
 from ..provenance import versions
-from ..relations import relations_of
-from ..scene_file import parse_scene
-from ..scene_write import scene_yaml
 from .generate import Draw, Generated, features, pile_name, settled_pile, write_piles
 from .jobs import RunSettings, run_batch
 from .parallel import parallel_map

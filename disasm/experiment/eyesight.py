@@ -17,10 +17,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..errors import DisasmError
+from ..model.relations import GROUND, relations_of
+from ..model.scene import Block, Scene
 from ..perception.blocks import SceneSettings
 from ..perception.foreign import STYLES, Drawn, draw_picture
-from ..relations import GROUND, relations_of
-from ..scene import Block, Scene
 
 FOUND_IOU = 0.8
 

@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..scene import PALETTE, Block, Scene, scene_problems
+from ..model.scene import PALETTE, Block, Scene, scene_problems
 
 FAMILIES = ("seesaw", "cantilever", "bridge", "corbel", "table")
 

@@ -27,11 +27,11 @@ import numpy as np
 
 from ..atomic import os_error_reason, write_text
 from ..errors import EXIT_NO, DisasmError, InputError, Problem
+from ..model.relations import Relations, pivots, projection, relations_of
+from ..model.scene import PALETTE, Block, Scene, scene_problems
+from ..model.scene_write import scene_yaml
 from ..outputs import claim, make_folder
 from ..provenance import SCHEMA_VERSION
-from ..relations import Relations, pivots, projection, relations_of
-from ..scene import PALETTE, Block, Scene, scene_problems
-from ..scene_write import scene_yaml
 from .parallel import parallel_map
 
 if TYPE_CHECKING:  # loads MuJoCo

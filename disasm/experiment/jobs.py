@@ -9,8 +9,8 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..model.scene import Scene
 from ..planning import Plan
-from ..scene import Scene
 from .paper import PD_TARGETS
 from .parallel import parallel_map
 

@@ -8,10 +8,10 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ..model.relations import Pile, Relations, relations_of
+from ..model.scene import Scene
 from ..planning import Plan, get_planner, pile_dec
 from ..reasoning import Analyzer
-from ..relations import Pile, Relations, relations_of
-from ..scene import Scene
 from .paper import PD_TARGETS
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen

@@ -8,8 +8,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from ..model.scene import Scene
 from ..provenance import SCHEMA_VERSION, versions
-from ..scene import Scene
 from .paper import Comparison, compare_all
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen

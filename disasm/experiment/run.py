@@ -18,10 +18,10 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..model.relations import Pile, Relations
+from ..model.scene import Scene
 from ..planning import Plan
 from ..reasoning import Analyzer
-from ..relations import Pile, Relations
-from ..scene import Scene
 from .jobs import Job, RunSettings, pd_jobs, run_all, runs_to_make, settle, trial_jobs
 from .paper import PD_TARGETS, paper_pd
 from .parallel import parallel_map, usable_cores, worker_pool
@@ -83,8 +83,8 @@ def run_evaluation(request: Request, command: str = "", hooks: Hooks = Hooks()) 
     the folder is removed first."""
     if request.folder is None:
         return evaluate(request, hooks)
+    from ..model.scene import source_files
     from ..outputs import claim
-    from ..scene import source_files
 
     inputs = source_files(request.scenes)
     with claim(request.folder, EVALUATION_FILES, command=command, inputs=inputs) as taken:

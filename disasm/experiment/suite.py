@@ -8,8 +8,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError, Problem, SceneError
-from ..scene import Scene
-from ..scene_file import bundled_scene_names, load_scene
+from ..model.scene import Scene
+from ..model.scene_file import bundled_scene_names, load_scene
 
 if TYPE_CHECKING:  # the simulation loads only where runs happen
     pass

@@ -18,9 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from ..atomic import write_text
+from ..model.scene import Scene
 from ..outputs import make_folder
 from ..provenance import SCHEMA_VERSION, manifest
-from ..scene import Scene
 from ..sim.params import DEFAULT, SimParams
 from .parallel import parallel_map
 

@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 
 from ..errors import DisasmError
-from ..scene import Scene
+from ..model.scene import Scene
 from .draw import write_png
 
 PANEL_WIDTH_PX = 560

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import cv2
 
-from ..bitmap import rasterize
+from ..model.bitmap import rasterize
+from ..model.scene import Scene
 from ..reasoning.mechanism import Mechanism
-from ..scene import Scene
 from .draw import arrow, text, write_png
 from .pile import MARGIN_PX, draw_pile, image_point, pile_image
 

@@ -13,9 +13,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from ..bitmap import GROUND_LABEL, LabelBitmap, rasterize
-from ..relations import Relations, relations_from_bitmap
-from ..scene import Scene
+from ..model.bitmap import GROUND_LABEL, LabelBitmap, rasterize
+from ..model.relations import Relations, relations_from_bitmap
+from ..model.scene import Scene
 from .draw import arrow, bgr, write_png
 
 MAX_WIDTH_PX = 1400  # pictures wider than this are scaled down

@@ -18,10 +18,10 @@ import numpy as np
 
 from ..atomic import write_text
 from ..figures.draw import write_png
+from ..model.relations import relations_of
+from ..model.scene import DEFAULT_DENSITY, Scene, source_files
 from ..outputs import claim
 from ..provenance import SCHEMA_VERSION
-from ..relations import relations_of
-from ..scene import DEFAULT_DENSITY, Scene, source_files
 from ..sim.params import SimParams
 from .blocks import Calibration, SeenBlock, relations_of_look, see_world
 from .camera import Camera, camera_yaml, rectify

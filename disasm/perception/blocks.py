@@ -16,9 +16,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..bitmap import GROUND_LABEL, LabelBitmap
-from ..relations import Relations, relations_from_bitmap, relations_of
-from ..scene import (
+from ..model.bitmap import GROUND_LABEL, LabelBitmap
+from ..model.relations import Relations, relations_from_bitmap, relations_of
+from ..model.scene import (
     DEFAULT_DENSITY,
     DEFAULT_DEPTH_M,
     DEFAULT_FRICTION,

@@ -25,7 +25,7 @@ import numpy as np
 import yaml
 
 from ..errors import InputError, Problem, SceneError
-from ..scene_file import YamlReader, compose_yaml
+from ..model.scene_file import YamlReader, compose_yaml
 
 MAX_FILE_BYTES = 100_000
 MAX_RECTIFIED_PX = 50_000_000

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from ..scene import Scene
+from ..model.scene import Scene
 from .camera import Camera
 
 STYLES = ("flat", "cardboard", "labelled", "shadowed", "blurred", "jpeg", "low-res", "perspective")

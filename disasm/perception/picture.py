@@ -27,7 +27,7 @@ import cv2
 import numpy as np
 
 from ..errors import InputError, Problem
-from ..scene import RANGES, Scene, scene_problems
+from ..model.scene import RANGES, Scene, scene_problems
 from . import faces
 from .blocks import Calibration, SceneSettings, SeenBlock, as_scene, by_position, see, snapped
 from .camera import Camera, rectify

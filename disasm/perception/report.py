@@ -14,10 +14,10 @@ import numpy as np
 from ..atomic import write_text
 from ..figures.draw import bgr, write_png
 from ..figures.pile import draw_bitmap
+from ..model.relations import Relations, relations_of
+from ..model.scene import Scene, source_files
 from ..outputs import claim
 from ..provenance import SCHEMA_VERSION
-from ..relations import Relations, relations_of
-from ..scene import Scene, source_files
 from ..sim.params import DEFAULT, SimParams
 from .segment import Perception, oracle_iou, perceive, perceived_relations
 

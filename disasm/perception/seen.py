@@ -13,8 +13,8 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import InputError, Problem
-from ..relations import Relations
-from ..scene import Scene
+from ..model.relations import Relations
+from ..model.scene import Scene
 from ..sim.camera import render_angled, render_front
 from ..sim.params import DEFAULT, SimParams
 from .blocks import Calibration, relations_of_look, see_world

@@ -30,9 +30,9 @@ from dataclasses import dataclass, field, replace
 import cv2
 import numpy as np
 
-from ..bitmap import GROUND_LABEL, LabelBitmap
-from ..relations import Relations, relations_from_bitmap
-from ..scene import Scene
+from ..model.bitmap import GROUND_LABEL, LabelBitmap
+from ..model.relations import Relations, relations_from_bitmap
+from ..model.scene import Scene
 from ..sim.camera import FrontImage, render_front
 from ..sim.mjcf import SEAM_M, FrontView, front_view
 from ..sim.params import DEFAULT, SimParams

@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_text
+from ..model.relations import Pile, Relations, relations_from_bitmap, relations_of
+from ..model.scene import Scene, source_files
 from ..outputs import claim
 from ..reasoning import QS
-from ..relations import Pile, Relations, relations_from_bitmap, relations_of
-from ..scene import Scene, source_files
 from ..sim.camera import render_front
 from ..sim.params import DEFAULT, SimParams
 from .segment import degrade, identify, inset_px, seam_px, segment

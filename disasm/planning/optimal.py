@@ -18,8 +18,8 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
+from ..model.relations import Pile
 from ..reasoning import Analyzer
-from ..relations import Pile
 from .plan import BudgetExhausted, Counted, Plan
 
 State = frozenset[str]

@@ -13,8 +13,8 @@ import itertools
 import math
 from dataclasses import replace
 
+from ..model.relations import Pile
 from ..reasoning import Analyzer
-from ..relations import Pile
 from .plan import BudgetExhausted, Counted, Plan, Sequence_
 
 # PD keeps every failed sequence (line 9/12, and for line 8's test): about 200 bytes each, so a

@@ -7,9 +7,9 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from ..model.relations import Pile
 from ..provenance import SCHEMA_VERSION
 from ..reasoning import Analyzer
-from ..relations import Pile
 
 Sequence_ = tuple[str, ...]
 

@@ -26,9 +26,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..model.relations import Pile
 from ..provenance import SCHEMA_VERSION
 from ..reasoning import Analyzer
-from ..relations import Pile
 from .plan import BudgetExhausted, Counted
 
 State = frozenset[str]  # the blocks that remain

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from ..errors import InputError, Problem, pick
-from ..relations import Pile
+from ..model.relations import Pile
 from .blind import Blind
 from .mechanism import LP
 from .qs import LITERAL, PAPER, QSReading, qual_stab

@@ -42,8 +42,8 @@ from typing import Any
 
 import numpy as np
 
-from ..relations import Relations
-from ..scene import GROUND
+from ..model.relations import Relations
+from ..model.scene import GROUND
 from .statics import MARGIN_M, Interface, _resized, _scale, interfaces, memoised, reading
 
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion

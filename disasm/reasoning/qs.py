@@ -40,8 +40,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
-from ..relations import Pile, Relations, above_star, mass_centre, on, pivots, projection, under
-from ..scene import GROUND
+from ..model.relations import (
+    Pile,
+    Relations,
+    above_star,
+    mass_centre,
+    on,
+    pivots,
+    projection,
+    under,
+)
+from ..model.scene import GROUND
 
 
 @dataclass(frozen=True)

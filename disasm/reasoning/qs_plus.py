@@ -38,8 +38,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..relations import Pile, Relations, above_star, mass_centre, on, pivots, under
-from ..scene import GROUND
+from ..model.relations import Pile, Relations, above_star, mass_centre, on, pivots, under
+from ..model.scene import GROUND
 from .qs import PAPER, QSReading, qual_stab
 
 

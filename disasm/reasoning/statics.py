@@ -41,8 +41,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..relations import Pile, Relations
-from ..scene import GROUND
+from ..model.relations import Pile, Relations
+from ..model.scene import GROUND
 
 if TYPE_CHECKING:  # scipy loads on the first query: `disasm plan` with qs starts without it
     from scipy.optimize import LinearConstraint

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 
 from ..errors import SimulationError
-from ..scene import Block, Scene
+from ..model.scene import Block, Scene
 from .mjcf import SUCTION_PREFIX, block_body
 from .timing import Waypoint, free_move, line_time, platform_move, timed_line
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from ..scene import Scene
+from ..model.scene import Scene
 from .mjcf import (
     ANGLED_CAMERA,
     BLOCK_PREFIX,

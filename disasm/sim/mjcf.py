@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..scene import Block, Scene
+from ..model.scene import Block, Scene
 from .params import DEFAULT, SimParams
 
 if TYPE_CHECKING:

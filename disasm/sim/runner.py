@@ -18,9 +18,9 @@ import mujoco
 
 from ..atomic import os_error_reason, write_text
 from ..errors import DisasmError, EnvironmentProblem, SimulationError
+from ..model.scene import Scene
 from ..outputs import make_folder
 from ..provenance import SCHEMA_VERSION, manifest
-from ..scene import Scene
 from .arm import PullPlan
 from .log import McapLog
 from .mjcf import add_start_keyframe, build_tree, to_xml

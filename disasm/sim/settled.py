@@ -19,7 +19,7 @@ from typing import Any
 import mujoco
 
 from ..errors import SimulationError
-from ..scene import Scene
+from ..model.scene import Scene
 from .params import DEFAULT, SimParams
 from .world import Event, World
 

@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from ..errors import SimulationError
-from ..scene import Block, Scene
+from ..model.scene import Block, Scene
 from .arm import HOLD_FORCE_N, STOW_Q, SUCTION_TOLERANCE_M, Arm, PullPlan
 from .mjcf import arm_park_position, block_body
 from .params import DEFAULT, SimParams

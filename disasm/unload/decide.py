@@ -15,10 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..model.relations import Pile
 from ..planning import Planner
 from ..planning.unload import UnloadPlan, highest_first, unload_order
 from ..reasoning import Analyzer
-from ..relations import Pile
 
 
 @dataclass(frozen=True)

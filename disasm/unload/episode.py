@@ -17,12 +17,12 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SimulationError
+from ..model.relations import Pile
+from ..model.scene import DEFAULT_DENSITY, Block, Scene
 from ..perception.blocks import Calibration
 from ..planning import Planner
 from ..provenance import SCHEMA_VERSION, manifest
 from ..reasoning import Analyzer
-from ..relations import Pile
-from ..scene import DEFAULT_DENSITY, Block, Scene
 from ..sim.drive import drive, drive_to_park
 from ..sim.params import DEFAULT, SimParams
 from ..sim.runner import start_world

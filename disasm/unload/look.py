@@ -18,11 +18,11 @@ import cv2
 import mujoco
 import numpy as np
 
+from ..model.relations import Relations
+from ..model.scene import Scene
 from ..perception.blocks import Calibration, SeenBlock, relations_of_look, see_world
 from ..perception.segment import BACKGROUND_V, seam_px
 from ..perception.track import Box, track
-from ..relations import Relations
-from ..scene import Scene
 from ..sim.mjcf import FRONT_CAMERA, FrontView, front_view
 from ..sim.recorder import open_renderer
 from ..sim.world import World

@@ -388,7 +388,7 @@ def test_a_block_the_frame_cuts_off_is_a_warning_naming_it(tmp_path):
 
 @pytest.mark.render
 def test_the_scene_of_a_picture_is_at_the_picture_s_scale(tmp_path):
-    from disasm.scene_file import load_scene
+    from disasm.model.scene_file import load_scene
 
     img = np.zeros((960, 1280, 3), np.uint8)  # 12.8 m wide at 100 px/m
     img[860:960, 100:300] = (100, 160, 200)

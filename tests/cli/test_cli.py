@@ -171,9 +171,9 @@ def test_no_cli_module_loads_anything_heavy_at_import():
 def test_completions_offer_exactly_what_the_library_knows():
     from disasm.cli import options
     from disasm.experiment.generate import STYLES
+    from disasm.model.scene_file import bundled_scene_names
     from disasm.planning import PLANNERS
     from disasm.reasoning import ANALYZERS
-    from disasm.scene_file import bundled_scene_names
 
     assert tuple(ANALYZERS) == options.ANALYZERS and tuple(PLANNERS) == options.PLANNERS
     assert (*STYLES, "mixed") == options.STYLES

@@ -9,8 +9,8 @@ import pytest
 from typer.testing import CliRunner
 
 from disasm.cli import app
-from disasm.scene import MAX_FILE_BYTES
-from disasm.scene_file import parse_scene
+from disasm.model.scene import MAX_FILE_BYTES
+from disasm.model.scene_file import parse_scene
 
 from ..conftest import mounted_tmpfs
 
@@ -107,7 +107,7 @@ def test_a_bad_option_is_one_line_and_exit_2(monkeypatch, capsys, tmp_path, args
 def test_a_run_that_goes_unstable_stops_with_an_error_instead_of_hanging(tmp_path, monkeypatch):
     """`--pull-friction nan` used to loop for ever: MuJoCo resets data.time on NaN."""
     from disasm.errors import SimulationError
-    from disasm.scene_file import load_scene
+    from disasm.model.scene_file import load_scene
     from disasm.sim.runner import simulate
 
     monkeypatch.chdir(tmp_path)  # MuJoCo would write MUJOCO_LOG.TXT here

@@ -9,9 +9,9 @@ from typer.testing import CliRunner
 
 from disasm.cli import app
 from disasm.experiment.generate import STYLES, Draw, draw_scene, features
-from disasm.scene import scene_problems
-from disasm.scene_file import load_scene, parse_scene
-from disasm.scene_write import scene_yaml
+from disasm.model.scene import scene_problems
+from disasm.model.scene_file import load_scene, parse_scene
+from disasm.model.scene_write import scene_yaml
 
 from ..conftest import BRIDGE, COUNTERWEIGHT, TOWER
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 
-from disasm.bitmap import GROUND_LABEL, LabelBitmap, rasterize
-from disasm.relations import (
+from disasm.model.bitmap import GROUND_LABEL, LabelBitmap, rasterize
+from disasm.model.relations import (
     Pile,
     above_star,
     mass_centre,
@@ -16,7 +16,7 @@ from disasm.relations import (
     relations_from_bitmap,
     relations_of,
 )
-from disasm.scene import GROUND
+from disasm.model.scene import GROUND
 
 from ..conftest import dropped_piles, scene_of
 

@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 from disasm.cli import app
 from disasm.errors import SceneError
-from disasm.scene_file import load_scene, parse_scene
+from disasm.model.scene_file import load_scene, parse_scene
 
 GOOD = """\
 name: t

@@ -11,9 +11,9 @@ from typer.testing import CliRunner
 
 from disasm.cli import app
 from disasm.experiment.generate import Draw, draw_scene
+from disasm.model.relations import relations_of
+from disasm.model.scene_file import load_scene
 from disasm.perception.seen import relations_seen
-from disasm.relations import relations_of
-from disasm.scene_file import load_scene
 from disasm.sim.camera import render_front
 from disasm.sim.mjcf import build_tree
 from disasm.sim.params import DEFAULT, with_look
@@ -45,8 +45,8 @@ def test_the_perspective_camera_10_degrees_off_axis_reads_cardboard_renders_exac
 def test_the_perspective_camera_s_calibration_puts_a_carton_where_mujoco_draws_it():
     import mujoco
 
+    from disasm.model.scene_file import parse_scene
     from disasm.perception.seen import angled_picture
-    from disasm.scene_file import parse_scene
     from disasm.sim.mjcf import ANGLED_CAMERA, COLLISION_GROUP, build_tree, to_xml
     from disasm.sim.recorder import open_renderer
     from disasm.sim.world import World

@@ -12,11 +12,11 @@ from disasm.cli import app
 from disasm.errors import SceneError
 from disasm.experiment.eyesight import read_back
 from disasm.experiment.families import FAMILIES, family_pile
+from disasm.model.scene_file import load_scene
 from disasm.perception.blocks import SeenBlock, snapped
 from disasm.perception.camera import parse_camera, rectify
 from disasm.perception.faces import segment_picture
 from disasm.perception.foreign import STYLES, draw_picture
-from disasm.scene_file import load_scene
 
 from ..conftest import scene_of
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from disasm.experiment.eyesight import read_back, table
+from disasm.model.scene_file import load_scene
 from disasm.perception.foreign import STYLES, draw_picture
-from disasm.scene_file import load_scene
 
 from ..conftest import scene_of
 

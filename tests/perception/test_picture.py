@@ -11,11 +11,11 @@ from typer.testing import CliRunner
 
 from disasm.cli import app
 from disasm.experiment.generate import Draw, draw_scene
+from disasm.model.relations import relations_of
+from disasm.model.scene_file import load_scene
 from disasm.perception.blocks import SeenBlock
 from disasm.perception.picture import scene_from_picture
 from disasm.perception.track import track
-from disasm.relations import relations_of
-from disasm.scene_file import load_scene
 from disasm.sim.camera import render_front
 from disasm.sim.mjcf import SEAM_M
 

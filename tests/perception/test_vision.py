@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from disasm.bitmap import GROUND_LABEL, LabelBitmap
 from disasm.cli import app
+from disasm.model.bitmap import GROUND_LABEL, LabelBitmap
+from disasm.model.relations import Pile, relations_from_bitmap, relations_of
+from disasm.model.scene import GROUND
 from disasm.perception import segment as vision
 from disasm.planning import pile_dec
 from disasm.reasoning import QS
-from disasm.relations import Pile, relations_from_bitmap, relations_of
-from disasm.scene import GROUND
 from disasm.sim.camera import render_front
 from disasm.sim.mjcf import FRONT_CAMERA, build_tree, to_xml
 from disasm.sim.world import World

@@ -73,7 +73,7 @@ def test_optimal_and_pd_agree_on_random_piles(scene):
 
 def test_evaluate_plans_with_either_planner_alike(bundled):
     from disasm.experiment import predict
-    from disasm.relations import relations_of
+    from disasm.model.relations import relations_of
 
     for scene in bundled.values():
         rel = relations_of(scene)

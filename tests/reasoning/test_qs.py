@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from hypothesis import given, settings
 
+from disasm.model.relations import Pile, relations_of
 from disasm.reasoning.qs import LITERAL, PAPER, qual_stab
-from disasm.relations import Pile, relations_of
 
 from ..conftest import BRIDGE, COUNTERWEIGHT, TOWER, dropped_piles, examples, pile_of, scene_of
 

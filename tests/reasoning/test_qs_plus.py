@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from hypothesis import given, settings
 
+from disasm.model.relations import Pile, relations_of
 from disasm.planning import pile_dec
 from disasm.reasoning import ANALYZERS
 from disasm.reasoning.qs_plus import exclusive_load, stands
-from disasm.relations import Pile, relations_of
 
 from ..conftest import BRIDGE, COUNTERWEIGHT, dropped_piles, pile_of, scene_of
 

@@ -8,11 +8,11 @@ from dataclasses import replace
 import pytest
 from hypothesis import given, settings
 
+from disasm.model.relations import Pile, relations_of
+from disasm.model.scene import Block, Scene
 from disasm.planning import pile_dec
 from disasm.reasoning import ANALYZERS
 from disasm.reasoning.statics import MaxSetLP, interfaces, max_stable_falls
-from disasm.relations import Pile, relations_of
-from disasm.scene import Block, Scene
 
 from ..conftest import BRIDGE, COUNTERWEIGHT, TOWER, dropped_piles, examples, pile_of, scene_of
 

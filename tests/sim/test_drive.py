@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from disasm.scene_file import load_scene
+from disasm.model.scene_file import load_scene
 from disasm.sim.drive import DRIVE_SPEED_MPS, drive, drive_to_park
 from disasm.sim.mjcf import arm_park_position
 from disasm.sim.runner import start_world

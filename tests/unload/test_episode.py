@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 from disasm import api
 from disasm.cli import app
-from disasm.scene_file import load_scene
+from disasm.model.scene_file import load_scene
 from disasm.unload import Nudge
 
 from ..conftest import SEESAW

@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import Problem, unknown_block
+from ..errors import Problem, unknown_block
 
 GROUND = "ground"  # the support that never falls; reserved, no block may take this name
 

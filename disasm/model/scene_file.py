@@ -14,7 +14,7 @@ from typing import Any
 
 import yaml
 
-from .errors import Problem, SceneError, did_you_mean
+from ..errors import Problem, SceneError, did_you_mean
 from .scene import (
     GROUND,
     MAX_BLOCKS,
