@@ -1,7 +1,10 @@
 """Speed of the reasoning core against the targets of issue #2 (times and ratios).
 
 - QS for all 45 blocks of C1-C3, once relations are built: target < 10 ms in total.
-- `disasm plan scenes/c2.yaml` (the whole table) from a cold start: target < 1 s.
+- `disasm plan scenes/c2.yaml` (the whole table) from a cold start: target < 1 s, and (issue 25)
+  at most 2x a bare `python -c "import numpy, yaml"` measured beside it.
+- The relations of C1-C3 from the geometry: target <= 3 ms together (issue 25), with the ratio
+  to the bitmap path they must equal.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ import sys
 import time
 from pathlib import Path
 
-from disasm.model.relations import Pile, relations_of
+from disasm.model.relations import Pile, relations_of, relations_of_bitmap
 from disasm.model.scene_file import load_scene
 from disasm.planning import pile_dec
 from disasm.reasoning import QS
@@ -20,6 +23,8 @@ from disasm.reasoning import QS
 ROOT = Path(__file__).resolve().parent.parent
 QS_TARGET_S = 0.010
 COLD_TARGET_S = 1.0
+GEOMETRY_TARGET_S = 0.003
+COLD_RATIO_TARGET = 2.0
 
 
 def best_of(fn, repeat: int) -> float:
@@ -42,10 +47,11 @@ def line(what: str, seconds: float, target: float | None = None) -> None:
 
 def main() -> None:
     scenes = [load_scene(ROOT / "scenes" / f"{n}.yaml") for n in ("c1", "c2", "c3")]
-    line(
-        "relations of C1-C3 (rasterise + lies_on)",
-        best_of(lambda: [relations_of(s) for s in scenes], 5),
-    )
+    raster = best_of(lambda: [relations_of_bitmap(s) for s in scenes], 5)
+    line("relations of C1-C3 through the bitmap (rasterise + lies_on)", raster)
+    geometry = best_of(lambda: [relations_of(s) for s in scenes], 20)
+    line("relations of C1-C3 from the geometry", geometry, GEOMETRY_TARGET_S)
+    print(f"{'  the geometry against the bitmap':<52} {raster / geometry:9.0f} x faster")
     piles = [Pile.of(relations_of(s)) for s in scenes]
     qs = QS()
 
@@ -62,11 +68,17 @@ def main() -> None:
         t = time.perf_counter()
         subprocess.run(cmd, check=True, capture_output=True)
         runs.append(time.perf_counter() - t)
-    line(
-        "disasm plan scenes/c2.yaml, cold start (median of 5)",
-        statistics.median(runs),
-        COLD_TARGET_S,
-    )
+    cold = statistics.median(runs)
+    line("disasm plan scenes/c2.yaml, cold start (median of 5)", cold, COLD_TARGET_S)
+    bare = []
+    for _ in range(5):
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import numpy, yaml"], check=True)
+        bare.append(time.perf_counter() - t)
+    ratio = cold / statistics.median(bare)
+    verdict = "ok" if ratio <= COLD_RATIO_TARGET else "MISSED"
+    label = '  against python -c "import numpy, yaml"'
+    print(f"{label:<52} {ratio:9.2f} x      target {COLD_RATIO_TARGET:.0f} x   {verdict}")
 
 
 if __name__ == "__main__":

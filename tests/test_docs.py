@@ -37,10 +37,15 @@ def test_readme_console_transcripts_are_real_output(tmp_path, monkeypatch):
         assert any(lines[: len(expected)] == expected for lines in streams), command
 
 
-def test_scene_format_example_loads():
-    (example,) = fenced(ROOT / "docs" / "scene-format.md", "yaml")
-    scene = parse_scene(example, "scene-format.md")
+def test_scene_format_examples_load():
+    flat, deep = fenced(ROOT / "docs" / "scene-format.md", "yaml")
+    scene = parse_scene(flat, "scene-format.md")
     assert scene.names == ("l", "r", "p", "t") and scene.block("t").color == "#c8a064"
+    assert not scene.in_depth
+    row = parse_scene(deep, "scene-format.md")
+    assert row.in_depth and row.block("b3").y == 0.1
+    (page,) = fenced(ROOT / "docs" / "depth.md", "yaml")
+    assert parse_scene(page, "depth.md") == row
 
 
 def test_readme_python_examples_print_what_their_comments_say():

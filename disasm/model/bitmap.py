@@ -47,18 +47,54 @@ def _edge(value_m: float, origin_m: float, px_per_m: float) -> int:
     return math.floor((value_m - origin_m) * px_per_m + 0.5)
 
 
-def rasterize(scene: Scene) -> LabelBitmap:
-    """The exact bitmap of a scene: each block fills the pixels whose centres it covers."""
+@dataclass(frozen=True)
+class Grid:
+    """The pixel grid of a scene's exact bitmap: where its edges fall, without the pixels.
+    Columns count from the left, rows (`k`) upwards from the bitmap's bottom edge."""
+
+    px_per_m: float
+    x0: float  # world x of the left edge of column 0
+    z0: float  # world z of the bottom edge
+    cols: int
+    rows: int
+    ground_k: int  # the ground's top edge: the rows below it are the floor (z < 0)
+
+    def col(self, x: float) -> int:
+        """The pixel edge nearest to world x."""
+        return _edge(x, self.x0, self.px_per_m)
+
+    def row_up(self, z: float) -> int:
+        """The pixel edge nearest to world z, counted upwards."""
+        return _edge(z, self.z0, self.px_per_m)
+
+    def x(self, col: float) -> float:
+        """World x of a column edge, as `LabelBitmap.col_to_x`."""
+        return self.x0 + col / self.px_per_m
+
+    def z(self, k: float) -> float:
+        """World z of an edge `k` rows up, as `LabelBitmap.row_to_z` of row `rows - k`."""
+        return self.z0 + k / self.px_per_m
+
+
+def grid_of(scene: Scene) -> Grid:
+    """The grid `rasterize` draws the scene on: a margin of c + 2 px around the blocks."""
     ppm = scene.px_per_m
     margin = scene.tolerance_px + MARGIN_EXTRA_PX
     x0 = min(b.x for b in scene.blocks) - margin / ppm
     z0 = -margin / ppm
     cols = _edge(max(b.right for b in scene.blocks), x0, ppm) + margin
     rows = _edge(max(b.top for b in scene.blocks), z0, ppm) + margin
-    labels = np.zeros((rows, cols), dtype=np.int32)
-    labels[rows - margin :, :] = GROUND_LABEL  # everything below z = 0
+    return Grid(ppm, x0, z0, cols, rows, margin)
+
+
+def rasterize(scene: Scene) -> LabelBitmap:
+    """The exact bitmap of a scene: each block fills the pixels whose centres it covers."""
+    g = grid_of(scene)
+    rows = g.rows
+    labels = np.zeros((rows, g.cols), dtype=np.int32)
+    labels[rows - g.ground_k :, :] = GROUND_LABEL  # everything below z = 0
     for k, b in enumerate(scene.blocks):
-        c0, c1 = _edge(b.x, x0, ppm), _edge(b.right, x0, ppm)
-        k0, k1 = _edge(b.z, z0, ppm), _edge(b.top, z0, ppm)
+        c0, c1 = g.col(b.x), g.col(b.right)
+        k0, k1 = g.row_up(b.z), g.row_up(b.top)
         labels[rows - k1 : rows - k0, c0:c1] = k + 1
-    return LabelBitmap(labels=labels, names=scene.names, px_per_m=ppm, x0=x0, z0=z0)
+    return LabelBitmap(labels=labels, names=scene.names, px_per_m=g.px_per_m, x0=g.x0, z0=g.z0)

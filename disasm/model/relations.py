@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError, Problem
 from .bitmap import EMPTY_LABEL, GROUND_LABEL, LabelBitmap, rasterize
 from .scene import DEFAULT_FRICTION, GROUND, Scene
 
@@ -54,7 +55,7 @@ class Relations:
     order: Mapping[str, int] = field(init=False)
 
     def __post_init__(self) -> None:
-        order = _scene_order(self.names)
+        order = scene_order(self.names)
         above: dict[str, list[str]] = {n: [] for n in (*self.names, GROUND)}
         for upper in self.names:
             for lower in self.lies_on[upper]:
@@ -86,7 +87,7 @@ def relations_from_bitmap(
         (name(u), name(lo)): (bitmap.col_to_x(a), bitmap.col_to_x(b + 1))
         for (u, lo), (a, b) in spans.items()
     }
-    order = _scene_order(names)
+    order = scene_order(names)
     below = {n: [lo for (u, lo) in border if u == n] for n in names}
     lies_on = {n: sorted(v, key=order.__getitem__) for n, v in below.items()}
     return Relations(
@@ -158,7 +159,7 @@ def _first_last(
     }
 
 
-def _scene_order(names: tuple[str, ...]) -> dict[str, int]:
+def scene_order(names: tuple[str, ...]) -> dict[str, int]:
     """Position of each block in the scene; the ground comes last."""
     return {**{n: i for i, n in enumerate(names)}, GROUND: len(names)}
 
@@ -194,7 +195,22 @@ def _block_rows(bitmap: LabelBitmap) -> tuple[dict[str, float], dict[str, Span]]
 
 
 def relations_of(scene: Scene) -> Relations:
-    """Relations of a scene's exact bitmap."""
+    """Relations of a scene's exact bitmap, computed from its geometry (`geometry`: the same
+    relations as `relations_from_bitmap(rasterize(scene))`, without drawing it)."""
+    from .geometry import relations_of_geometry  # it builds on this module's Relations
+
+    if scene.in_depth:
+        why = (
+            "a pile several rows deep (blocks with y or d) has no 2D relations; the "
+            "analyzers do not reason on piles in depth yet"
+        )
+        raise InputError([Problem(scene.where(), "", why)])
+    return relations_of_geometry(scene)
+
+
+def relations_of_bitmap(scene: Scene) -> Relations:
+    """Relations of a scene's exact bitmap, read pixel by pixel (what `relations_of` must equal;
+    the figures and the benchmark's ratio use it)."""
     masses = {b.name: b.mass for b in scene.blocks}
     return relations_from_bitmap(rasterize(scene), masses, scene.tolerance_px, scene.friction)
 

@@ -1,12 +1,17 @@
 """The scene model: frozen `Block`s and a `Scene` in SI units, the ranges their values may take,
 and the checks that make a pile one that can exist (overlaps, floating blocks, blocks below the
 ground), because every later stage assumes that. Reading scene files is `scene_file`'s job.
+
+Axes: x to the right, z up, y away from the camera. A block occupies [x, x+w] x [y, y+d] x
+[z, z+h]; y is measured from the pile's front plane (the plane the camera looks at) into the
+pile, 0 by default, and d is the scene's `depth` unless the block says otherwise. A pile whose
+blocks all keep those defaults is a 2D pile, exactly as the paper has it (`Scene.in_depth`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import Problem, unknown_block
@@ -55,6 +60,8 @@ class Block:
     mass: float  # kg, uniformly distributed
     color: str  # "#rrggbb"
     line: int = field(default=0, compare=False)  # where it was written, for later errors
+    y: float = 0.0  # m: its front face, from the pile's front plane into the pile
+    d: float | None = None  # m: its depth; None: the scene's `depth`
 
     @property
     def right(self) -> float:
@@ -82,6 +89,12 @@ class Scene:
     description: str = ""
     source: str = field(default="", compare=False)  # the file it came from, for messages
 
+    def __post_init__(self) -> None:
+        # one form for one pile: a block's own depth equal to the scene's is no depth of its own
+        if any(b.d is not None and b.d == self.depth for b in self.blocks):
+            canonical = tuple(replace(b, d=None) if b.d == self.depth else b for b in self.blocks)
+            object.__setattr__(self, "blocks", canonical)
+
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(b.name for b in self.blocks)
@@ -91,6 +104,16 @@ class Scene:
             if b.name == name:
                 return b
         raise KeyError(name)
+
+    def depth_of(self, block: Block) -> float:
+        """The block's extent in y: its own `d`, or the scene's depth."""
+        return self.depth if block.d is None else block.d
+
+    @property
+    def in_depth(self) -> bool:
+        """Whether any block stands off the front plane or has a depth of its own: a pile
+        several rows deep, which the front view alone does not show."""
+        return any(b.y != 0.0 or self.depth_of(b) != self.depth for b in self.blocks)
 
     def where(self, block: Block | None = None) -> str:
         """'file:line' of a block (or of the file) for messages about this scene."""
@@ -117,7 +140,8 @@ def scene_problems(scene: Scene) -> list[Problem]:
     _check_sizes(scene, at)
     overlapping = _check_overlaps(scene, at)
     _check_support(scene, at, skip=overlapping)  # an overlap says more than "rests on nothing"
-    _check_bitmap_size(scene, problems)
+    if not scene.in_depth:  # a pile in depth is reasoned on from its geometry, never rasterised
+        _check_bitmap_size(scene, problems)
     return problems
 
 
@@ -139,7 +163,11 @@ def _check_sizes(scene: Scene, at: _At) -> None:
     for i, b in enumerate(scene.blocks):
         if b.z < -CONTACT_EPS_M:
             at(b, i, ".z", f"block '{b.name}' is below the ground (z = {b.z:g} m); z must be ≥ 0")
-        for key, size in (("w", b.w), ("h", b.h)):
+        if b.y < -CONTACT_EPS_M:
+            at(b, i, ".y", f"block '{b.name}' stands in front of the pile's front plane (y = "
+               f"{b.y:g} m); y is measured from it into the pile and must be ≥ 0")  # fmt: skip
+        own_depth = () if b.d is None else (("d", b.d),)  # the scene's depth has its own range
+        for key, size in (("w", b.w), ("h", b.h), *own_depth):
             if size < smallest:
                 at(
                     b, i, f".{key}",
@@ -165,11 +193,15 @@ def _check_overlaps(scene: Scene, at: _At) -> set[str]:
             b = blocks[j]
             dx = _overlap(a.x, a.right, b.x, b.right)
             dz = _overlap(a.z, a.top, b.z, b.top)
-            if dx > CONTACT_EPS_M and dz > CONTACT_EPS_M:
+            dy = _overlap(a.y, a.y + scene.depth_of(a), b.y, b.y + scene.depth_of(b))
+            if dx > CONTACT_EPS_M and dz > CONTACT_EPS_M and dy > CONTACT_EPS_M:
+                size = f"{_length(dx)} × {_length(dz)}"
+                if scene.in_depth:
+                    size = f"{_length(dx)} × {_length(dy)} × {_length(dz)} (x, y, z)"
                 at(
                     b, j, "",
                     f"block '{b.name}' overlaps block '{a.name}' (blocks[{i}]) by "
-                    f"{_length(dx)} × {_length(dz)}; blocks may touch but not overlap",
+                    f"{size}; blocks may touch but not overlap",
                 )  # fmt: skip
                 found |= {a.name, b.name}
     return found
@@ -183,6 +215,7 @@ def _check_support(scene: Scene, at: _At, skip: set[str]) -> None:
             o for o in scene.blocks
             if o is not b and o.top <= b.z + CONTACT_EPS_M
             and _overlap(o.x, o.right, b.x, b.right) > CONTACT_EPS_M
+            and _overlap(o.y, o.y + scene.depth_of(o), b.y, b.y + scene.depth_of(b)) > CONTACT_EPS_M
         ]  # fmt: skip
         if any(abs(o.top - b.z) <= CONTACT_EPS_M for o in below):
             continue

@@ -41,7 +41,8 @@ _TOP_KEYS = {
     "px_per_m": False, "tolerance_px": False, "friction": False,
 }  # fmt: skip
 _BLOCK_KEYS = {
-    "name": True, "x": True, "z": True, "w": True, "h": True, "mass": True, "color": False,
+    "name": True, "x": True, "y": False, "z": True, "w": True, "d": False, "h": True,
+    "mass": True, "color": False,
 }  # fmt: skip
 
 
@@ -313,6 +314,10 @@ def _read_block(reader: YamlReader, node: yaml.Node, path: str, index: int) -> B
     for key, limits in (("x", "position"), ("z", "position"), ("w", "size"), ("h", "size")):
         if key in keys:
             values[key] = reader.number(keys[key], f"{path}.{key}", limits)
+    in_depth: dict[str, Any] = {}  # optional: a 2D pile's blocks say neither
+    for key, limits in (("y", "position"), ("d", "size")):
+        if key in keys:
+            in_depth[key] = reader.number(keys[key], f"{path}.{key}", limits)
     if "mass" in keys:
         values["mass"] = reader.number(keys["mass"], f"{path}.mass", "mass")
     color = PALETTE[index % len(PALETTE)]
@@ -322,4 +327,4 @@ def _read_block(reader: YamlReader, node: yaml.Node, path: str, index: int) -> B
         )
     if len(reader.problems) > before or len(values) < 6:
         return None
-    return Block(color=color, line=node.start_mark.line + 1, **values)
+    return Block(color=color, line=node.start_mark.line + 1, **values, **in_depth)

@@ -23,8 +23,11 @@ def scene_yaml(scene: Scene, comment: str = "written by disasm generate", digits
     ]
     d = digits
     for b in scene.blocks:
+        # y and d only for a pile in depth: a 2D pile's file reads as it always did
+        y = f"y: {b.y:.{d}f}, " if scene.in_depth else ""
+        depth = f"d: {scene.depth_of(b):.{d}f}, " if scene.in_depth else ""
         lines.append(
-            f"  - {{name: {b.name}, x: {b.x:.{d}f}, z: {b.z:.{d}f}, w: {b.w:.{d}f}, "
-            f"h: {b.h:.{d}f}, mass: {b.mass:.2f}, color: '{b.color}'}}"
+            f"  - {{name: {b.name}, x: {b.x:.{d}f}, {y}z: {b.z:.{d}f}, w: {b.w:.{d}f}, "
+            f"{depth}h: {b.h:.{d}f}, mass: {b.mass:.2f}, color: '{b.color}'}}"
         )
     return "\n".join(lines) + "\n"

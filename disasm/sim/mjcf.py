@@ -198,7 +198,7 @@ def _cardboard_world(asset: ET.Element, world: ET.Element, scene: Scene,
     cx, cz = view.centre()
     w, h = view.extent_m
     ET.SubElement(world, "geom", name="wall", type="box", contype="0", conaffinity="0",
-                  pos=_f(cx, scene.depth / 2 + WALL_GAP_M, cz + h),
+                  pos=_f(cx, _back(scene) + WALL_GAP_M, cz + h),
                   size=_f(2 * w, 0.01, 2 * h), rgba="0.6 0.6 0.59 1")  # fmt: skip
     ET.SubElement(world, "light", name="lamp", pos=_f(cx - 1.5, -4.0, cz + 2.5),
                   dir=_f(1.5, 4.0, -2.5), diffuse="0.55 0.55 0.53", specular="0.05 0.05 0.05",
@@ -208,10 +208,13 @@ def _cardboard_world(asset: ET.Element, world: ET.Element, scene: Scene,
 def _block(world: ET.Element, scene: Scene, b: Block) -> ET.Element:
     """The block's body, free joint and box as simulated (hidden from cameras; the
     segmentation oracle shows it); what cameras see is added to the body by its look."""
-    body = ET.SubElement(world, "body", name=block_body(b.name), pos=_f(b.cx, 0.0, b.z + b.h / 2))
+    d = scene.depth_of(b)
+    # the front plane is y = -depth/2 (a 2D pile's blocks are centred on y = 0, as always)
+    cy = -scene.depth / 2 + b.y + d / 2 if scene.in_depth else 0.0
+    body = ET.SubElement(world, "body", name=block_body(b.name), pos=_f(b.cx, cy, b.z + b.h / 2))
     ET.SubElement(body, "freejoint", name=block_body(b.name))
     ET.SubElement(body, "geom", name=block_body(b.name), type="box",
-                  size=_f(b.w / 2, scene.depth / 2, b.h / 2), mass=_f(b.mass),
+                  size=_f(b.w / 2, d / 2, b.h / 2), mass=_f(b.mass),
                   rgba=_rgba(b.color), group=str(COLLISION_GROUP))  # fmt: skip
     return body
 
@@ -225,21 +228,28 @@ def _coloured(world: ET.Element, scene: Scene) -> None:
     inset = SEAM_M / 2
     for b in scene.blocks:
         ET.SubElement(_block(world, scene, b), "geom", name=VISUAL_PREFIX + b.name, type="box",
-                      size=_f(b.w / 2 - inset, scene.depth / 2, b.h / 2 - inset), mass="0",
+                      size=_f(b.w / 2 - inset, scene.depth_of(b) / 2, b.h / 2 - inset), mass="0",
                       contype="0", conaffinity="0", rgba=_rgba(b.color))  # fmt: skip
+
+
+def _back(scene: Scene) -> float:
+    """World y of the pile's back: its deepest block's back face."""
+    return -scene.depth / 2 + max(b.y + scene.depth_of(b) for b in scene.blocks)
 
 
 def _cartons(world: ET.Element, scene: Scene) -> None:
     """Each block as a carton: its simulated box hidden as always, and for cameras a textured
     face a hair inside its edges over a dark backing (its seams), a strip of tape across the
     top and a white label, all massless and colliding with nothing."""
-    inset, front = SEAM_M / 2, -scene.depth / 2
+    inset = SEAM_M / 2
     visual = _VISUAL
     for k, b in enumerate(scene.blocks):
         body = _block(world, scene, b)
+        half_d = scene.depth_of(b) / 2
+        front = -half_d  # its front face, in its body's frame
         ET.SubElement(body, "geom", visual, name=VISUAL_PREFIX + b.name, material="carton",
-                      size=_f(b.w / 2 - inset, scene.depth / 2, b.h / 2 - inset))  # fmt: skip
-        backing = _f(b.w / 2, scene.depth / 2 - 0.001, b.h / 2)  # just behind the face
+                      size=_f(b.w / 2 - inset, half_d, b.h / 2 - inset))  # fmt: skip
+        backing = _f(b.w / 2, half_d - 0.001, b.h / 2)  # just behind the face
         ET.SubElement(body, "geom", visual, name=f"seam/{b.name}", rgba=SEAM_RGBA,
                       pos=_f(0, 0.001, 0), size=backing)  # fmt: skip
         tape = max(b.h / 8, 0.01)

@@ -51,7 +51,7 @@ def test_unknown_key_suggests_the_near_miss():
     text = "name: t\nblocks:\n  - {name: b1, x: 0, z: 0, w: 0.2, h: 0.2, mas: 1}\n"
     assert problems(text)[0] == (
         "x.yaml:3 blocks[0].mas: unknown key (did you mean 'mass'?); "
-        "block keys are: name, x, z, w, h, mass, color"
+        "block keys are: name, x, y, z, w, d, h, mass, color"
     )
 
 
@@ -188,4 +188,54 @@ def test_cli_rejects_an_unknown_analyzer():
     assert result.exit_code == 2
     assert result.stderr.startswith(
         "--analyzer: unknown analyzer 'qz' (did you mean 'qs'?); known: qs"
+    )
+
+
+TRUCK_ROW = """\
+name: truck_row
+depth: 0.5
+blocks:
+  - {name: b1, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 4}
+  - {name: b2, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.4, h: 0.5, mass: 6}
+  - {name: b3, x: 0.0, y: 0.1, z: 0.5, w: 0.4, d: 0.6, h: 0.3, mass: 3}   # on b2 only
+"""
+
+
+def test_a_pile_in_depth_reads_with_y_and_d_and_writes_back_to_the_same_scene():
+    from disasm.model.scene_write import scene_yaml
+
+    scene = parse_scene(TRUCK_ROW, "row.yaml")
+    assert scene.in_depth
+    b3 = scene.block("b3")
+    assert (b3.y, scene.depth_of(b3)) == (0.1, 0.6)
+    text = scene_yaml(scene)
+    assert "y: 0.100, z: 0.500, w: 0.400, d: 0.600, h: 0.300" in text
+    assert parse_scene(text, "again.yaml") == scene
+    flat = parse_scene(GOOD, "x.yaml")  # a 2D pile's file has neither, as it always had
+    assert not flat.in_depth and "y:" not in scene_yaml(flat) and "d:" not in scene_yaml(flat)
+    # y 0 and the scene's own depth on every block is the same 2D pile
+    same = GOOD.replace("w: 0.4,", "y: 0, d: 0.2, w: 0.4,")
+    assert parse_scene(same, "x.yaml") == flat
+
+
+def test_in_depth_blocks_overlap_only_in_volume_and_rest_only_on_an_area():
+    beside = TRUCK_ROW.replace("x: 0.0, y: 0.3, z: 0.0", "x: 0.0, y: 0.35, z: 0.0")
+    # b2 moved 5 cm back: b3 still rests on it; blocks one behind the other do not overlap
+    assert parse_scene(beside, "row.yaml").block("b2").y == 0.35
+    assert problems(TRUCK_ROW.replace("y: 0.3, z: 0.0", "y: 0.25, z: 0.0")) == [
+        "x.yaml:5 blocks[1]: block 'b2' overlaps block 'b1' (blocks[0]) by 40.0 cm × 5.0 cm × "
+        "30.0 cm (x, y, z); blocks may touch but not overlap"
+    ]
+    # b3 moved to the front row only: b1's top is 0.2 m below it, so it rests on nothing
+    floating = TRUCK_ROW.replace("y: 0.1, z: 0.5, w: 0.4, d: 0.6", "y: 0.0, z: 0.5, w: 0.4, d: 0.3")
+    assert problems(floating) == [
+        "x.yaml:6 blocks[2].z: block 'b3' rests on nothing: its bottom (z = 0.5 m) is 200.0 mm "
+        "above 'b1' (top at z = 0.3 m)"
+    ]
+    assert problems(TRUCK_ROW.replace("y: 0.0, z: 0.0", "y: -0.1, z: 0.0")) == [
+        "x.yaml:4 blocks[0].y: block 'b1' stands in front of the pile's front plane (y = -0.1 m); "
+        "y is measured from it into the pile and must be ≥ 0"
+    ]
+    assert problems(TRUCK_ROW.replace("d: 0.3,", "d: 0.002,"))[0].startswith(
+        "x.yaml:4 blocks[0].d: 0.002 m is 2.0 px at px_per_m 1000; a block must span at least"
     )
