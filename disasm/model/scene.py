@@ -12,9 +12,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 
-from ..errors import Problem, unknown_block
+from ..errors import InputError, Problem, unknown_block
 
 GROUND = "ground"  # the support that never falls; reserved, no block may take this name
 
@@ -109,7 +110,7 @@ class Scene:
         """The block's extent in y: its own `d`, or the scene's depth."""
         return self.depth if block.d is None else block.d
 
-    @property
+    @cached_property
     def in_depth(self) -> bool:
         """Whether any block stands off the front plane or has a depth of its own: a pile
         several rows deep, which the front view alone does not show."""
@@ -244,6 +245,16 @@ def _check_bitmap_size(scene: Scene, problems: list[Problem]) -> None:
                 f"(at most {MAX_BITMAP_PIXELS:,} pixels)",
             )
         )
+
+
+def check_front_view(scene: Scene, what: str) -> None:
+    """Refuse a pile in depth to what reads the front camera (`what`): the camera sees the
+    front faces only, and perception in depth does not exist yet."""
+    if scene.in_depth:
+        why = (f"{what} reads the front camera, which cannot see a pile several rows deep "
+               "(blocks with y or d); reason on its geometry instead (evaluate --geometry, "
+               "plan without --from-render)")  # fmt: skip
+        raise InputError([Problem(scene.where(), "", why)])
 
 
 def check_block_names(scene: Scene, parameter: str, names: Sequence[str]) -> None:

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..model.scene import Block, Scene
-from .mjcf import SUCTION_PREFIX, block_body
+from .mjcf import SUCTION_PREFIX, block_body, y_span
 from .timing import Waypoint, free_move, line_time, platform_move, timed_line
 
 JOINTS = tuple(f"arm/joint{i}" for i in range(1, 8))
@@ -171,7 +171,7 @@ class Arm:
                 f"{SUCTION_TOLERANCE_M * 1000:.0f} mm of its centre the cup lands, so at least "
                 f"{2 * (CUP_RADIUS_M + SUCTION_TOLERANCE_M) * 100:.0f} cm each way"
             )
-        face = np.array([block.cx, -scene.depth / 2, block.z + block.h / 2])
+        face = np.array([block.cx, y_span(scene, block)[0], block.z + block.h / 2])
         for base in _base_candidates(face):
             plan = self._try_plan(scene, block, face, base)
             if plan is not None:
@@ -181,7 +181,7 @@ class Arm:
             f"(lift 0 to {PLATFORM_LIFT_M:.1f} m) "
             f"lets the arm put its cup on the front face at x = {face[0]:.2f} m, "
             f"z = {face[2]:.2f} m "
-            f"and pull it {scene.depth + PULL_MARGIN_M:.2f} m straight out"
+            f"and pull it {_pull_m(scene, block):.2f} m straight out"
         )
 
     def _try_plan(
@@ -197,7 +197,7 @@ class Arm:
         """
         pre = face - np.array([0.0, APPROACH_GAP_M, 0.0])
         contact = face - np.array([0.0, CONTACT_GAP_M, 0.0])
-        out = contact - np.array([0.0, scene.depth + PULL_MARGIN_M, 0.0])
+        out = contact - np.array([0.0, _pull_m(scene, block), 0.0])
         q_out = self._solve_from(out, CUP_R, base)
         if q_out is None:
             return None
@@ -225,9 +225,7 @@ class Arm:
         t = timed_line(wps, t, approach, APPROACH_GAP_M / 0.05, "contact")
         suction_on = t + 0.3
         wps.append(Waypoint(suction_on, approach[-1], "contact"))
-        t = timed_line(
-            wps, suction_on, pull, (scene.depth + PULL_MARGIN_M) / PULL_SPEED_MPS, "pull"
-        )
+        t = timed_line(wps, suction_on, pull, _pull_m(scene, block) / PULL_SPEED_MPS, "pull")
         t = platform_move(wps, t, pull[-1], base, back, CARRY_BACK_S, "carry")
         t = free_move(wps, t, pull[-1], q_drop, MOVE_SPEED_RADPS, "carry")
         release = t + 0.2
@@ -313,7 +311,7 @@ class Arm:
         """Is the cup face on the block's front face, within the suction tolerance?"""
         i = self.model.body(block_body(block.name)).id
         local = data.xmat[i].reshape(3, 3).T @ (data.site_xpos[self.site] - data.xpos[i])
-        on_plane = abs(local[1] + scene.depth / 2) <= SUCTION_TOLERANCE_M
+        on_plane = abs(local[1] + scene.depth_of(block) / 2) <= SUCTION_TOLERANCE_M
         room_x, room_z = cup_room(block)
         return bool(on_plane and abs(local[0]) <= room_x and abs(local[2]) <= room_z)
 
@@ -373,7 +371,7 @@ def _held_block_points(scene: Scene, block: Block) -> np.ndarray:
     # cup frame (CUP_R): x_cup = -z world, y_cup = -x world, z_cup = +y world (into the block)
     xs = np.linspace(-block.h / 2, block.h / 2, 3)
     ys = np.linspace(-block.w / 2, block.w / 2, 5)
-    zs = np.linspace(0.0, scene.depth, 3)
+    zs = np.linspace(0.0, scene.depth_of(block), 3)
     grid = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1).reshape(-1, 3)
     return grid[
         (np.abs(grid[:, 0]) == xs[-1]) | (np.abs(grid[:, 1]) == ys[-1]) | (grid[:, 2] == zs[-1])
@@ -387,10 +385,16 @@ def _distance_to_boxes(points: np.ndarray, boxes: np.ndarray) -> float:
     return float(np.linalg.norm(gap, axis=2).min()) if len(boxes) else np.inf
 
 
+def _pull_m(scene: Scene, block: Block) -> float:
+    """How far the arm pulls a block: until its back is out past the pile's front plane."""
+    return block.y + scene.depth_of(block) + PULL_MARGIN_M
+
+
 def _boxes(scene: Scene) -> np.ndarray:
     """Each block as its (min corner, max corner) in the world, shape (n, 2, 3)."""
-    half_d = scene.depth / 2
-    return np.array([[[b.x, -half_d, b.z], [b.right, half_d, b.top]] for b in scene.blocks])
+    spans = [y_span(scene, b) for b in scene.blocks]
+    return np.array([[[b.x, y0, b.z], [b.right, y1, b.top]]
+                     for b, (y0, y1) in zip(scene.blocks, spans, strict=True)])  # fmt: skip
 
 
 def _base_candidates(face: np.ndarray) -> list[np.ndarray]:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from ..model.scene import Scene
+from ..model.scene import Scene, check_front_view
 from .mjcf import (
     ANGLED_CAMERA,
     BLOCK_PREFIX,
@@ -54,6 +54,7 @@ def _parked(scene: Scene, params: SimParams) -> World:
 
 def render_front(scene: Scene, params: SimParams = DEFAULT, oracle: bool = False) -> FrontImage:
     """Render the front camera at the parameters' resolution (arm parked, blocks as built)."""
+    check_front_view(scene, "perception")
     world = _parked(scene, params)
     view = front_view(scene, params)
     renderer = open_renderer(world.model, view.width_px, view.height_px)
@@ -83,6 +84,7 @@ def render_angled(scene: Scene, params: SimParams) -> PinholeImage:
     has it) at the parameters' resolution, arm parked, blocks as built."""
     if params.look == "default":
         raise ValueError("the default look has no perspective camera; use the cardboard look")
+    check_front_view(scene, "perception")
     world = _parked(scene, params)
     renderer = open_renderer(world.model, params.image_width_px, params.image_height_px)
     try:

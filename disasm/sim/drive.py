@@ -89,13 +89,14 @@ def _leg_time(a: np.ndarray, b: np.ndarray) -> float:
 def _boxes(world: World) -> np.ndarray:
     """The blocks still in the pile as boxes where they are now (upright boxes around them)."""
     poses = world.poses()
-    half_d = world.scene.depth / 2
     out = []
     for n in world.present():
-        b, (x, _, z) = world.scene.block(n), poses[n].pos
+        b, (x, y, z) = world.scene.block(n), poses[n].pos
+        half_d = world.scene.depth_of(b) / 2
+        y = y if world.scene.in_depth else 0.0  # a 2D pile's blocks: in their row, as always
         r = math.hypot(b.w, b.h) / 2 if _tilted(poses[n].quat) else None
         hw, hh = (r, r) if r else (b.w / 2, b.h / 2)
-        out.append([[x - hw, -half_d, z - hh], [x + hw, half_d, z + hh]])
+        out.append([[x - hw, y - half_d, z - hh], [x + hw, y + half_d, z + hh]])
     return np.array(out).reshape(-1, 2, 3)
 
 

@@ -232,9 +232,15 @@ def _coloured(world: ET.Element, scene: Scene) -> None:
                       contype="0", conaffinity="0", rgba=_rgba(b.color))  # fmt: skip
 
 
+def y_span(scene: Scene, b: Block) -> tuple[float, float]:
+    """World y of the block's front and back faces (the front plane is y = -depth/2)."""
+    front = -scene.depth / 2 + b.y
+    return front, front + scene.depth_of(b)
+
+
 def _back(scene: Scene) -> float:
     """World y of the pile's back: its deepest block's back face."""
-    return -scene.depth / 2 + max(b.y + scene.depth_of(b) for b in scene.blocks)
+    return max(y_span(scene, b)[1] for b in scene.blocks)
 
 
 def _cartons(world: ET.Element, scene: Scene) -> None:

@@ -144,6 +144,7 @@ def simulate(
         write_text(out / "manifest.json", json.dumps(about, indent=2) + "\n")
     plans = {}
     if mode == "arm":
+        _check_access(scene, sequence)
         # every pull is planned before anything moves: a block out of reach fails at once
         # (plans read only the scene's geometry, and removals only free space)
         plans = {b: world.arm.plan_pull(scene, scene.block(b)) for b in sequence}
@@ -349,3 +350,20 @@ def with_thresholds(
 def rest_problem(scene: Scene, params: SimParams = DEFAULT) -> str | None:
     """Why the intact pile does not stay at rest in simulation, or None when it does."""
     return Settled.of(scene, params).problem
+
+
+def _check_access(scene: Scene, sequence: Sequence[str]) -> None:
+    """The arm pulls straight towards the camera: a block with others still in front of it
+    is refused before anything moves, naming them."""
+    from ..planning.access import blocked_pulls
+
+    blocked = blocked_pulls(scene, sequence)
+    if blocked:
+        block, ahead = blocked[0]
+        them = ", ".join(ahead)
+        raise SimulationError(
+            f"{scene.where(scene.block(block))} block '{block}' cannot be pulled: {them} "
+            f"{'stands' if len(ahead) == 1 else 'stand'} in front of it; take "
+            f"{'it' if len(ahead) == 1 else 'them'} out first (--sequence {them},{block}), or "
+            "use --mode vanish"
+        )

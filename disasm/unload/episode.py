@@ -18,7 +18,7 @@ from typing import Any
 
 from ..errors import SimulationError
 from ..model.relations import Pile
-from ..model.scene import DEFAULT_DENSITY, Block, Scene
+from ..model.scene import DEFAULT_DENSITY, Block, Scene, check_front_view
 from ..perception.blocks import Calibration
 from ..planning import Planner
 from ..provenance import SCHEMA_VERSION, manifest
@@ -131,6 +131,7 @@ def unload(scene: Scene, settings: Settings,
            progress: Callable[[str], None] | None = None) -> Episode:  # fmt: skip
     """Run one episode (module docstring): until the goal is met, nothing is safe, or the pulls
     run out."""
+    check_front_view(scene, "unload")
     s = settings
     say = progress or (lambda _: None)
     start = time.perf_counter()

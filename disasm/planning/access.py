@@ -1,0 +1,41 @@
+"""Which blocks the arm can reach: it pulls a block straight out towards the camera, so nothing may
+stand in front of it. A constraint of the planning layer, which the analyzers need not know: a
+block behind others can be pulled only once those in front of it are out, safe or not.
+
+In a 2D pile every block's front face is on the front plane, so every block is accessible.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Sequence
+
+from ..model.scene import CONTACT_EPS_M, Block, Scene
+
+
+def in_front_of(scene: Scene, block: str, present: Collection[str]) -> tuple[str, ...]:
+    """The blocks still in the pile (`present`) that stand in front of `block`: their x-z
+    extent overlaps its own over an area and their front face is nearer the camera. In scene
+    order."""
+    b = scene.block(block)
+    return tuple(o.name for o in scene.blocks
+                 if o.name != block and o.name in present and _blocks(o, b))  # fmt: skip
+
+
+def _blocks(front: Block, back: Block) -> bool:
+    """Whether `front` stands in the way of pulling `back` towards the camera."""
+    overlap_x = min(front.right, back.right) - max(front.x, back.x)
+    overlap_z = min(front.top, back.top) - max(front.z, back.z)
+    return overlap_x > CONTACT_EPS_M and overlap_z > CONTACT_EPS_M and front.y < back.y
+
+
+def blocked_pulls(scene: Scene, sequence: Sequence[str]) -> list[tuple[str, tuple[str, ...]]]:
+    """Each block of `sequence` that something still stands in front of when its turn comes
+    (the blocks before it in the sequence are out by then), with what stands there."""
+    present = set(scene.names)
+    out = []
+    for block in sequence:
+        ahead = in_front_of(scene, block, present)
+        if ahead:
+            out.append((block, ahead))
+        present.discard(block)
+    return out

@@ -1,0 +1,85 @@
+"""Piles in depth in MuJoCo (issue 25): blocks at their depths, physics that sees the rows the
+front view does not, the arm refused a block with others in front of it, and every command
+that reads the front camera refusing such a pile in one line."""
+
+from __future__ import annotations
+
+import json
+
+import mujoco
+import pytest
+from typer.testing import CliRunner
+
+from disasm.cli import app
+from disasm.model.scene_file import parse_scene
+from disasm.sim.mjcf import block_body, build_tree, to_xml
+from disasm.sim.params import DEFAULT
+
+runner = CliRunner()
+TRUCK_ROW = """\
+name: truck_row
+depth: 0.5
+blocks:
+  - {name: b1, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 4}
+  - {name: b2, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.4, h: 0.5, mass: 6}
+  - {name: b3, x: 0.0, y: 0.1, z: 0.5, w: 0.4, d: 0.6, h: 0.3, mass: 3}   # on b2 only
+"""
+
+
+@pytest.fixture
+def row(tmp_path):
+    path = tmp_path / "row.yaml"
+    path.write_text(TRUCK_ROW)
+    return path
+
+
+def test_a_block_in_depth_is_built_where_its_y_and_d_put_it():
+    scene = parse_scene(TRUCK_ROW, "row.yaml")
+    model = mujoco.MjModel.from_xml_string(to_xml(build_tree(scene, DEFAULT)))
+    b3 = model.body(block_body("b3"))
+    assert b3.pos == pytest.approx([0.2, -0.25 + 0.1 + 0.3, 0.65])  # (x+w/2, -D/2+y+d/2, z+h/2)
+    assert model.geom(block_body("b3")).size == pytest.approx([0.2, 0.3, 0.15])
+
+
+@pytest.mark.parametrize(("pulled", "moved"), [("b1", []), ("b2", ["b3"])])
+def test_the_box_on_the_back_row_stays_when_the_front_one_goes_and_falls_with_its_own(
+    row, tmp_path, pulled, moved
+):
+    # from the front, b3 sits over b1 and b2 alike; in depth it rests on b2 alone
+    args = ["simulate", str(row), "--block", pulled, "--mode", "vanish", "--json", "--no-log",
+            "--out", str(tmp_path / "run")]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == (1 if moved else 0), result.output  # 1: something moved
+    assert json.loads(result.stdout)["steps"][0]["moved"] == moved
+
+
+def test_the_arm_is_refused_a_block_with_another_in_front_of_it_before_anything_moves(
+    row, tmp_path
+):
+    result = runner.invoke(app, ["simulate", str(row), "--block", "b2", "--out",
+                                 str(tmp_path / "run")])  # fmt: skip
+    assert result.exit_code != 0
+    assert (
+        result.stderr.strip()
+        .splitlines()[-1]
+        .endswith(
+            "row.yaml:5 block 'b2' cannot be pulled: b1 stands in front of it; take it out first "
+            "(--sequence b1,b2), or use --mode vanish"
+        )
+    )
+    assert not (tmp_path / "run" / "run.mcap").exists()
+
+
+@pytest.mark.parametrize(
+    "args",
+    [["perceive", "ROW"], ["plan", "ROW", "--from-render"], ["unload", "ROW", "--no-log"],
+     ["evaluate", "ROW", "--mode", "vanish"]],
+)  # fmt: skip
+def test_what_reads_the_front_camera_refuses_a_pile_in_depth_in_one_line(row, tmp_path, args):
+    args = [str(row) if a == "ROW" else a for a in args]
+    out = ["--out", str(tmp_path / "out")] if args[0] != "plan" else []
+    result = runner.invoke(app, [*args, *out])
+    assert result.exit_code == 2, result.output
+    last = result.stderr.strip().splitlines()[-1]
+    assert "cannot see a pile several rows deep (blocks with y or d)" in last
+    assert "evaluate --geometry" in last
