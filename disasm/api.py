@@ -346,7 +346,7 @@ def benchmark(
     """
     from .experiment import default_workers
     from .experiment.benchmark import Hooks, Spec, run_benchmark
-    from .experiment.generate import STYLES, Draw
+    from .experiment.generate import STYLES, WALL_STYLE, Draw
     from .reasoning import get_analyzers
     from .sim.params import DEFAULT
     from .sim.runner import with_thresholds
@@ -354,6 +354,10 @@ def benchmark(
     check_mode(mode)
     names = tuple(a.name for a in get_analyzers(analyzers, "analyzer"))
     get_planner(planner, "planner")
+    if style == WALL_STYLE:
+        why = ("walls in depth are drawn (disasm generate --style wall3d), but the analyzers do "
+               "not reason on piles in depth yet")  # fmt: skip
+        raise InputError([Problem("style", "", why)])
     if style not in (*STYLES, "mixed"):
         raise InputError([Problem("style", "", f"unknown style '{style}'")])
     params = with_thresholds(DEFAULT, moved_cm, moved_deg)

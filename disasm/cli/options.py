@@ -30,7 +30,8 @@ ANALYZERS = (
     "none",
 )  # as reasoning.ANALYZERS (tested)
 PLANNERS = ("pd", "optimal")
-STYLES = ("packed", "shifted", "irregular", "mixed")  # as experiment.generate.STYLES (tested)
+# as experiment.generate.STYLES, "mixed" and its WALL_STYLE (tested)
+STYLES = ("packed", "shifted", "irregular", "mixed", "wall3d")
 MODES = ("arm", "vanish")
 
 
@@ -129,7 +130,8 @@ StyleOpt = Annotated[
     str,
     typer.Option(
         help="packed (walls, towers), shifted (overhangs, bridges, counterweights), "
-        "irregular, or mixed (the three in turn).",
+        "irregular, mixed (the three in turn), or wall3d (cartons in rows 2-3 deep, like a "
+        "truck's wall: scene files with y and d).",
         autocompletion=_completing(*STYLES),
     ),
 ]
@@ -292,7 +294,7 @@ def draw_of(blocks: str, style: str) -> Draw:
 
     if style not in STYLES:
         raise InputError([Problem("--style", "", f"unknown style '{style}'; use "
-                                  f"{', '.join(DRAWN)} or mixed")])  # fmt: skip
+                                  f"{', '.join(DRAWN)}, mixed or wall3d")])  # fmt: skip
     return Draw(block_counts(blocks), style)
 
 

@@ -33,11 +33,13 @@ from ..model.scene_write import scene_yaml
 from ..outputs import claim, make_folder
 from ..provenance import SCHEMA_VERSION
 from .parallel import parallel_map
+from .walls import draw_wall, wall_features
 
 if TYPE_CHECKING:  # loads MuJoCo
     from ..sim.settled import Settled
 
-STYLES = ("packed", "shifted", "irregular")
+STYLES = ("packed", "shifted", "irregular")  # 2D, and the ones "mixed" takes in turn
+WALL_STYLE = "wall3d"  # walls several rows deep (`walls`), drawn only when asked for
 FEATURES = ("tower", "wall", "overhang", "bridge", "counterweight")
 DENSITY = 110.0  # kg/m3, a carton of goods
 # how often a block is put down without looking whether its centre is over support: the source
@@ -176,6 +178,11 @@ def draw_scene(seed: int, index: int, draw: Draw = Draw(), attempt: int = 0) -> 
     style = draw.style_of(index)
     rng = np.random.default_rng([seed, index, attempt])
     lo, hi = draw.blocks
+    description = f"random {style} pile {index} of seed {seed} (attempt {attempt})"
+    while style == WALL_STYLE:
+        wall = draw_wall(rng, pile_name(seed, index), description, draw.blocks)
+        if wall is not None:
+            return wall
     while True:
         n = int(rng.integers(lo, hi + 1))
         layout = _scatter(rng, n) if style == "irregular" else _rows(rng, n, style == "shifted")
@@ -187,16 +194,16 @@ def draw_scene(seed: int, index: int, draw: Draw = Draw(), attempt: int = 0) -> 
             dropper.drop(x, w, h, careless)
         if len(dropper.blocks) < lo:
             continue
-        scene = Scene(
-            name=pile_name(seed, index), blocks=tuple(dropper.blocks),
-            description=f"random {style} pile {index} of seed {seed} (attempt {attempt})",
-        )  # fmt: skip
+        scene = Scene(name=pile_name(seed, index), blocks=tuple(dropper.blocks),
+                      description=description)  # fmt: skip
         if not scene_problems(scene):
             return scene
 
 
 def features(scene: Scene, rel: Relations | None = None) -> dict[str, int]:
     """How many of each pile feature the scene has (towers and walls count once per pile)."""
+    if scene.in_depth:
+        return wall_features(scene)
     rel = rel or relations_of(scene)
     bridge = sum(len([x for x in rel.lies_on[b] if x in rel.mass]) >= 2 for b in rel.names)
     overhang = counterweight = 0

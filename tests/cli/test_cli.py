@@ -170,13 +170,13 @@ def test_no_cli_module_loads_anything_heavy_at_import():
 
 def test_completions_offer_exactly_what_the_library_knows():
     from disasm.cli import options
-    from disasm.experiment.generate import STYLES
+    from disasm.experiment.generate import STYLES, WALL_STYLE
     from disasm.model.scene_file import bundled_scene_names
     from disasm.planning import PLANNERS
     from disasm.reasoning import ANALYZERS
 
     assert tuple(ANALYZERS) == options.ANALYZERS and tuple(PLANNERS) == options.PLANNERS
-    assert (*STYLES, "mixed") == options.STYLES
+    assert (*STYLES, "mixed", WALL_STYLE) == options.STYLES
     assert options._completing(*options.ANALYZERS)("qs") == ["qs", "qs-literal", "qs+"]
     assert options._scene_names("c") == list(bundled_scene_names())
     help_text = runner.invoke(app, ["plan", "--help"], terminal_width=200).stdout

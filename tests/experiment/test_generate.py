@@ -83,3 +83,35 @@ def test_generated_piles_stay_at_rest_and_do_not_depend_on_the_workers(tmp_path)
         scene = load_scene(outs[0] / pile["file"])
         assert rest_problem(scene) is None  # MuJoCo itself: the pile stays put
         assert pile["features"] == features(scene)
+
+
+def test_walls_in_depth_are_valid_two_or_three_rows_deep_and_the_same_every_time():
+    from disasm.experiment.generate import WALL_STYLE
+
+    draw = Draw((6, 40), WALL_STYLE)
+    spans = 0
+    for index in range(30):
+        wall = draw_scene(5, index, draw)
+        assert not scene_problems(wall) and wall.in_depth
+        assert 6 <= len(wall.blocks) <= 40 and wall == draw_scene(5, index, draw)
+        ground = [b for b in wall.blocks if b.z == 0.0]
+        assert any(b.y >= 0.2 - 0.03 for b in ground)  # a second row, behind the first
+        assert max(b.y + wall.depth_of(b) for b in wall.blocks) <= 3 * 0.6  # three at most
+        spans += sum(b.w > 0.6 or wall.depth_of(b) > 0.6 for b in wall.blocks)
+        assert all(1.0 <= b.mass <= 15.0 for b in wall.blocks)
+        assert parse_scene(scene_yaml(wall), "w.yaml") == wall
+    assert spans > 0  # some cartons span two columns or two rows
+
+
+def test_generate_wall3d_writes_walls_at_rest(tmp_path):
+    out = tmp_path / "walls"
+    args = ["generate", "--n", "2", "--style", "wall3d", "--blocks", "6..16", "--workers", "1",
+            "--out", str(out)]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    walls = [load_scene(p) for p in sorted(out.glob("s0_*.yaml"))]
+    assert len(walls) == 2 and all(w.in_depth for w in walls)
+    assert "y: " in (out / "s0_000.yaml").read_text()
+    refused = runner.invoke(app, ["benchmark", "--piles", "1", "--style", "wall3d", "--out",
+                                  str(tmp_path / "b")])  # fmt: skip
+    assert refused.exit_code == 2 and "do not reason on piles in depth yet" in refused.stderr
