@@ -49,7 +49,7 @@ def test_bad_options_are_one_line_each(tmp_path):
         (["--blocks", "1..5"], "--blocks: expected N..M with 2 <= N <= M <= 200, got '1..5'"),
         (["--blocks", "9..x"], "--blocks: expected N..M with 2 <= N <= M <= 200, got '9..x'"),
         (["--style", "pyramid"], "--style: unknown style 'pyramid'; use packed, shifted, "
-         "irregular or mixed"),
+         "irregular, mixed or wall3d"),
     ]  # fmt: skip
     for args, message in cases:
         result = runner.invoke(app, ["generate", "--out", str(tmp_path / "x"), *args])
