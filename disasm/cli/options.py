@@ -90,7 +90,9 @@ def cluster_address(value: str | None) -> str | None:
 
 SceneArg = Annotated[
     str,
-    typer.Argument(help="A scene file (.yaml) or a bundled scene: c1, c2, c3.", show_default=False,
+    typer.Argument(help="A scene file (.yaml) or a bundled scene: c1, c2, c3. A block's "
+                   "optional y and d (its front face behind the front plane, its depth) make a "
+                   "pile several rows deep (docs/scene-format.md).", show_default=False,
                    autocompletion=_scene_names),
 ]  # fmt: skip
 AnalyzerOpt = Annotated[

@@ -19,7 +19,12 @@ if TYPE_CHECKING:
 @command(interrupted="interrupted; the log was closed")
 def simulate(
     scene: Annotated[
-        str, typer.Argument(help="A scene file or a bundled scene (c1, c2, c3).", show_default=True)
+        str,
+        typer.Argument(
+            help="A scene file or a bundled scene (c1, c2, c3); blocks with y and d make a pile "
+            "several rows deep, simulated at their depths (docs/depth.md).",
+            show_default=True,
+        ),
     ] = "c2",
     block: Annotated[
         str | None, typer.Option("--block", "-b", help="The block to take off.")
