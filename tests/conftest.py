@@ -225,3 +225,15 @@ def mounted_tmpfs(folder: Path, options: str):
         yield folder
     finally:
         subprocess.run(["umount", "-l", str(folder)], check=True)
+
+
+# The scene format's pile in depth (docs/scene-format.md, issue 25): b3 rests on b2 alone,
+# although from the front it sits over b1 as well
+TRUCK_ROW = """\
+name: truck_row
+depth: 0.5
+blocks:
+  - {name: b1, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 4}
+  - {name: b2, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.4, h: 0.5, mass: 6}
+  - {name: b3, x: 0.0, y: 0.1, z: 0.5, w: 0.4, d: 0.6, h: 0.3, mass: 3}   # on b2 only
+"""

@@ -10,17 +10,9 @@ from disasm.model.relations import relations_of
 from disasm.model.scene import GROUND
 from disasm.model.scene_file import load_scene, parse_scene
 
-from ..conftest import examples
+from ..conftest import TRUCK_ROW, examples
 
-ROW = """\
-name: truck_row
-depth: 0.5
-blocks:
-  - {name: b1, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 4}
-  - {name: b2, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.4, h: 0.5, mass: 6}
-  - {name: b3, x: 0.0, y: 0.1, z: 0.5, w: 0.4, d: 0.6, h: 0.3, mass: 3}   # on b2 only
-  - {name: b4, x: 0.4, y: 0.0, z: 0.0, w: 0.3, d: 0.7, h: 0.2, mass: 2}   # beside both rows
-"""
+ROW = TRUCK_ROW + "  - {name: b4, x: 0.4, y: 0.0, z: 0.0, w: 0.3, d: 0.7, h: 0.2, mass: 2}\n"
 # a carton over the front edge of the one it rests on: the front view shows it squarely on top
 OUT_FRONT = """\
 name: out_front

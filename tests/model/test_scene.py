@@ -11,6 +11,8 @@ from disasm.cli import app
 from disasm.errors import SceneError
 from disasm.model.scene_file import load_scene, parse_scene
 
+from ..conftest import TRUCK_ROW
+
 GOOD = """\
 name: t
 depth: 0.2
@@ -189,16 +191,6 @@ def test_cli_rejects_an_unknown_analyzer():
     assert result.stderr.startswith(
         "--analyzer: unknown analyzer 'qz' (did you mean 'qs'?); known: qs"
     )
-
-
-TRUCK_ROW = """\
-name: truck_row
-depth: 0.5
-blocks:
-  - {name: b1, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 4}
-  - {name: b2, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.4, h: 0.5, mass: 6}
-  - {name: b3, x: 0.0, y: 0.1, z: 0.5, w: 0.4, d: 0.6, h: 0.3, mass: 3}   # on b2 only
-"""
 
 
 def test_a_pile_in_depth_reads_with_y_and_d_and_writes_back_to_the_same_scene():

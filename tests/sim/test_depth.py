@@ -15,15 +15,9 @@ from disasm.model.scene_file import parse_scene
 from disasm.sim.mjcf import block_body, build_tree, to_xml
 from disasm.sim.params import DEFAULT
 
+from ..conftest import TRUCK_ROW
+
 runner = CliRunner()
-TRUCK_ROW = """\
-name: truck_row
-depth: 0.5
-blocks:
-  - {name: b1, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 4}
-  - {name: b2, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.4, h: 0.5, mass: 6}
-  - {name: b3, x: 0.0, y: 0.1, z: 0.5, w: 0.4, d: 0.6, h: 0.3, mass: 3}   # on b2 only
-"""
 
 
 @pytest.fixture
