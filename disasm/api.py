@@ -88,6 +88,10 @@ def pile_of(scene: Scene, from_render: bool = False, params: SimParams | None = 
         InputError: perception did not find the scene's blocks.
     """
     if not from_render:
+        if scene.in_depth:  # the contacts in depth: what qs reads of a wall several rows deep
+            from .model.contacts import contacts_of
+
+            return Pile.of(contacts_of(scene))
         return Pile.of(relations_of(scene))
     from .perception.seen import relations_seen
     from .sim.params import DEFAULT
@@ -355,8 +359,8 @@ def benchmark(
     names = tuple(a.name for a in get_analyzers(analyzers, "analyzer"))
     get_planner(planner, "planner")
     if style == WALL_STYLE:
-        why = ("walls in depth are drawn (disasm generate --style wall3d), but the analyzers do "
-               "not reason on piles in depth yet")  # fmt: skip
+        why = ("walls in depth are drawn (disasm generate --style wall3d), but the benchmark "
+               "does not take piles in depth yet (docs/depth.md)")  # fmt: skip
         raise InputError([Problem("style", "", why)])
     if style not in (*STYLES, "mixed"):
         raise InputError([Problem("style", "", f"unknown style '{style}'")])

@@ -237,3 +237,44 @@ blocks:
   - {name: b2, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.4, h: 0.5, mass: 6}
   - {name: b3, x: 0.0, y: 0.1, z: 0.5, w: 0.4, d: 0.6, h: 0.3, mass: 3}   # on b2 only
 """
+
+
+# The hand-made piles in depth of issue 25, each checked against MuJoCo (and, once the
+# analyzers reason in depth, against lp): what the front view cannot show.
+OUT_FRONT = """\
+name: out_front
+description: a carton over the front edge of its support, held by a heavy one on its back end
+depth: 0.5
+blocks:
+  - {name: low, x: 0.0, y: 0.2, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 5}
+  - {name: top, x: 0.0, y: 0.0, z: 0.3, w: 0.4, d: 0.3, h: 0.1, mass: 2}   # centre 5 cm out
+  - {name: cw, x: 0.0, y: 0.2, z: 0.4, w: 0.4, d: 0.1, h: 0.2, mass: 6}
+"""
+BACK_ROW = """\
+name: back_row
+description: a carton across both rows, held by the taller back row only
+depth: 0.6
+blocks:
+  - {name: f, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 4}
+  - {name: k, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.3, h: 0.4, mass: 4}
+  - {name: t, x: 0.0, y: 0.1, z: 0.4, w: 0.4, d: 0.5, h: 0.2, mass: 2}   # 10 cm above f
+"""
+ACROSS = """\
+name: across
+description: a carton across two rows of one height, its centre over the front one
+depth: 0.6
+blocks:
+  - {name: f, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.4, mass: 4}
+  - {name: k, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.3, h: 0.4, mass: 4}
+  - {name: t, x: 0.0, y: 0.0, z: 0.4, w: 0.4, d: 0.45, h: 0.2, mass: 2}
+"""
+SEESAW_Y = """\
+name: seesaw_y
+description: a long carton balanced along y on a narrow one, a weight at each end
+depth: 0.9
+blocks:
+  - {name: base, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.2, h: 0.3, mass: 5}
+  - {name: plank, x: 0.0, y: 0.0, z: 0.3, w: 0.4, d: 0.9, h: 0.05, mass: 2}
+  - {name: fw, x: 0.0, y: 0.0, z: 0.35, w: 0.4, d: 0.1, h: 0.15, mass: 2}
+  - {name: bw, x: 0.0, y: 0.8, z: 0.35, w: 0.4, d: 0.1, h: 0.15, mass: 2}
+"""

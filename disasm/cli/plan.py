@@ -79,6 +79,9 @@ def plan(
     params = camera(resolution, spec) if from_render else None
     pile = api.pile_of(spec, from_render, params)
     if png is not None:
+        if spec.in_depth:
+            why = "draws a 2D pile's front view; a pile several rows deep has no picture yet"
+            raise InputError([Problem("--png", "", why)])
         o.png_path(png, "--png", [Path(spec.source)] if spec.source else [])
     if target is None:
         found = Survey.of(pile, chosen)

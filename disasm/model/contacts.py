@@ -19,10 +19,10 @@ relations' (`relations_of`: tested on generated piles), and every patch spans th
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .bitmap import MARGIN_EXTRA_PX, _edge
-from .relations import scene_order
+from .relations import lying_on_each, scene_order
 from .scene import GROUND, Scene
 
 Rect = tuple[float, float, float, float]  # two spans, metres: (a0, a1, b0, b1)
@@ -44,6 +44,12 @@ class Contacts:
     tolerance_px: int
     friction: float
     px_per_m: float
+    lies_under: Mapping[str, tuple[str, ...]] = field(init=False)  # b -> blocks lying on b
+    order: Mapping[str, int] = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "order", scene_order(self.names))
+        object.__setattr__(self, "lies_under", lying_on_each(self.names, self.lies_on))
 
 
 @dataclass(frozen=True)

@@ -25,12 +25,16 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from ..errors import InputError, Problem
 from .bitmap import EMPTY_LABEL, GROUND_LABEL, LabelBitmap, rasterize
 from .scene import DEFAULT_FRICTION, GROUND, Scene
+
+if TYPE_CHECKING:
+    from .contacts import Contacts
 
 Span = tuple[float, float]  # (left, right) in metres
 
@@ -55,13 +59,8 @@ class Relations:
     order: Mapping[str, int] = field(init=False)
 
     def __post_init__(self) -> None:
-        order = scene_order(self.names)
-        above: dict[str, list[str]] = {n: [] for n in (*self.names, GROUND)}
-        for upper in self.names:
-            for lower in self.lies_on[upper]:
-                above[lower].append(upper)
-        object.__setattr__(self, "order", order)
-        object.__setattr__(self, "lies_under", {n: tuple(v) for n, v in above.items()})
+        object.__setattr__(self, "order", scene_order(self.names))
+        object.__setattr__(self, "lies_under", lying_on_each(self.names, self.lies_on))
 
     def pairs(self) -> list[tuple[str, str]]:
         """Every lies_on(upper, lower) pair, in scene order."""
@@ -159,6 +158,17 @@ def _first_last(
     }
 
 
+def lying_on_each(
+    names: tuple[str, ...], lies_on: Mapping[str, tuple[str, ...]]
+) -> dict[str, tuple[str, ...]]:
+    """lies_on turned round: each block (and the ground) -> the blocks lying on it."""
+    above: dict[str, list[str]] = {n: [] for n in (*names, GROUND)}
+    for upper in names:
+        for lower in lies_on[upper]:
+            above[lower].append(upper)
+    return {n: tuple(v) for n, v in above.items()}
+
+
 def scene_order(names: tuple[str, ...]) -> dict[str, int]:
     """Position of each block in the scene; the ground comes last."""
     return {**{n: i for i, n in enumerate(names)}, GROUND: len(names)}
@@ -201,8 +211,8 @@ def relations_of(scene: Scene) -> Relations:
 
     if scene.in_depth:
         why = (
-            "a pile several rows deep (blocks with y or d) has no 2D relations; the "
-            "analyzers do not reason on piles in depth yet"
+            "a pile several rows deep (blocks with y or d) has no 2D relations; only "
+            "plan (with qs) and simulate take it yet (docs/depth.md)"
         )
         raise InputError([Problem(scene.where(), "", why)])
     return relations_of_geometry(scene)
@@ -227,32 +237,53 @@ class Pile:
     lies_on pair needs no pixels of a third block and every block spans at least c pixels).
     """
 
-    relations: Relations
+    relations: Relations | Contacts
     present: frozenset[str]
 
     @staticmethod
-    def of(relations: Relations) -> Pile:
+    def of(relations: Relations | Contacts) -> Pile:
         return Pile(relations, frozenset(relations.names))
 
     def without(self, blocks: Iterable[str]) -> Pile:
         return Pile(self.relations, self.present - frozenset(blocks))
+
+    @property
+    def flat(self) -> Relations:
+        """The pile's 2D relations, for what reasons on 2D piles only; a pile in depth (its
+        relations are `contacts.Contacts`) is refused in one line."""
+        if not isinstance(self.relations, Relations):
+            why = ("this analyzer or planner reasons on 2D piles only; for a pile several rows "
+                   "deep use qs (docs/depth.md)")  # fmt: skip
+            raise InputError([Problem("analyzer", "", why)])
+        return self.relations
 
     def ordered(self, blocks: Iterable[str]) -> list[str]:
         """Blocks in scene order (the ground last): the one order every algorithm iterates in."""
         return sorted(blocks, key=self.relations.order.__getitem__)
 
 
-def under(rel: Relations, b: str, alive: Collection[str]) -> list[str]:
+class Stacked(Protocol):
+    """Who lies on whom: what `under`, `on` and `above_star` read (2D relations, or contacts in
+    depth)."""
+
+    @property
+    def lies_on(self) -> Mapping[str, tuple[str, ...]]: ...
+
+    @property
+    def lies_under(self) -> Mapping[str, tuple[str, ...]]: ...
+
+
+def under(rel: Stacked, b: str, alive: Collection[str]) -> list[str]:
     """Blocks (and the ground) that b lies on, among `alive`."""
     return [x for x in rel.lies_on[b] if x == GROUND or x in alive]
 
 
-def on(rel: Relations, b: str, alive: Collection[str]) -> list[str]:
+def on(rel: Stacked, b: str, alive: Collection[str]) -> list[str]:
     """Blocks lying on b, among `alive`."""
     return [x for x in rel.lies_under[b] if x in alive]
 
 
-def above_star(rel: Relations, b: str, alive: Collection[str]) -> set[str]:
+def above_star(rel: Stacked, b: str, alive: Collection[str]) -> set[str]:
     """lies_on*(., b): blocks lying on b directly or through other alive blocks."""
     seen: set[str] = set()
     stack = [b]

@@ -71,13 +71,13 @@ def unload_order(pile: Pile, analyzer: Analyzer, max_calls: int | None = None) -
 
 def highest_first(pile: Pile, blocks: State) -> list[str]:
     """The tie-break: the highest top first, then the highest bottom, then scene order."""
-    rel = pile.relations
+    rel = pile.flat
     return sorted(blocks, key=lambda b: (-rel.height[b][1], -rel.height[b][0], rel.order[b]))
 
 
 def components(pile: Pile, state: State) -> list[State]:
     """The separate piles `state` falls into: blocks joined by lies_on or a side contact."""
-    rel = pile.relations
+    rel = pile.flat
     touching: dict[str, set[str]] = {b: set() for b in state}
     for b in state:
         for a in rel.lies_on[b]:

@@ -279,7 +279,7 @@ class LP:
     def mechanism(self, pile: Any, block: str, kind: str | None = None) -> Mechanism:
         """The mechanism pulling `block` sets off, in the analyzer's own reading or in `kind`
         ("robust", "exact", "longer": `statics.reading`)."""
-        rel, alive = pile.relations, pile.present - {block}
+        rel, alive = pile.flat, pile.present - {block}
         kind = kind or ("robust" if self.robust else "exact")
         mu, delta = reading(rel, kind, self.friction_factor, self.delta_m)
 

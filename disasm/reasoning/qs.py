@@ -40,17 +40,21 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
-from ..model.relations import (
-    Pile,
-    Relations,
-    above_star,
+from ..model.contacts import Contacts
+from ..model.relations import Pile, Relations, above_star, on, under
+from ..model.scene import GROUND
+from ..model.support import (
+    Point,
+    Support,
+    between,
     mass_centre,
-    on,
+    own_centre,
     pivots,
     projection,
-    under,
+    protrudes,
+    shown_point,
+    shown_support,
 )
-from ..model.scene import GROUND
 
 
 @dataclass(frozen=True)
@@ -81,7 +85,7 @@ class _Run:
             self.trace.append("  " * self.depth + text)
 
     @property
-    def rel(self) -> Relations:
+    def rel(self) -> Relations | Contacts:
         return self.pile.relations
 
     def alive(self) -> frozenset[str]:
@@ -121,8 +125,8 @@ def fall(b: str, run: _Run) -> None:
     run.depth += 1
     alive = run.alive()
     a_b = run.pile.ordered(above_star(rel, b, alive))  # 2: A_b, lies_on* in B \ fall (R1)
-    # 3-4: the pseudo-block A_b and the abscissa of its mass centre
-    x_a = mass_centre(rel, a_b) if a_b else 0.0
+    # 3-4: the pseudo-block A_b and the abscissa of its mass centre (in depth: its ground point)
+    x_a: Point = mass_centre(rel, a_b) if a_b else 0.0
     # 5: U_b = alive blocks (or the ground, R2) under a member of A_b, outside A_b;
     #    U_b+ = U_b plus the blocks directly under b
     in_a = set(a_b)
@@ -137,13 +141,14 @@ def fall(b: str, run: _Run) -> None:
         a_stands = False
     else:
         span = pivots(rel, a_b, u_b)  # 9: the pseudo-block U_b; pivot points of A_b on it
-        if span is not None and span[0] < x_a < span[1]:  # 10: between the pivots (R3)
-            run.note(f"10: pl {span[0]:.3f} < x(A_{b}) {x_a:.3f} < pr {span[1]:.3f}: A_{b} stands")
+        if span is not None and between(span, x_a):  # 10: between the pivots (R3)
+            run.note(_stands(b, span, x_a))
             for b_i in on(rel, b, alive):  # 11: each block lying on b (R7)
                 check(b_i, run)  # 12
         else:
-            where = "no border" if span is None else f"[{span[0]:.3f}, {span[1]:.3f}]"
-            run.note(f"10,15: x(A_{b}) {x_a:.3f} not between the pivots {where}: A_{b} falls")
+            where = "no border" if span is None else shown_support(span)
+            run.note(f"10,15: x(A_{b}) {shown_point(x_a)} not between the pivots {where}: "
+                     f"A_{b} falls")  # fmt: skip
             run.add(a_b)  # 15: fall <- fall ∪ A_b
             a_stands = False
     if a_stands and run.reading.ub_plus == "prose":  # R8
@@ -161,28 +166,34 @@ def fall(b: str, run: _Run) -> None:
     run.depth -= 1
 
 
-def _span(span: tuple[float, float] | None) -> str:
-    return "(no border)" if span is None else f"[{span[0]:.3f}, {span[1]:.3f}]"
+def _stands(b: str, span: Support, x_a: Point) -> str:
+    """Line 10's note when A_b stands: the paper's pl < x < pr, or the hull in depth."""
+    if isinstance(span, tuple) and isinstance(x_a, float):
+        return f"10: pl {span[0]:.3f} < x(A_{b}) {x_a:.3f} < pr {span[1]:.3f}: A_{b} stands"
+    return (f"10: x(A_{b}) {shown_point(x_a)} inside the pivots' hull {shown_support(span)}: "
+            f"A_{b} stands")  # fmt: skip
 
 
 def _line22_falls(
-    b_i: str, c_bi: list[str], span: tuple[float, float] | None, run: _Run, alive: frozenset[str]
+    b_i: str, c_bi: list[str], span: Support | None, run: _Run, alive: frozenset[str]
 ) -> bool:
     """FALL line 22: is b_i's mass centre outside its pivots, with no counterbalance (R6)?"""
-    x_i = run.rel.centre[b_i]
-    if span is not None and span[0] < x_i < span[1]:
+    x_i = own_centre(run.rel, b_i)
+    if span is not None and between(span, x_i):
         return False
     lo = on(run.rel, b_i, alive)
-    if run.reading.line22 == "counterbalance" and lo and span is not None:
-        lo_left, lo_right = projection(run.rel, lo)
-        beyond = lo_right <= span[0] if x_i <= span[0] else lo_left >= span[1]
-        if not beyond:
-            run.note(
-                f"22: x({b_i}) {x_i:.3f} outside its pivots {_span(span)}, "
-                f"counterbalanced by {_names(lo)}"
-            )
-            return False
-    run.note(f"22: x({b_i}) {x_i:.3f} not between its pivots on {_names(c_bi)} {_span(span)}")
+    # b_i's centre is outside: LO_bi counterbalances unless it lies beyond the same side
+    if (
+        run.reading.line22 == "counterbalance" and lo and span is not None
+        and protrudes(span, x_i, projection(run.rel, lo)) is None
+    ):  # fmt: skip
+        run.note(
+            f"22: x({b_i}) {shown_point(x_i)} outside its pivots {shown_support(span)}, "
+            f"counterbalanced by {_names(lo)}"
+        )
+        return False
+    run.note(f"22: x({b_i}) {shown_point(x_i)} not between its pivots on {_names(c_bi)} "
+             f"{shown_support(span)}")  # fmt: skip
     return True
 
 
@@ -198,21 +209,19 @@ def check(b: str, run: _Run) -> None:
         run.note(f"CHECK({b}) 2: nothing left under {b}")
         fall(b, run)  # 3
         return
-    left, right = projection(rel, lu_b)  # 5: pseudo-blocks LO_b, LU_b (R5)
-    x_b = rel.centre[b]
-    lo_left, lo_right = projection(rel, lo_b) if lo_b else (right, left)
-    beyond_left = x_b <= left and lo_right <= left  # 6 (R5)
-    beyond_right = x_b >= right and lo_left >= right
-    side = "left" if beyond_left else "right"
-    lo_text = f"LO {_names(lo_b)} [{lo_left:.3f}, {lo_right:.3f}]" if lo_b else "LO {}"
-    if beyond_left or beyond_right:
+    lu = projection(rel, lu_b)  # 5: pseudo-blocks LO_b, LU_b (R5)
+    x_b = own_centre(rel, b)
+    lo = projection(rel, lo_b) if lo_b else None
+    side = protrudes(lu, x_b, lo)  # 6 (R5): beyond LU_b from one side, or None
+    lo_text = f"LO {_names(lo_b)} {shown_support(lo)}" if lo_b else "LO {}"
+    if side is not None:
         run.note(
-            f"CHECK({b}) 6: x({b}) {x_b:.3f} and {lo_text} protrude {side} of "
-            f"LU {_names(lu_b)} [{left:.3f}, {right:.3f}]"
+            f"CHECK({b}) 6: x({b}) {shown_point(x_b)} and {lo_text} protrude {side} of "
+            f"LU {_names(lu_b)} {shown_support(lu)}"
         )
         fall(b, run)  # 7
     else:
         run.note(
-            f"CHECK({b}): stands on LU {_names(lu_b)} [{left:.3f}, {right:.3f}], "
-            f"x {x_b:.3f}, {lo_text}"
+            f"CHECK({b}): stands on LU {_names(lu_b)} {shown_support(lu)}, "
+            f"x {shown_point(x_b)}, {lo_text}"
         )

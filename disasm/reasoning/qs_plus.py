@@ -74,7 +74,7 @@ class QSPlus:
             if toppling is None:
                 return frozenset(fallen - {block})
             if trace is not None:
-                load = exclusive_load(pile.relations, toppling, reduced.present)
+                load = exclusive_load(pile.flat, toppling, reduced.present)
                 trace.append(f"qs+ P2-P5: {toppling} (with {', '.join(sorted(load)) or 'no load'})"
                              " tips; QS's FALL says what goes with it:")  # fmt: skip
             fallen |= set(qual_stab(toppling, reduced, self.reading, trace))
@@ -82,7 +82,7 @@ class QSPlus:
 
 def _affected(pile: Pile, removed: set[str]) -> list[str]:
     """P1: alive blocks that lay on a removed block, or lie below one, in scene order."""
-    rel = pile.relations
+    rel = pile.flat
     alive = pile.present - removed
     found: set[str] = set()
     stack = list(removed)
@@ -111,7 +111,7 @@ def exclusive_load(rel: Relations, b: str, alive: frozenset[str]) -> set[str]:
 
 def stands(b: str, pile: Pile) -> bool:
     """Does b, with its exclusive load, stay on its supports in `pile` (P2, P3)?"""
-    rel, alive = pile.relations, pile.present
+    rel, alive = pile.flat, pile.present
     supports = under(rel, b, alive)
     span = pivots(rel, [b], supports) if supports else None
     if span is None:

@@ -342,7 +342,7 @@ class MaxSetLP:
         ]
 
     def _falls(self, pile: Pile, block: str, kind: str) -> tuple[frozenset[str], float, str]:
-        rel, alive = pile.relations, pile.present - {block}
+        rel, alive = pile.flat, pile.present - {block}
         mu, delta = reading(rel, kind, self.friction_factor, self.delta_m)
 
         def solve() -> tuple[frozenset[str], float, str]:

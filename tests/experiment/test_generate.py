@@ -114,4 +114,4 @@ def test_generate_wall3d_writes_walls_at_rest(tmp_path):
     assert "y: " in (out / "s0_000.yaml").read_text()
     refused = runner.invoke(app, ["benchmark", "--piles", "1", "--style", "wall3d", "--out",
                                   str(tmp_path / "b")])  # fmt: skip
-    assert refused.exit_code == 2 and "do not reason on piles in depth yet" in refused.stderr
+    assert refused.exit_code == 2 and "does not take piles in depth yet" in refused.stderr

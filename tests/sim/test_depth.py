@@ -15,7 +15,7 @@ from disasm.model.scene_file import parse_scene
 from disasm.sim.mjcf import block_body, build_tree, to_xml
 from disasm.sim.params import DEFAULT
 
-from ..conftest import TRUCK_ROW
+from ..conftest import ACROSS, BACK_ROW, OUT_FRONT, SEESAW_Y, TRUCK_ROW
 
 runner = CliRunner()
 
@@ -79,47 +79,6 @@ def test_what_reads_the_front_camera_refuses_a_pile_in_depth_in_one_line(row, tm
     assert "evaluate --geometry" in last
 
 
-# The hand-made piles in depth of issue 25, each checked against MuJoCo (and, once the
-# analyzers reason in depth, against lp): what the front view cannot show.
-OUT_FRONT = """\
-name: out_front
-description: a carton over the front edge of its support, held by a heavy one on its back end
-depth: 0.5
-blocks:
-  - {name: low, x: 0.0, y: 0.2, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 5}
-  - {name: top, x: 0.0, y: 0.0, z: 0.3, w: 0.4, d: 0.3, h: 0.1, mass: 2}   # centre 5 cm out
-  - {name: cw, x: 0.0, y: 0.2, z: 0.4, w: 0.4, d: 0.1, h: 0.2, mass: 6}
-"""
-BACK_ROW = """\
-name: back_row
-description: a carton across both rows, held by the taller back row only
-depth: 0.6
-blocks:
-  - {name: f, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 4}
-  - {name: k, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.3, h: 0.4, mass: 4}
-  - {name: t, x: 0.0, y: 0.1, z: 0.4, w: 0.4, d: 0.5, h: 0.2, mass: 2}   # 10 cm above f
-"""
-ACROSS = """\
-name: across
-description: a carton across two rows of one height, its centre over the front one
-depth: 0.6
-blocks:
-  - {name: f, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.4, mass: 4}
-  - {name: k, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.3, h: 0.4, mass: 4}
-  - {name: t, x: 0.0, y: 0.0, z: 0.4, w: 0.4, d: 0.45, h: 0.2, mass: 2}
-"""
-SEESAW = """\
-name: seesaw_y
-description: a long carton balanced along y on a narrow one, a weight at each end
-depth: 0.9
-blocks:
-  - {name: base, x: 0.0, y: 0.3, z: 0.0, w: 0.4, d: 0.2, h: 0.3, mass: 5}
-  - {name: plank, x: 0.0, y: 0.0, z: 0.3, w: 0.4, d: 0.9, h: 0.05, mass: 2}
-  - {name: fw, x: 0.0, y: 0.0, z: 0.35, w: 0.4, d: 0.1, h: 0.15, mass: 2}
-  - {name: bw, x: 0.0, y: 0.8, z: 0.35, w: 0.4, d: 0.1, h: 0.15, mass: 2}
-"""
-
-
 @pytest.mark.parametrize(
     ("text", "pulled", "moved"),
     [
@@ -128,8 +87,8 @@ blocks:
         (BACK_ROW, "k", ["t"]),
         (ACROSS, "k", []),
         (ACROSS, "f", ["t"]),
-        (SEESAW, "bw", ["plank", "fw"]),  # it tips towards the camera
-        (SEESAW, "fw", ["plank", "bw"]),  # and away from it
+        (SEESAW_Y, "bw", ["plank", "fw"]),  # it tips towards the camera
+        (SEESAW_Y, "fw", ["plank", "bw"]),  # and away from it
     ],
 )
 def test_hand_made_piles_in_depth_in_mujoco(tmp_path, text, pulled, moved):

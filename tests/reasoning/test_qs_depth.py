@@ -1,0 +1,81 @@
+"""QS on a pile in depth (issue 25): the paper's rules with the interval tests read on the ground
+plane (model/support.py): pivots are the hull of the contact patches, "between" strictly inside
+it, "beyond one side" beyond one of its edges."""
+
+from __future__ import annotations
+
+import pytest
+
+from disasm.api import pile_of, survey
+from disasm.model.contacts import contacts_of
+from disasm.model.scene_file import parse_scene
+from disasm.model.support import EVERYWHERE, between, hull, pivots, protrudes
+from disasm.reasoning import QS
+
+from ..conftest import ACROSS, BACK_ROW, OUT_FRONT, SEESAW_Y, TRUCK_ROW
+
+
+@pytest.mark.parametrize(
+    ("text", "pulled", "falls"),
+    [
+        (TRUCK_ROW, "b1", set()),  # b3 rests on b2 alone
+        (TRUCK_ROW, "b2", {"b3"}),
+        (OUT_FRONT, "cw", {"top"}),  # its centre is 5 cm in front of its patch on low
+        (BACK_ROW, "f", set()),
+        (BACK_ROW, "k", {"t"}),
+        (ACROSS, "k", set()),  # its centre stays inside its patch on f
+        (ACROSS, "f", {"t"}),
+        # as in 2D, QS's FALL does not ask whether a block under the pulled one tips with what
+        # is left on it: MuJoCo drops the plank either way (tests/sim/test_depth.py)
+        (SEESAW_Y, "bw", set()),
+        (SEESAW_Y, "fw", set()),
+    ],
+)
+def test_qs_in_depth_on_the_hand_made_piles(text, pulled, falls):
+    pile = pile_of(parse_scene(text, "pile.yaml"))
+    assert QS().falls(pile, pulled) == falls
+
+
+def test_the_front_view_cannot_tell_what_qs_in_depth_sees():
+    # the same carton, seen only from the front, sits squarely on its support
+    deep = contacts_of(parse_scene(OUT_FRONT, "front.yaml"))
+    patch = pivots(deep, ["top"], ["low"])
+    centre = deep.centre["top"][:2]
+    assert not between(patch, centre)  # 5 cm out over the air in front
+    assert protrudes(patch, centre, None) == "the edge (0.000, 0.200)-(0.400, 0.200)"  # the front
+
+
+def test_between_is_strict_and_beyond_is_closed_on_the_plane():
+    square = hull([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.5, 0.5)])
+    assert square.vertices == ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0))
+    assert between(square, (0.5, 0.5)) and not between(square, (1.0, 0.5))  # R3: an edge falls
+    assert protrudes(square, (1.0, 0.5), None) is not None  # R5: on the edge is beyond it
+    load = hull([(1.0, 0.2), (1.5, 0.2), (1.5, 0.8)])
+    assert protrudes(square, (1.2, 0.5), load) == "the edge (1.000, 0.000)-(1.000, 1.000)"
+    assert protrudes(square, (1.2, 0.5), hull([(0.2, 0.2), (0.4, 0.2), (0.3, 0.4)])) is None
+    assert protrudes(EVERYWHERE, (5.0, 5.0), None) is None  # nothing is beyond the ground
+
+
+def test_only_qs_reasons_in_depth_yet_and_the_others_say_so():
+    from disasm.errors import InputError
+
+    pile = pile_of(parse_scene(TRUCK_ROW, "row.yaml"))
+    assert survey(pile, "qs")["b2"] == ("b3",)
+    for name in ("qs+", "lp", "lp-maxset"):
+        with pytest.raises(InputError, match="reasons on 2D piles only"):
+            survey(pile, name)
+
+
+def test_plan_takes_a_pile_in_depth_and_pd_runs_on_qs_in_depth(tmp_path):
+    from typer.testing import CliRunner
+
+    from disasm.cli import app
+
+    path = tmp_path / "truck_row.yaml"
+    path.write_text(TRUCK_ROW)
+    result = CliRunner().invoke(app, ["plan", str(path), "--target", "b2"])
+    assert result.exit_code == 0, result.output
+    assert result.stdout.splitlines()[1:3] == ["pulled now, it would drop: b3",
+                                               "sequence: b3 -> b2"]  # fmt: skip
+    png = CliRunner().invoke(app, ["plan", str(path), "--png", str(tmp_path / "p.png")])
+    assert png.exit_code == 2 and "a pile several rows deep has no picture yet" in png.stderr
