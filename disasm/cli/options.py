@@ -22,6 +22,7 @@ if TYPE_CHECKING:
 ANALYZERS = (
     "qs",
     "qs-literal",
+    "qs-front",
     "qs+",
     "lp",
     "lp-nominal",
@@ -98,7 +99,8 @@ SceneArg = Annotated[
 AnalyzerOpt = Annotated[
     str,
     typer.Option(
-        help="Stability analyzer: qs (the paper), qs-literal, qs+ (QS with more rules), "
+        help="Stability analyzer: qs (the paper), qs-literal, qs-front (QS on what the front "
+        "view shows of a pile in depth), qs+ (QS with more rules), "
         "lp (rigid-block statics with a margin; what falls is the collapse mechanism), "
         "lp-nominal (the same, no margin), lp-maxset and lp-maxset-nominal (the same "
         "statics; what falls is all but the largest set that can stand), none (no reasoning: "

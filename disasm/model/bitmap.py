@@ -98,3 +98,25 @@ def rasterize(scene: Scene) -> LabelBitmap:
         k0, k1 = g.row_up(b.z), g.row_up(b.top)
         labels[rows - k1 : rows - k0, c0:c1] = k + 1
     return LabelBitmap(labels=labels, names=scene.names, px_per_m=g.px_per_m, x0=g.x0, z0=g.z0)
+
+
+def rasterize_front(scene: Scene) -> LabelBitmap:
+    """What the front camera of a pile in depth shows, as a bitmap: each block's front face,
+    the nearest face winning where faces overlap (drawn farthest first). A block no pixel of
+    which is seen is not in it (`names` holds the seen ones, in scene order)."""
+    g = grid_of(scene)
+    rows = g.rows
+    labels = np.zeros((rows, g.cols), dtype=np.int32)
+    labels[rows - g.ground_k :, :] = GROUND_LABEL
+    deepest_first = sorted(range(len(scene.blocks)), key=lambda k: -scene.blocks[k].y)
+    for k in deepest_first:  # a stable sort: equal depths keep the scene order
+        b = scene.blocks[k]
+        labels[rows - g.row_up(b.top) : rows - g.row_up(b.z), g.col(b.x) : g.col(b.right)] = k + 1
+    seen = [k for k in range(len(scene.blocks)) if (labels == k + 1).any()]
+    # label -> its label among the seen blocks; the ground's -1 indexes the last entry
+    relabel = np.full(len(scene.blocks) + 2, EMPTY_LABEL, dtype=np.int32)
+    relabel[-1] = GROUND_LABEL
+    for new, k in enumerate(seen):
+        relabel[k + 1] = new + 1
+    names = tuple(scene.blocks[k].name for k in seen)
+    return LabelBitmap(relabel[labels], names, g.px_per_m, g.x0, g.z0)

@@ -44,6 +44,7 @@ class Contacts:
     tolerance_px: int
     friction: float
     px_per_m: float
+    scene: Scene = field(compare=False, repr=False)  # what the contacts are of (qs-front's view)
     lies_under: Mapping[str, tuple[str, ...]] = field(init=False)  # b -> blocks lying on b
     order: Mapping[str, int] = field(init=False)
 
@@ -122,6 +123,7 @@ def contacts_of(scene: Scene) -> Contacts:
         tolerance_px=c,
         friction=scene.friction,
         px_per_m=ppm,
+        scene=scene,
     )
 
 

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from ..errors import InputError, Problem
-from .bitmap import EMPTY_LABEL, GROUND_LABEL, LabelBitmap, rasterize
+from .bitmap import EMPTY_LABEL, GROUND_LABEL, LabelBitmap, rasterize, rasterize_front
 from .scene import DEFAULT_FRICTION, GROUND, Scene
 
 if TYPE_CHECKING:
@@ -216,6 +216,14 @@ def relations_of(scene: Scene) -> Relations:
         )
         raise InputError([Problem(scene.where(), "", why)])
     return relations_of_geometry(scene)
+
+
+def relations_of_front(scene: Scene) -> Relations:
+    """The relations the front view of a pile (in depth or not) shows: of the blocks seen,
+    read from `bitmap.rasterize_front` (the nearest face wins; a 2D pile's is its bitmap)."""
+    bitmap = rasterize_front(scene)
+    masses = {b.name: b.mass for b in scene.blocks if b.name in bitmap.names}
+    return relations_from_bitmap(bitmap, masses, scene.tolerance_px, scene.friction)
 
 
 def relations_of_bitmap(scene: Scene) -> Relations:

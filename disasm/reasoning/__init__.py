@@ -9,12 +9,15 @@ analyzers never are); and `explain(pile, block)`, the reasoning behind it in lin
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
 from ..errors import InputError, Problem, pick
-from ..model.relations import Pile
+from ..model.relations import Pile, Relations, relations_of_front
+from ..model.scene import Scene
 from .blind import Blind
 from .mechanism import LP
 from .qs import LITERAL, PAPER, QSReading, qual_stab
@@ -53,9 +56,52 @@ class QS:
         return trace
 
 
+@dataclass(frozen=True)
+class QSFront:
+    """What the paper's robot concludes from its front view (issue 25): QS on the pile as its
+    front camera shows it, the nearest face winning at each point. On a 2D pile it is QS. On a
+    pile in depth it measures what the 2D assumption costs: the view is redrawn from the blocks
+    still there (a pull reveals what stood behind), and a block the view does not show is one
+    it knows nothing of, so it says nothing falls with it."""
+
+    name: str = "qs-front"
+
+    def falls(self, pile: Pile, block: str) -> frozenset[str]:
+        front = front_view(pile)
+        if block not in front.present:
+            return frozenset()
+        return frozenset(qual_stab(block, front, PAPER)) - {block}
+
+    def marginal(self, pile: Pile, block: str) -> bool:
+        return False
+
+    def explain(self, pile: Pile, block: str) -> list[str]:
+        front = front_view(pile)
+        if block not in front.present:
+            return [f"qs-front: {block} is hidden from the front view"]
+        trace: list[str] = []
+        qual_stab(block, front, PAPER, trace)
+        return trace
+
+
+def front_view(pile: Pile) -> Pile:
+    """The pile as its front view shows it (a 2D pile: itself)."""
+    if isinstance(pile.relations, Relations):
+        return pile
+    return _front_of(pile.relations.scene, pile.present)
+
+
+@functools.lru_cache(maxsize=256)
+def _front_of(scene: Scene, present: frozenset[str]) -> Pile:
+    here = dataclasses.replace(scene, blocks=tuple(b for b in scene.blocks if b.name in present))
+    rel = relations_of_front(here)
+    return Pile(rel, frozenset(rel.names))
+
+
 ANALYZERS: dict[str, Analyzer] = {
     "qs": QS(),
     "qs-literal": QS(LITERAL, name="qs-literal"),
+    "qs-front": QSFront(),
     "qs+": QSPlus(),
     "lp": LP(),
     "lp-nominal": LP(name="lp-nominal", robust=False),

@@ -177,7 +177,7 @@ def test_completions_offer_exactly_what_the_library_knows():
 
     assert tuple(ANALYZERS) == options.ANALYZERS and tuple(PLANNERS) == options.PLANNERS
     assert (*STYLES, "mixed", WALL_STYLE) == options.STYLES
-    assert options._completing(*options.ANALYZERS)("qs") == ["qs", "qs-literal", "qs+"]
+    assert options._completing(*options.ANALYZERS)("qs") == ["qs", "qs-literal", "qs-front", "qs+"]
     assert options._scene_names("c") == list(bundled_scene_names())
     help_text = runner.invoke(app, ["plan", "--help"], terminal_width=200).stdout
     assert all(name in help_text for name in (*ANALYZERS, *PLANNERS))

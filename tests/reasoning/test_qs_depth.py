@@ -79,3 +79,29 @@ def test_plan_takes_a_pile_in_depth_and_pd_runs_on_qs_in_depth(tmp_path):
                                                "sequence: b3 -> b2"]  # fmt: skip
     png = CliRunner().invoke(app, ["plan", str(path), "--png", str(tmp_path / "p.png")])
     assert png.exit_code == 2 and "a pile several rows deep has no picture yet" in png.stderr
+
+
+@pytest.mark.parametrize(
+    ("text", "pulled", "front_says", "truth"),
+    [
+        (TRUCK_ROW, "b1", {"b2", "b3"}, set()),  # b2's face shows above b1's, as if on it
+        (OUT_FRONT, "cw", set(), {"top"}),  # squarely on its support, from the front: dangerous
+        (BACK_ROW, "f", {"k", "t"}, set()),
+        (ACROSS, "k", set(), set()),  # k is wholly behind f: the front view knows nothing of it
+        (ACROSS, "f", {"t"}, {"t"}),
+    ],
+)
+def test_qs_front_says_what_the_front_view_alone_concludes(text, pulled, front_says, truth):
+    from disasm.reasoning import get_analyzer
+
+    pile = pile_of(parse_scene(text, "pile.yaml"))
+    assert get_analyzer("qs-front", "analyzer").falls(pile, pulled) == front_says
+    assert QS().falls(pile, pulled) == truth  # in depth, QS sees what MuJoCo does here
+
+
+@pytest.mark.parametrize("name", ["c1", "c2", "c3"])
+def test_on_a_2d_pile_qs_front_is_qs(name):
+    from disasm.model.scene_file import load_scene
+
+    pile = pile_of(load_scene(name))
+    assert survey(pile, "qs-front") == survey(pile, "qs")
