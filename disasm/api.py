@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .errors import InputError, Problem, unknown_block
-from .model.relations import Pile, relations_of
+from .model.relations import Pile, Relations, relations_of
 from .model.scene import Scene, check_block_names, source_files
 from .planning import Plan, get_planner
 from .planning import survey as _survey
@@ -61,7 +62,15 @@ def plan(
     if target not in pile.present:
         raise unknown_block("target", target, pile.ordered(pile.present), "the pile")
     search = get_planner(planner, "planner")
-    return search(target, pile, _analyzer(analyzer), all_solutions, **budgets)
+    chosen = _analyzer(analyzer)
+    if isinstance(pile.relations, Relations):
+        return search(target, pile, chosen, all_solutions, **budgets)
+    # a pile in depth: the arm reaches a block only once what stands in front of it is out
+    from .planning.access import Reachable, blockers
+
+    found = search(target, pile, Reachable(chosen), all_solutions, **budgets)
+    falls = tuple(pile.ordered(chosen.falls(pile, target)))
+    return replace(found, falls=falls, in_front=blockers(pile, target))
 
 
 def survey(pile: Pile, analyzer: str | Analyzer = "qs") -> dict[str, tuple[str, ...]]:

@@ -149,10 +149,14 @@ def survey_lines(scene: str, analyzer: str, found: Survey) -> list[str]:
 def plan_lines(scene: str, analyzer: str, planner: str, result: Plan, all_solutions: bool
                ) -> list[str]:  # fmt: skip
     lines = [f"{scene}: pull out {result.target} ({analyzer}, planner {planner})"]
-    if result.safe:
+    if result.safe and not result.in_front:
         lines.append(f"{result.target} can be pulled out at once: nothing falls.")
     else:
-        lines.append(f"pulled now, it would drop: {', '.join(result.falls)}")
+        if not result.safe:
+            lines.append(f"pulled now, it would drop: {', '.join(result.falls)}")
+        if result.in_front:
+            lines.append(f"in front of it: {', '.join(result.in_front)} (the arm takes "
+                         f"{'it' if len(result.in_front) == 1 else 'them'} out first)")  # fmt: skip
         if result.sequence is None and not result.exhausted:
             lines.append("no safe sequence: every order of taking off those blocks collapses "
                          "something.")  # fmt: skip

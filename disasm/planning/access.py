@@ -8,8 +8,11 @@ In a 2D pile every block's front face is on the front plane, so every block is a
 from __future__ import annotations
 
 from collections.abc import Collection, Sequence
+from dataclasses import dataclass
 
+from ..model.relations import Pile, Relations
 from ..model.scene import CONTACT_EPS_M, Block, Scene
+from ..reasoning import Analyzer
 
 
 def in_front_of(scene: Scene, block: str, present: Collection[str]) -> tuple[str, ...]:
@@ -39,3 +42,34 @@ def blocked_pulls(scene: Scene, sequence: Sequence[str]) -> list[tuple[str, tupl
             out.append((block, ahead))
         present.discard(block)
     return out
+
+
+def blockers(pile: Pile, block: str) -> tuple[str, ...]:
+    """What stands in front of `block` in `pile` (nothing, in a 2D pile)."""
+    if isinstance(pile.relations, Relations):
+        return ()
+    return in_front_of(pile.relations.scene, block, pile.present)
+
+
+@dataclass(frozen=True)
+class Reachable:
+    """An analyzer as a planner uses it on a pile in depth: what stands in front of a block
+    counts with what falls when it is pulled, since the arm must take those out first (and the
+    analyzer then judges each of those pulls in turn). On a 2D pile it is the analyzer."""
+
+    inner: Analyzer
+
+    @property
+    def name(self) -> str:
+        return self.inner.name
+
+    def falls(self, pile: Pile, block: str) -> frozenset[str]:
+        return self.inner.falls(pile, block) | frozenset(blockers(pile, block))
+
+    def marginal(self, pile: Pile, block: str) -> bool:
+        return self.inner.marginal(pile, block)
+
+    def explain(self, pile: Pile, block: str) -> list[str]:
+        ahead = blockers(pile, block)
+        note = [f"in front of {block}: {', '.join(ahead)}"] if ahead else []
+        return [*note, *self.inner.explain(pile, block)]

@@ -26,6 +26,7 @@ class Plan:
     solutions: tuple[Sequence_, ...] = ()  # every shortest sequence, when asked for
     exhausted: bool = False  # the call budget ran out before an answer: sequence None, unknown
     note: str = ""  # what the planner wants said (which budget ran out)
+    in_front: tuple[str, ...] = ()  # in a pile in depth: what the arm must take out first
 
     @property
     def safe(self) -> bool:
@@ -44,6 +45,8 @@ class Plan:
         }  # fmt: skip
         if all_solutions:
             doc["solutions"] = [list(s) for s in self.solutions]
+        if self.in_front:
+            doc["in_front"] = list(self.in_front)
         return doc
 
 

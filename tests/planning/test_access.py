@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from disasm.model.scene_file import load_scene, parse_scene
 from disasm.planning.access import blocked_pulls, in_front_of
 
@@ -31,3 +33,17 @@ def test_a_block_behind_another_is_blocked_until_that_one_is_out():
 def test_in_a_2d_pile_every_block_is_accessible():
     c2 = load_scene("c2")
     assert blocked_pulls(c2, list(c2.names)) == []
+
+
+@pytest.mark.parametrize("planner", ["pd", "optimal"])
+def test_a_target_behind_others_is_planned_with_them_out_first(planner):
+    from disasm.api import pile_of, plan
+
+    from ..conftest import TRUCK_ROW
+
+    # b2 stands behind b1 and carries b3: the arm takes b1 out, b3 off, then b2
+    found = plan(pile_of(parse_scene(TRUCK_ROW, "row.yaml")), "b2", "qs", planner)
+    assert found.sequence == ("b1", "b3", "b2")
+    assert found.in_front == ("b1",) and found.falls == ("b3",)
+    flat = plan(pile_of(load_scene("c2")), "b2", "qs", planner)
+    assert flat.sequence == ("b6", "b7", "b5", "b2") and flat.in_front == ()

@@ -75,8 +75,11 @@ def test_plan_takes_a_pile_in_depth_and_pd_runs_on_qs_in_depth(tmp_path):
     path.write_text(TRUCK_ROW)
     result = CliRunner().invoke(app, ["plan", str(path), "--target", "b2"])
     assert result.exit_code == 0, result.output
-    assert result.stdout.splitlines()[1:3] == ["pulled now, it would drop: b3",
-                                               "sequence: b3 -> b2"]  # fmt: skip
+    assert result.stdout.splitlines()[1:4] == [
+        "pulled now, it would drop: b3",
+        "in front of it: b1 (the arm takes it out first)",  # b2 stands behind b1
+        "sequence: b1 -> b3 -> b2",
+    ]
     png = CliRunner().invoke(app, ["plan", str(path), "--png", str(tmp_path / "p.png")])
     assert png.exit_code == 2 and "a pile several rows deep has no picture yet" in png.stderr
 
