@@ -27,6 +27,7 @@ import numpy as np
 
 from ..atomic import os_error_reason, write_text
 from ..errors import EXIT_NO, DisasmError, InputError, Problem
+from ..model.contacts import Contacts, contacts_of
 from ..model.relations import Relations, pivots, projection, relations_of
 from ..model.scene import PALETTE, Block, Scene, scene_problems
 from ..model.scene_write import scene_yaml
@@ -203,7 +204,9 @@ def draw_scene(seed: int, index: int, draw: Draw = Draw(), attempt: int = 0) -> 
 def features(scene: Scene, rel: Relations | None = None) -> dict[str, int]:
     """How many of each pile feature the scene has (towers and walls count once per pile)."""
     if scene.in_depth:
-        return wall_features(scene)
+        contacts = contacts_of(scene)
+        return {"tower": int(_tallest_column(contacts) >= 3), "wall": int(_widest_row(scene) >= 4),
+                **wall_features(contacts)}  # fmt: skip
     rel = rel or relations_of(scene)
     bridge = sum(len([x for x in rel.lies_on[b] if x in rel.mass]) >= 2 for b in rel.names)
     overhang = counterweight = 0
@@ -224,7 +227,7 @@ def features(scene: Scene, rel: Relations | None = None) -> dict[str, int]:
     }
 
 
-def _tallest_column(rel: Relations) -> int:
+def _tallest_column(rel: Relations | Contacts) -> int:
     """Length of the longest chain of blocks each resting on exactly one block."""
     depth: dict[str, int] = {}
 

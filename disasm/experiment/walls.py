@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model.contacts import Contacts, contacts_of
+from ..model.contacts import Contacts
 from ..model.scene import GROUND, PALETTE, Block, Scene, scene_problems
 
 COLUMNS, ROWS, LAYERS = (2, 6), (2, 3), (2, 5)
@@ -88,11 +88,11 @@ def _shares_area(b: Block, x0: float, x1: float, y0: float, y1: float) -> bool:
     return min(b.right, x1) - max(b.x, x0) > 1e-9 and min(b.y + b.d, y1) - max(b.y, y0) > 1e-9
 
 
-def wall_features(scene: Scene) -> dict[str, int]:
-    """`generate.features` for a pile in depth, from its contacts: a bridge lies on two or more
-    cartons, an overhang reaches beyond the boxes under it in x or y, a counterweight is
-    needed where a carton's centre is outside the rectangle its patches span."""
-    k = contacts_of(scene)
+def wall_features(k: Contacts) -> dict[str, int]:
+    """`generate.features`' overhangs, bridges and counterweights of a pile in depth, from its
+    contacts: a bridge lies on two or more cartons, an overhang reaches beyond the boxes under
+    it in x or y, a counterweight is needed where a carton's centre is outside the rectangle
+    its patches span."""
     bridge = overhang = counterweight = 0
     for b in k.names:
         under = [u for u in k.lies_on[b] if u != GROUND]
@@ -108,21 +108,4 @@ def wall_features(scene: Scene) -> dict[str, int]:
             inside = (min(p[0] for p in patches) < cx < max(p[1] for p in patches)
                       and min(p[2] for p in patches) < cy < max(p[3] for p in patches))  # fmt: skip
             counterweight += not inside
-    rows: dict[float, int] = {}
-    for blk in scene.blocks:
-        rows[round(blk.z, 3)] = rows.get(round(blk.z, 3), 0) + 1
-    return {"tower": int(_layers(k) >= 3), "wall": int(max(rows.values()) >= 4),
-            "overhang": overhang, "bridge": bridge, "counterweight": counterweight}  # fmt: skip
-
-
-def _layers(k: Contacts) -> int:
-    """The longest chain of cartons each on exactly one carton."""
-    depth: dict[str, int] = {}
-
-    def chain(b: str) -> int:
-        if b not in depth:
-            below = [u for u in k.lies_on[b] if u != GROUND]
-            depth[b] = 1 + chain(below[0]) if len(k.lies_on[b]) == 1 and below else 1
-        return depth[b]
-
-    return max((chain(b) for b in k.names), default=0)
+    return {"overhang": overhang, "bridge": bridge, "counterweight": counterweight}

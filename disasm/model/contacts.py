@@ -2,7 +2,8 @@
 
 A pile in depth has no front bitmap that tells the truth, so its relations are read from the
 boxes directly, with the paper's definitions carried into the third axis and put on a pixel
-grid of the scene's `px_per_m` in x, y and z alike (as `geometry` does for a 2D pile):
+grid of the scene's `px_per_m` in x, y and z alike (`bitmap.grid_of`, the bitmap's own grid in x
+and z; `geometry` reads a 2D pile's relations off these contacts):
 
 - lies_on(u, l): u's bottom is 0 to c - 2 pixels above l's top and they share an area in x and
   y. Their contact **patch** is that shared rectangle (x0, x1, y0, y1); on the ground, the whole
@@ -21,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from .bitmap import MARGIN_EXTRA_PX, _edge
+from .bitmap import grid_of
 from .relations import lying_on_each, scene_order
 from .scene import GROUND, Scene
 
@@ -67,31 +68,18 @@ class _Voxels:
 
 def contacts_of(scene: Scene) -> Contacts:
     """The contacts of any pile, 2D or in depth, from its geometry."""
-    ppm, c = scene.px_per_m, scene.tolerance_px
-    margin = c + MARGIN_EXTRA_PX
-    x0 = min(b.x for b in scene.blocks) - margin / ppm
-    y0 = min(b.y for b in scene.blocks) - margin / ppm
-    z0 = -margin / ppm  # as the bitmap: the ground's top edge is `margin` rows up
-    vox = {b.name: _Voxels(_edge(b.x, x0, ppm), _edge(b.right, x0, ppm), _edge(b.y, y0, ppm),
-                           _edge(b.y + scene.depth_of(b), y0, ppm), _edge(b.z, z0, ppm),
-                           _edge(b.top, z0, ppm)) for b in scene.blocks}  # fmt: skip
-
-    def x(i: float) -> float:
-        return x0 + i / ppm
-
-    def y(j: float) -> float:
-        return y0 + j / ppm
-
-    def z(k: float) -> float:
-        return z0 + k / ppm
-
+    g, c = grid_of(scene), scene.tolerance_px
+    vox = {b.name: _Voxels(g.col(b.x), g.col(b.right), g.layer(b.y),
+                           g.layer(b.y + scene.depth_of(b)), g.row_up(b.z), g.row_up(b.top))
+           for b in scene.blocks}  # fmt: skip
+    x, y, z = g.x, g.y, g.z
     patch: dict[tuple[str, str], Rect] = {}
     side_x: dict[tuple[str, str], Rect] = {}
     side_y: dict[tuple[str, str], Rect] = {}
     names = scene.names
     for i, u in enumerate(names):
         a = vox[u]
-        if 0 <= a.k0 - margin <= c - 2:
+        if 0 <= a.k0 - g.ground_k <= c - 2:
             patch[(u, GROUND)] = (x(a.c0), x(a.c1), y(a.j0), y(a.j1))
         for other in names[i + 1 :]:
             b = vox[other]
@@ -122,7 +110,7 @@ def contacts_of(scene: Scene) -> Contacts:
         side_y=dict(sorted(side_y.items())),
         tolerance_px=c,
         friction=scene.friction,
-        px_per_m=ppm,
+        px_per_m=scene.px_per_m,
         scene=scene,
     )
 

@@ -103,8 +103,8 @@ def protrudes(support: Support, point: Point, load: Support | None) -> str | Non
     the side is "left" or "right", on the plane an edge of the hull."""
     if isinstance(support, Hull):
         assert isinstance(point, tuple) and (load is None or isinstance(load, Hull))
+        corners = load.vertices if load is not None else ()
         for a, b in support.edges():
-            corners = load.vertices if load is not None else ()
             if _cross(a, b, point) <= 0 and all(_cross(a, b, c) <= 0 for c in corners):
                 return f"the edge {_pt(a)}-{_pt(b)}"
         return None

@@ -29,7 +29,6 @@ from ..model.scene import (
 )  # fmt: skip
 from .faces import seam_px as seam_px_of_picture
 from .faces import segment_picture
-from .segment import inset_px, seam_px, segment
 
 EDGE_SHARE = 0.5  # a column belongs to the block when it holds this share of its tallest column
 SNAP_PX = 1.5  # a bottom this close to a top (or to z = 0) rests on it: the camera's pixel grid
@@ -91,6 +90,8 @@ def see_world(rgb: np.ndarray, cal: Calibration,
 def see_render(rgb: np.ndarray, cal: Calibration) -> tuple[np.ndarray, list[SeenBlock]]:
     """As `see`, for MuJoCo's own render in the default look: its segmenter (`segment`) knows
     that the renderer draws faces inset by half a seam, and undoes it. Never for a picture."""
+    from .segment import inset_px, seam_px, segment  # the render's segmenter loads MuJoCo
+
     segments = segment(rgb, seam_px(cal.px_per_m), inset_px(cal.px_per_m))
     return segments, read_blocks(segments, rgb, cal)
 

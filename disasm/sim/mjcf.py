@@ -209,8 +209,8 @@ def _block(world: ET.Element, scene: Scene, b: Block) -> ET.Element:
     """The block's body, free joint and box as simulated (hidden from cameras; the
     segmentation oracle shows it); what cameras see is added to the body by its look."""
     d = scene.depth_of(b)
-    # the front plane is y = -depth/2 (a 2D pile's blocks are centred on y = 0, as always)
-    cy = -scene.depth / 2 + b.y + d / 2 if scene.in_depth else 0.0
+    # the front plane is y = -depth/2: a 2D pile's blocks come out centred on y = 0 exactly
+    cy = y_span(scene, b)[0] + d / 2
     body = ET.SubElement(world, "body", name=block_body(b.name), pos=_f(b.cx, cy, b.z + b.h / 2))
     ET.SubElement(body, "freejoint", name=block_body(b.name))
     ET.SubElement(body, "geom", name=block_body(b.name), type="box",
