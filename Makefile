@@ -5,8 +5,8 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
-.PHONY: setup lock demo test test-fast test-core test-matrix bench benchmark unload-benchmark lint \
-	format clean perception-benchmark
+.PHONY: setup lock demo test test-fast test-core test-matrix bench benchmark benchmark-3d \
+	unload-benchmark lint format clean perception-benchmark
 
 setup: $(STAMP)
 
@@ -65,6 +65,13 @@ benchmark: setup  ## all six analyzers against simulation on 200 random piles
 	$(BIN)/disasm benchmark --piles 200 --seed 0 --blocks 8..20 \
 		--analyzer qs,qs+,lp,lp-nominal,lp-maxset,lp-maxset-nominal \
 		--mode vanish --pd-budget 2000 --out $(BENCHMARK)
+
+# The same on 200 walls several rows deep (issue 25): what the front view costs (qs-front) beside
+# the readings in depth.
+BENCHMARK_3D := runs/benchmark-3d
+benchmark-3d: setup  ## qs, qs-front, qs+, lp and none against simulation on 200 walls in depth
+	$(BIN)/disasm benchmark --style wall3d --piles 200 --seed 0 --blocks 6..40 \
+		--analyzer qs,qs-front,qs+,lp,none --mode vanish --pd-budget 2000 --out $(BENCHMARK_3D)
 
 # The closed loop: 50 random piles unloaded whole from the camera (vanish mode) by qs, qs+, lp and
 # the baseline that pulls the highest block without reasoning; then C1-C3 with the arm.

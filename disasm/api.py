@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .errors import InputError, Problem, unknown_block
-from .model.relations import Pile, Relations, relations_of
+from .model.relations import Pile, Relations
 from .model.scene import Scene, check_block_names, source_files
 from .planning import Plan, get_planner
 from .planning import survey as _survey
@@ -97,11 +97,9 @@ def pile_of(scene: Scene, from_render: bool = False, params: SimParams | None = 
         InputError: perception did not find the scene's blocks.
     """
     if not from_render:
-        if scene.in_depth:  # the contacts in depth: what qs reads of a wall several rows deep
-            from .model.contacts import contacts_of
+        from .model.geometry import geometric_relations
 
-            return Pile.of(contacts_of(scene))
-        return Pile.of(relations_of(scene))
+        return Pile.of(geometric_relations(scene))
     from .perception.seen import relations_seen
     from .sim.params import DEFAULT
 
@@ -367,11 +365,7 @@ def benchmark(
     check_mode(mode)
     names = tuple(a.name for a in get_analyzers(analyzers, "analyzer"))
     get_planner(planner, "planner")
-    if style == WALL_STYLE:
-        why = ("walls in depth are drawn (disasm generate --style wall3d), but the benchmark "
-               "does not take piles in depth yet (docs/depth.md)")  # fmt: skip
-        raise InputError([Problem("style", "", why)])
-    if style not in (*STYLES, "mixed"):
+    if style not in (*STYLES, "mixed", WALL_STYLE):
         raise InputError([Problem("style", "", f"unknown style '{style}'")])
     params = with_thresholds(DEFAULT, moved_cm, moved_deg)
     spec = Spec(seed=seed, draw=Draw(blocks, style), analyzers=names, pd_budget=pd_budget,

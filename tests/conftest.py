@@ -278,3 +278,18 @@ blocks:
   - {name: fw, x: 0.0, y: 0.0, z: 0.35, w: 0.4, d: 0.1, h: 0.15, mass: 2}
   - {name: bw, x: 0.0, y: 0.8, z: 0.35, w: 0.4, d: 0.1, h: 0.15, mass: 2}
 """
+
+# What MuJoCo drops when one block of a hand-made pile in depth vanishes (tests/sim/test_depth.py
+# checks it in MuJoCo, tests/reasoning/test_lp_depth.py holds lp to it)
+DEPTH_PULLS = [
+    (TRUCK_ROW, "b1", []),
+    (TRUCK_ROW, "b2", ["b3"]),
+    (OUT_FRONT, "cw", ["top"]),  # the front view sees top squarely on low
+    (BACK_ROW, "f", []),
+    (BACK_ROW, "k", ["t"]),
+    (ACROSS, "k", []),
+    (ACROSS, "f", ["t"]),
+    (SEESAW_Y, "bw", ["plank", "fw"]),  # it tips towards the camera
+    (SEESAW_Y, "fw", ["plank", "bw"]),  # and away from it
+]
+

@@ -21,7 +21,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, Problem
-from ..model.relations import relations_of
+from ..model.geometry import geometric_relations
+from ..model.relations import Relations
 from ..model.scene_file import parse_scene
 from ..model.scene_write import scene_yaml
 from ..provenance import versions
@@ -100,9 +101,12 @@ def pile_task(index: int, spec: Spec) -> PileResult:
     scene = parse_scene(text, f"piles/{drawn.scene.name}.yaml")
     same = scene == drawn.scene and spec.params == settled.params and spec.mode == "vanish"
     start = replace(settled, scene=scene) if same else None
-    rel = relations_of(scene)
-    counted = features(drawn.scene, rel if scene == drawn.scene else None)
-    predicted = predict_task(PredictTask(scene, rel, spec.analyzers, spec.pd_budget, spec.planner))
+    rel = geometric_relations(scene)
+    flat = rel if isinstance(rel, Relations) and scene == drawn.scene else None
+    counted = features(drawn.scene, flat)
+    task = PredictTask(scene, rel, spec.analyzers, spec.pd_budget, spec.planner,
+                       access=spec.mode == "arm")  # fmt: skip
+    predicted = predict_task(task)
     plans_by = {n: {scene.name: predicted.plans[n]} for n in spec.analyzers}
     runs = Runs.of((scene,), spec.analyzers, plans_by)
     settings = RunSettings(spec.mode, None, spec.params, spec.seed, images=False)

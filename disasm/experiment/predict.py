@@ -5,9 +5,11 @@ from what the front camera sees.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
+from ..model.contacts import Contacts
+from ..model.geometry import geometric_relations
 from ..model.relations import Pile, Relations, relations_of
 from ..model.scene import Scene
 from ..planning import Plan, get_planner, pile_dec
@@ -22,22 +24,32 @@ DEFAULT_PD_BUDGET = 10_000  # analyzer calls per PD target
 
 
 def predict(
-    scene: Scene, analyzer: Analyzer, relations: Relations, budget: int | None = DEFAULT_PD_BUDGET,
-    planner: str = "pd",
+    scene: Scene, analyzer: Analyzer, relations: Relations | Contacts,
+    budget: int | None = DEFAULT_PD_BUDGET, planner: str = "pd", access: bool = False,
 ) -> dict[str, Plan]:  # fmt: skip
     """The planner's plan (with the analyzer's fall set) for every block; the paper's PD
-    cases get every shortest solution, so both C3/b11 orders can be executed."""
+    cases get every shortest solution, so both C3/b11 orders can be executed. With `access`
+    (the arm pulls), a block behind others in a pile in depth is planned with them out first
+    (`planning.access.Reachable`)."""
+    from ..planning.access import Reachable, blockers
+
     pile = Pile.of(relations)
     search = get_planner(planner)
+    judge = Reachable(analyzer) if access else analyzer
     # PD also needs a bound on the orderings it enumerates, and its failed lists (up to
     # millions of sequences) are not kept: nothing here reads them
     extra = {"max_sequences": None if budget is None else 100 * budget, "keep_failed": False}
     options = {"max_calls": budget, **(extra if search is pile_dec else {})}
-    return {b: search(b, pile, analyzer, (scene.name, b) in PD_TARGETS, **options)
-            for b in pile.present}  # fmt: skip
+    plans = {b: search(b, pile, judge, (scene.name, b) in PD_TARGETS, **options)
+             for b in pile.present}  # fmt: skip
+    if judge is analyzer:
+        return plans
+    # the plan's fall set is the analyzer's own (what stands in front is not what falls)
+    return {b: replace(p, falls=tuple(pile.ordered(analyzer.falls(pile, b))),
+                       in_front=blockers(pile, b)) for b, p in plans.items()}  # fmt: skip
 
 
-def time_calls(analyzer: Analyzer, rel: Relations) -> tuple[float, int]:
+def time_calls(analyzer: Analyzer, rel: Relations | Contacts) -> tuple[float, int]:
     """Seconds for one call per block of an intact pile, and the calls made. Run before
     planning, so no cache answers for the analyzer (and planning then reuses the answers)."""
     pile = Pile.of(rel)
@@ -55,12 +67,13 @@ class PredictTask:
     camera)."""
 
     scene: Scene
-    relations: Relations | None
+    relations: Relations | Contacts | None
     analyzers: tuple[str, ...]
     budget: int | None
     planner: str = "pd"
     params: SimParams | None = None
     perceived: bool = False
+    access: bool = False  # the arm pulls: `predict`'s access
 
     @property
     def weight(self) -> int:
@@ -74,20 +87,24 @@ class Predicted:
     plans: dict[str, dict[str, Plan]]
     seconds: dict[str, float]
     calls: dict[str, int]
-    relations: Relations  # what the plans were made on
+    relations: Relations | Contacts  # what the plans were made on
     relations_match: bool  # they are the geometric ones
 
 
 def predict_task(task: PredictTask) -> Predicted:
     from ..reasoning import ANALYZERS
 
-    geometric = task.relations or (None if task.perceived else relations_of(task.scene))
-    rel = geometric or _seen(task.scene, task.params)
-    match = geometric is not None or set(rel.pairs()) == set(relations_of(task.scene).pairs())
+    geometric = task.relations or (None if task.perceived else geometric_relations(task.scene))
+    rel: Relations | Contacts
+    if geometric is not None:
+        rel, match = geometric, True
+    else:
+        seen = _seen(task.scene, task.params)
+        rel, match = seen, set(seen.pairs()) == set(relations_of(task.scene).pairs())
     plans, seconds, calls = {}, {}, {}
     for a in task.analyzers:
         seconds[a], calls[a] = time_calls(ANALYZERS[a], rel)
-        plans[a] = predict(task.scene, ANALYZERS[a], rel, task.budget, task.planner)
+        plans[a] = predict(task.scene, ANALYZERS[a], rel, task.budget, task.planner, task.access)
     return Predicted(plans, seconds, calls, rel, match)
 
 

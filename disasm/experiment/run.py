@@ -18,6 +18,7 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..model.contacts import Contacts
 from ..model.relations import Pile, Relations
 from ..model.scene import Scene
 from ..planning import Plan
@@ -109,7 +110,8 @@ def evaluate(request: Request, hooks: Hooks = Hooks()) -> Evaluation:
         )
     names = [a.name for a in request.analyzers]
     tasks = [PredictTask(s, None, tuple(names), request.pd_budget, request.planner,
-                         request.params, perceived=not request.geometry)
+                         request.params, perceived=not request.geometry,
+                         access=request.mode == "arm")
              for s in request.scenes]  # fmt: skip
     if hooks.planning:
         hooks.planning(len(tasks), ", ".join(names))
@@ -196,7 +198,7 @@ class Runs:
         return Runs(tuple(scenes), plans_by, trials, pd, jobs, alias)
 
     def collect(
-        self, done: Sequence[dict[str, Any]], relations: dict[str, Relations],
+        self, done: Sequence[dict[str, Any]], relations: dict[str, Relations | Contacts],
         matches: dict[str, bool],
     ) -> tuple[dict[str, Config], tuple[PdRun, ...]]:  # fmt: skip
         """The configurations' trials and the PD runs, from the results of `jobs`."""
@@ -217,7 +219,7 @@ class Runs:
         return configs, pd_runs
 
 
-def _with_cascades(trial: Trial, rel: Relations) -> Trial:
+def _with_cascades(trial: Trial, rel: Relations | Contacts) -> Trial:
     """Mark, per analyzer that predicted a collapse but fewer blocks than fell, whether every
     block it missed is one the exact statics keeps standing (lp-nominal's collapse
     mechanism leaves it at rest): then it was knocked down by the falling ones, a cascade no

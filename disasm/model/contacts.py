@@ -22,6 +22,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .bitmap import grid_of
 from .relations import lying_on_each, scene_order
 from .scene import GROUND, Scene
@@ -77,25 +79,24 @@ def contacts_of(scene: Scene) -> Contacts:
     side_x: dict[tuple[str, str], Rect] = {}
     side_y: dict[tuple[str, str], Rect] = {}
     names = scene.names
-    for i, u in enumerate(names):
+    for u in names:
         a = vox[u]
         if 0 <= a.k0 - g.ground_k <= c - 2:
             patch[(u, GROUND)] = (x(a.c0), x(a.c1), y(a.j0), y(a.j1))
-        for other in names[i + 1 :]:
-            b = vox[other]
-            xs = _shared((a.c0, a.c1), (b.c0, b.c1))
-            ys = _shared((a.j0, a.j1), (b.j0, b.j1))
-            zs = _shared((a.k0, a.k1), (b.k0, b.k1))
-            for p, q, n, m in ((u, a, other, b), (other, b, u, a)):
-                if xs and ys and 0 <= q.k0 - m.k1 <= c - 2:  # p rests on n
-                    patch[(p, n)] = (x(xs[0]), x(xs[1]), y(ys[0]), y(ys[1]))
-                if ys and zs and 0 <= m.c0 - q.c1 <= c - 2:  # n stands right of p
-                    side_x[(p, n)] = (y(ys[0]), y(ys[1]), z(zs[0]), z(zs[1]))
-                if xs and zs and 0 <= m.j0 - q.j1 <= c - 2:  # n stands behind p
-                    side_y[(p, n)] = (x(xs[0]), x(xs[1]), z(zs[0]), z(zs[1]))
+    edges = np.array([[v.c0, v.c1, v.j0, v.j1, v.k0, v.k1] for v in vox.values()]).reshape(-1, 6)
+    for i, j, axis, p0, p1, q0, q1 in _touching(edges, c):
+        p, n = names[i], names[j]
+        if axis == 2:  # p rests on n: the x-y rectangle they share
+            patch[(p, n)] = (x(p0), x(p1), y(q0), y(q1))
+        elif axis == 0:  # n stands right of p: the y-z one
+            side_x[(p, n)] = (y(p0), y(p1), z(q0), z(q1))
+        else:  # n stands behind p: the x-z one
+            side_y[(p, n)] = (x(p0), x(p1), z(q0), z(q1))
     order = scene_order(names)
-    lies_on = {n: tuple(sorted((lo for (up, lo) in patch if up == n), key=order.__getitem__))
-               for n in names}  # fmt: skip
+    below: dict[str, list[str]] = {n: [] for n in names}
+    for up, lo in patch:
+        below[up].append(lo)
+    lies_on = {n: tuple(sorted(below[n], key=order.__getitem__)) for n in names}
     return Contacts(
         names=names,
         mass={b.name: float(b.mass) for b in scene.blocks},
@@ -115,7 +116,24 @@ def contacts_of(scene: Scene) -> Contacts:
     )
 
 
-def _shared(a: tuple[int, int], b: tuple[int, int]) -> tuple[int, int] | None:
-    """The pixels two ranges share, or None when they share none."""
-    lo, hi = max(a[0], b[0]), min(a[1], b[1])
-    return (lo, hi) if lo < hi else None
+def _touching(edges: np.ndarray, c: int) -> list[tuple[int, ...]]:
+    """Every pair of boxes (their pixel edges c0, c1, j0, j1, k0, k1 as rows) whose faces meet
+    across 0 to c - 2 pixels, sharing an area: (i, j, axis, the shared pixel ranges of the other
+    two axes), axis 2 when i rests on j, 0 when j stands right of i, 1 when j stands behind i;
+    in the order of i, then j, then the axis. All pairs at once (a 240-box wall has 28 680)."""
+    lo = np.maximum(edges[:, None, 0::2], edges[None, :, 0::2])  # (n, n, 3): x, y, z
+    hi = np.minimum(edges[:, None, 1::2], edges[None, :, 1::2])
+    shared = lo < hi
+    out: list[tuple[int, ...]] = []
+    for axis in (0, 1, 2):
+        near, far = edges[:, 2 * axis + 1], edges[:, 2 * axis]  # i's far face, j's near one
+        gap = far[None, :] - near[:, None] if axis < 2 else far[:, None] - near[None, :]
+        others = [k for k in (0, 1, 2) if k != axis]
+        meet = (gap >= 0) & (gap <= c - 2) & shared[:, :, others[0]] & shared[:, :, others[1]]
+        np.fill_diagonal(meet, False)
+        i, j = np.nonzero(meet)
+        a, b = others
+        spans = np.stack([lo[i, j, a], hi[i, j, a], lo[i, j, b], hi[i, j, b]], axis=1)
+        out += [(i0, j0, axis, *span) for i0, j0, span in
+                zip(i.tolist(), j.tolist(), spans.tolist(), strict=True)]  # fmt: skip
+    return out

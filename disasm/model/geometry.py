@@ -26,7 +26,7 @@ hundreds of piles), at a few microseconds per block pair instead of a raster.
 
 from __future__ import annotations
 
-from .contacts import contacts_of
+from .contacts import Contacts, contacts_of
 from .relations import Relations
 from .scene import Scene
 
@@ -50,3 +50,9 @@ def relations_of_geometry(scene: Scene) -> Relations:
         friction=k.friction,
         px_per_m=k.px_per_m,
     )
+
+
+def geometric_relations(scene: Scene) -> Relations | Contacts:
+    """What the analyzers read of a scene given as geometry: a 2D pile's relations (its exact
+    bitmap's), or, for a pile in depth, its contacts."""
+    return contacts_of(scene) if scene.in_depth else relations_of_geometry(scene)

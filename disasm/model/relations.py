@@ -211,8 +211,9 @@ def relations_of(scene: Scene) -> Relations:
 
     if scene.in_depth:
         why = (
-            "a pile several rows deep (blocks with y or d) has no 2D relations; only "
-            "plan (with qs) and simulate take it yet (docs/depth.md)"
+            "a pile several rows deep (blocks with y or d) has no 2D relations; its "
+            "contacts (contacts_of) are what plan, evaluate --geometry and simulate read "
+            "(docs/depth.md)"
         )
         raise InputError([Problem(scene.where(), "", why)])
     return relations_of_geometry(scene)
@@ -261,7 +262,7 @@ class Pile:
         relations are `contacts.Contacts`) is refused in one line."""
         if not isinstance(self.relations, Relations):
             why = ("this analyzer or planner reasons on 2D piles only; for a pile several rows "
-                   "deep use qs (docs/depth.md)")  # fmt: skip
+                   "deep use qs, qs+, lp or lp-nominal (docs/depth.md)")  # fmt: skip
             raise InputError([Problem("analyzer", "", why)])
         return self.relations
 

@@ -33,8 +33,6 @@ bounds for each remaining set, from the intact pile's optimal basis.
 
 from __future__ import annotations
 
-import os
-import sys
 import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -42,9 +40,11 @@ from typing import Any
 
 import numpy as np
 
+from ..model.contacts import Contacts
 from ..model.relations import Relations
-from ..model.scene import GROUND
-from .statics import MARGIN_M, Interface, _resized, _scale, interfaces, memoised, reading
+from .admissible import flat_rows, rows_in_depth
+from .highs import model, optimal
+from .statics import MARGIN_M, memoised, reading
 
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion
 DROP_TOL = 1e-9  # an energy rate below -DROP_TOL (of the pile's weight x unit speed) is a collapse
@@ -58,86 +58,13 @@ class Mechanism:
 
     falls: frozenset[str]
     rate: float  # d(height of the mass centre)/dt per unit speed; 0: the pile stands
-    velocity: dict[str, tuple[float, float, float]]  # block -> (vx, vz, w L) of its mass centre
-    pivots: dict[str, tuple[float, float] | None]  # block -> the point it turns about; None: slides
+    # block -> (vx, vz, w L) of its mass centre; in depth (vx, vy, vz, wx L, wy L, wz L)
+    velocity: dict[str, tuple[float, ...]]
+    # block -> the point it turns about; None: it slides (in depth: always None)
+    pivots: dict[str, tuple[float, float] | None]
 
 
 STANDS = Mechanism(frozenset(), 0.0, {}, {})
-
-
-def _rows(rel: Relations, blocks: tuple[str, ...], faces: list[Interface], scale: float
-          ) -> tuple[np.ndarray, list[tuple[str, str]]]:  # fmt: skip
-    """A_ub of the admissibility rows (A x <= 0), x = (vx, vz, wL) per block: per segment end,
-    -n.dv + mu t.dv <= 0 and, with friction, -n.dv - mu t.dv <= 0; and each row's two bodies."""
-    index = {b: i for i, b in enumerate(blocks)}
-    n = 3 * len(blocks)
-    ends = [(f, p) for f in faces for p in f.ends]
-    normal = np.zeros((len(ends), n))
-    tangent = np.zeros((len(ends), n))
-    for r, (f, (px, pz)) in enumerate(ends):
-        (nx, nz), (tx, tz) = f.normal, (-f.normal[1], f.normal[0])
-        for body, sign in ((f.b, 1.0), (f.a, -1.0)):  # dv = v_b(p) - v_a(p)
-            if body == GROUND:
-                continue
-            k = 3 * index[body]
-            dx = (px - rel.centre[body]) / scale
-            dz = (pz - rel.centre_z[body]) / scale
-            # v(p) = (vx - w dz, vz + w dx), w in units of 1/scale
-            normal[r, k : k + 3] += sign * np.array((nx, nz, nx * -dz + nz * dx))
-            tangent[r, k : k + 3] += sign * np.array((tx, tz, tx * -dz + tz * dx))
-    mu = np.array([f.mu for f, _ in ends])[:, None]
-    rubbing = mu[:, 0] > 0
-    rows = np.vstack([-normal + mu * tangent, (-normal - mu * tangent)[rubbing]])
-    pairs = [(f.a, f.b) for f, _ in ends]
-    return rows, pairs + [p for p, rub in zip(pairs, rubbing, strict=True) if rub]
-
-
-_CORE: list[Any] = []  # highspy's core module, once imported quietly
-
-
-def _highs() -> Any:
-    """A fresh, silent HiGHS instance. HiGHS prints a banner to the C stdout when a process
-    makes its first one, which would corrupt `--json` output: that one is made with fd 1 on
-    /dev/null."""
-    if not _CORE:
-        from highspy import _core
-
-        sys.stdout.flush()
-        saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
-        try:
-            os.dup2(null, 1)
-            _core._Highs()
-        finally:
-            os.dup2(saved, 1)
-            os.close(saved)
-            os.close(null)
-        _CORE.append(_core)
-    core = _CORE[0]
-    h = core._Highs()
-    h.setOptionValue("output_flag", False)
-    h.setOptionValue("presolve", "off")  # a few hundred rows: presolve costs more than it saves
-    return h
-
-
-def _model(cost: np.ndarray, upper: np.ndarray, a: np.ndarray) -> Any:
-    """A HiGHS instance holding min cost.x, -upper <= x <= upper, a x <= 0 (bounds change per
-    query)."""
-    h = _highs()
-    core = _CORE[0]
-    from scipy.sparse import csc_array
-
-    lp = core.HighsLp()
-    lp.num_col_, lp.num_row_ = a.shape[1], a.shape[0]
-    lp.col_cost_, lp.col_lower_, lp.col_upper_ = cost, -upper, upper
-    lp.row_lower_ = np.full(a.shape[0], -_INF)
-    lp.row_upper_ = np.zeros(a.shape[0])
-    columns = csc_array(a)
-    lp.a_matrix_.format_ = core.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = columns.indptr.astype(np.int32)
-    lp.a_matrix_.index_ = columns.indices.astype(np.int32)
-    lp.a_matrix_.value_ = columns.data
-    h.passModel(lp)
-    return h
 
 
 class Kinematics:
@@ -150,39 +77,45 @@ class Kinematics:
     by its whole weight (the rate is rescaled to the remaining weight afterwards). Every solve
     starts from the same basis, the intact pile's optimum, never from the previous query's, so
     that an answer does not depend on which questions came before it (tested against a model
-    built for the remaining set alone).
+    built for the remaining set alone). The rows are `admissible.flat_rows` for a 2D pile and
+    `admissible.rows_in_depth` for a pile in depth.
     """
 
-    def __init__(self, rel: Relations, mu: float, side_mu: float = 0.0, delta: float = 0.0,
-                 blocks: frozenset[str] | None = None):  # fmt: skip
+    def __init__(self, rel: Relations | Contacts, mu: float, side_mu: float = 0.0,
+                 delta: float = 0.0, blocks: frozenset[str] | None = None):  # fmt: skip
+        from scipy import sparse
+
         self.rel = rel
-        self.blocks = tuple(b for b in rel.names if blocks is None or b in blocks)
-        faces = [_resized(f, delta) for f in interfaces(rel, frozenset(self.blocks), mu, side_mu)]
-        self.scale = _scale(rel, self.blocks, faces)
-        a, pairs = _rows(rel, self.blocks, faces, self.scale)
-        n, m = 3 * len(self.blocks), len(a)
+        chosen = tuple(b for b in rel.names if blocks is None or b in blocks)
+        rows = (flat_rows(rel, chosen, mu, side_mu, delta) if isinstance(rel, Relations)
+                else rows_in_depth(rel, chosen, mu, side_mu, delta))  # fmt: skip
+        self.blocks, self.scale, self._dof = rows.blocks, rows.scale, rows.dof
+        a = sparse.csr_array(rows.a)
+        m, n = a.shape
         self._total = sum(rel.mass[b] for b in self.blocks)
         c = np.zeros(n)
-        c[1::3] = [rel.mass[b] / self._total for b in self.blocks]
-        self._drop = _model(c, np.ones(n), a)
-        eye, zeros = np.eye(n), np.zeros((m, n))
-        least = np.vstack([
-            np.hstack([a, zeros]),
-            np.hstack([c[None, :], np.zeros((1, n))]),  # keep the rate (row m)
-            np.hstack([eye, -eye]), np.hstack([-eye, -eye]),  # |x| <= u
+        c[rows.up :: rows.dof] = [rel.mass[b] / self._total for b in self.blocks]
+        self._drop = model(c, np.ones(n), a)
+        eye = sparse.eye_array(n, format="csr")
+        least = sparse.vstack([
+            sparse.hstack([a, sparse.csr_array((m, n))]),
+            sparse.csr_array(np.concatenate([c, np.zeros(n)])[None, :]),  # keep the rate (row m)
+            sparse.hstack([eye, -eye]), sparse.hstack([-eye, -eye]),  # |x| <= u
         ])  # fmt: skip
-        self._least = _model(np.concatenate([np.zeros(n), np.ones(n)]), np.ones(2 * n), least)
+        self._least = model(np.concatenate([np.zeros(n), np.ones(n)]), np.ones(2 * n), least)
         self._n = n
         index = {b: i for i, b in enumerate(self.blocks)}
         # each row's two bodies as block indices, -1 for the ground
-        self._bodies = np.array([[index.get(x, -1) for x in p] for p in pairs],
+        self._bodies = np.array([[index.get(x, -1) for x in p] for p in rows.pairs],
                                 dtype=int).reshape(-1, 2)  # fmt: skip
         self.solver_seconds = 0.0  # inside HiGHS's run(), summed
         # the intact pile's optima: every query starts from these bases
+        every = np.ones(n)
         self._basis = {
-            id(self._drop): self._start(self._drop, np.ones(n), np.zeros(m)),
-            id(self._least): self._start(self._least, np.ones(2 * n), np.zeros(m + 1 + 2 * n)),
-        }
+            id(self._drop): self._start(self._drop, -every, every, np.zeros(m)),
+            id(self._least): self._start(self._least, *self._least_bounds(every),
+                                         np.zeros(m + 1 + 2 * n)),
+        }  # fmt: skip
 
     def collapse(self, alive: frozenset[str]) -> Mechanism:
         """The collapse mechanism of the blocks `alive`, or STANDS."""
@@ -190,32 +123,35 @@ class Kinematics:
         if not weight:
             return STANDS
         present = np.array([b in alive for b in self.blocks] + [True])  # [-1]: the ground
-        on = np.repeat(present[:-1], 3).astype(float)
+        on = np.repeat(present[:-1], self._dof).astype(float)
         row_upper = np.where(present[self._bodies].all(axis=1), 0.0, _INF)
-        drop = self._solve(self._drop, on, row_upper)  # per the whole pile's weight
+        drop = self._solve(self._drop, -on, on, row_upper)  # per the whole pile's weight
         rate = drop * self._total / weight
         if rate >= -DROP_TOL:
             return STANDS
         least_upper = np.concatenate([row_upper, [drop * KEEP_RATE], np.zeros(2 * self._n)])
-        x = self._solve(self._least, np.concatenate([on, on]), least_upper, values=True)
+        x = self._solve(self._least, *self._least_bounds(on), least_upper, values=True)
         return self._mechanism(x[: self._n], rate)
 
-    def _solve(self, h: Any, upper: np.ndarray, row_upper: np.ndarray, values: bool = False
-               ) -> Any:  # fmt: skip
-        self._bound(h, upper, row_upper)
+    def _least_bounds(self, on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The second LP's column bounds: (x, u) with -on <= x <= on and 0 <= u <= on."""
+        return np.concatenate([-on, np.zeros(len(on))]), np.concatenate([on, on])
+
+    def _solve(self, h: Any, lower: np.ndarray, upper: np.ndarray, row_upper: np.ndarray,
+               values: bool = False) -> Any:  # fmt: skip
+        self._bound(h, lower, upper, row_upper)
         h.setBasis(self._basis[id(h)])
         return self._run(h, values)
 
-    def _start(self, h: Any, upper: np.ndarray, row_upper: np.ndarray) -> Any:
-        self._bound(h, upper, row_upper)
+    def _start(self, h: Any, lower: np.ndarray, upper: np.ndarray, row_upper: np.ndarray) -> Any:
+        self._bound(h, lower, upper, row_upper)
         h.clearSolver()
         self._run(h, False)
         return h.getBasis()
 
-    def _bound(self, h: Any, upper: np.ndarray, row_upper: np.ndarray) -> None:
+    @staticmethod
+    def _bound(h: Any, lower: np.ndarray, upper: np.ndarray, row_upper: np.ndarray) -> None:
         n = len(upper)
-        lower = -upper
-        lower[self._n :] = 0.0  # the second LP's |x| bounds u
         h.changeColsBounds(n, np.arange(n, dtype=np.int32), lower, upper)
         rows = len(row_upper)
         h.changeRowsBounds(rows, np.arange(rows, dtype=np.int32), np.full(rows, -_INF), row_upper)
@@ -225,22 +161,26 @@ class Kinematics:
         h.run()
         self.solver_seconds += time.perf_counter() - start  # make bench: the call's limit
         status = h.getModelStatus()
-        if status != _CORE[0].HighsModelStatus.kOptimal:  # the zero motion is always admissible
+        if not optimal(h):  # the zero motion is always admissible
             raise RuntimeError(f"mechanism LP failed: {h.modelStatusToString(status)}")
         if values:
             return np.asarray(h.getSolution().col_value)
         return float(h.getInfo().objective_function_value)
 
     def _mechanism(self, x: np.ndarray, rate: float) -> Mechanism:
-        velocity = {b: (float(x[3 * i]), float(x[3 * i + 1]), float(x[3 * i + 2]))
+        k = self._dof
+        velocity = {b: tuple(float(v) for v in x[k * i : k * (i + 1)])
                     for i, b in enumerate(self.blocks)}  # fmt: skip
         moving = {b: v for b, v in velocity.items() if max(map(abs, v)) > MOVES_TOL}
-        pivots = {b: _pivot(self.rel, b, v, self.scale) for b, v in moving.items()}
+        rel = self.rel
+        pivots = {b: _pivot(rel, b, v, self.scale) if isinstance(rel, Relations) else None
+                  for b, v in moving.items()}  # fmt: skip
         return Mechanism(frozenset(moving), rate, moving, pivots)
 
 
 def collapse(
-    rel: Relations, alive: frozenset[str], mu: float, side_mu: float = 0.0, delta: float = 0.0,
+    rel: Relations | Contacts, alive: frozenset[str], mu: float, side_mu: float = 0.0,
+    delta: float = 0.0,
 ) -> Mechanism:  # fmt: skip
     """The collapse mechanism of the blocks `alive` (a pile with some blocks pulled), or the
     empty one when they stand. mu, side_mu and delta as for `statics.max_stable_falls`."""
@@ -249,7 +189,7 @@ def collapse(
     return Kinematics(rel, mu, side_mu, delta, blocks=alive).collapse(alive)
 
 
-def _pivot(rel: Relations, block: str, v: tuple[float, float, float], scale: float
+def _pivot(rel: Relations, block: str, v: tuple[float, ...], scale: float
            ) -> tuple[float, float] | None:  # fmt: skip
     """The instantaneous centre of rotation (metres), or None for a translation."""
     vx, vz, w_scaled = v
@@ -279,7 +219,7 @@ class LP:
     def mechanism(self, pile: Any, block: str, kind: str | None = None) -> Mechanism:
         """The mechanism pulling `block` sets off, in the analyzer's own reading or in `kind`
         ("robust", "exact", "longer": `statics.reading`)."""
-        rel, alive = pile.flat, pile.present - {block}
+        rel, alive = pile.relations, pile.present - {block}
         kind = kind or ("robust" if self.robust else "exact")
         mu, delta = reading(rel, kind, self.friction_factor, self.delta_m)
 
@@ -310,9 +250,16 @@ class LP:
         lines = [f"{self.name}: without {block} the pile collapses ({how}; {marginal}); its mass "
                  f"centre drops {-m.rate:.3g} (pile size per unit of motion)"]  # fmt: skip
         for b in pile.ordered(m.falls):
-            vx, vz, _ = m.velocity[b]
-            about = m.pivots[b]
-            how = (f"turns about ({about[0]:.3f}, {about[1]:.3f}) m" if about is not None
-                   else f"slides ({vx:+.2f}, {vz:+.2f})")  # fmt: skip
-            lines.append(f"  {b}: {how}")
+            lines.append(f"  {b}: {_motion(m, b)}")
         return lines
+
+
+def _motion(m: Mechanism, b: str) -> str:
+    v, about = m.velocity[b], m.pivots[b]
+    if len(v) == 6:  # in depth: the mass centre's velocity and the spin (pile size per unit)
+        turns = "" if max(map(abs, v[3:])) <= MOVES_TOL else (
+            " and turns ({:+.2f}, {:+.2f}, {:+.2f})".format(*v[3:]))  # fmt: skip
+        return "moves ({:+.2f}, {:+.2f}, {:+.2f})".format(*v[:3]) + turns
+    if about is not None:
+        return f"turns about ({about[0]:.3f}, {about[1]:.3f}) m"
+    return f"slides ({v[0]:+.2f}, {v[1]:+.2f})"

@@ -30,6 +30,17 @@ P4  Sub-groups (C3/b6). QS lets a group A_b stand when its mass centre is betwee
 P5  A neighbour braces (walls). A block that would tip towards a block it touches side by side
     (`Relations.beside`) leans on it and stands, as long as that neighbour stands.
 
+In depth (a pile of `contacts.Contacts`, issue 25) P1, P2 and P4 carry over as they are: they
+are about who lies on whom, and the test they feed is QS's own, read on the ground plane
+(`model/support.py`: strictly inside the hull of the contact patches). P5 carries over along
+the axes: a block whose centre (with its load) is beyond an edge of that hull leans on a
+standing neighbour that touches it on that side (`side_x`, `side_y`; for an edge at a slant,
+the side of its outward normal's larger component). P3 does not: its bound is a moment about
+one pivot point along one line, and beyond an edge in the plane a holder's lever, its other
+supports and the friction under it act about a line in any direction, which one number does
+not bound. So in depth every holder is treated as P3 treats a pinned one, and R6's
+counterbalance (`support.protrudes`) decides, as in QS.
+
 The rules were worked out on C1-C3 and on 60 random piles of seed 1 (docs/algorithms.md); the
 benchmark (seed 0) was not looked at until they were fixed.
 """
@@ -38,7 +49,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..model.relations import Pile, Relations, above_star, mass_centre, on, pivots, under
+from ..model import support
+from ..model.contacts import Contacts
+from ..model.relations import Pile, Relations, Stacked, above_star, mass_centre, on, pivots, under
 from ..model.scene import GROUND
 from .qs import PAPER, QSReading, qual_stab
 
@@ -74,7 +87,7 @@ class QSPlus:
             if toppling is None:
                 return frozenset(fallen - {block})
             if trace is not None:
-                load = exclusive_load(pile.flat, toppling, reduced.present)
+                load = exclusive_load(pile.relations, toppling, reduced.present)
                 trace.append(f"qs+ P2-P5: {toppling} (with {', '.join(sorted(load)) or 'no load'})"
                              " tips; QS's FALL says what goes with it:")  # fmt: skip
             fallen |= set(qual_stab(toppling, reduced, self.reading, trace))
@@ -82,7 +95,7 @@ class QSPlus:
 
 def _affected(pile: Pile, removed: set[str]) -> list[str]:
     """P1: alive blocks that lay on a removed block, or lie below one, in scene order."""
-    rel = pile.flat
+    rel = pile.relations
     alive = pile.present - removed
     found: set[str] = set()
     stack = list(removed)
@@ -96,7 +109,7 @@ def _affected(pile: Pile, removed: set[str]) -> list[str]:
     return pile.ordered(found)
 
 
-def exclusive_load(rel: Relations, b: str, alive: frozenset[str]) -> set[str]:
+def exclusive_load(rel: Stacked, b: str, alive: frozenset[str]) -> set[str]:
     """P2: alive blocks resting, transitively, on b and on nothing outside b and themselves."""
     group = {b}
     grew = True
@@ -111,7 +124,9 @@ def exclusive_load(rel: Relations, b: str, alive: frozenset[str]) -> set[str]:
 
 def stands(b: str, pile: Pile) -> bool:
     """Does b, with its exclusive load, stay on its supports in `pile` (P2, P3)?"""
-    rel, alive = pile.flat, pile.present
+    if isinstance(pile.relations, Contacts):
+        return _stands_in_depth(b, pile.relations, pile.present)
+    rel, alive = pile.relations, pile.present
     supports = under(rel, b, alive)
     span = pivots(rel, [b], supports) if supports else None
     if span is None:
@@ -133,6 +148,50 @@ def stands(b: str, pile: Pile) -> bool:
     if any(m > 0 and _pinned(rel, k, alive) for (k, _), m in zip(holders, moments, strict=True)):
         return True
     return sum(moments) > tipping
+
+
+def _stands_in_depth(b: str, con: Contacts, alive: frozenset[str]) -> bool:
+    """`stands` in depth: P2 and P5 on the ground plane, R6 where P3 would be (docstring)."""
+    supports = under(con, b, alive)
+    hull = support.pivots(con, [b], supports) if supports else None
+    if not isinstance(hull, support.Hull):
+        return False
+    group = [b, *exclusive_load(con, b, alive)]
+    centre = support.mass_centre(con, group)
+    assert isinstance(centre, tuple)
+    if support.between(hull, centre):
+        return True
+    if _braced_in_depth(con, b, _outward(hull, centre), alive):
+        return True
+    holders = {k for g in group for k in on(con, g, alive)} - set(group)
+    return bool(holders) and support.protrudes(
+        hull, centre, support.projection(con, holders)) is None  # fmt: skip
+
+
+def _outward(hull: support.Hull, centre: tuple[float, float]) -> tuple[float, float]:
+    """The outward normal of the hull's edge the centre lies farthest beyond (or on)."""
+
+    def beyond(edge: tuple[support.Point2, support.Point2]) -> float:
+        (ax, ay), (bx, by) = edge
+        length = max(((bx - ax) ** 2 + (by - ay) ** 2) ** 0.5, 1e-12)
+        return ((bx - ax) * (centre[1] - ay) - (by - ay) * (centre[0] - ax)) / length
+
+    if len(hull.vertices) < 3:  # a patch of no area: the centre's side of it, roughly
+        return (0.0, 0.0)
+    (ax, ay), (bx, by) = min(hull.edges(), key=beyond)
+    return (by - ay, ax - bx)  # counter-clockwise: right of a -> b is outside
+
+
+def _braced_in_depth(con: Contacts, b: str, outward: tuple[float, float],
+                     alive: frozenset[str]) -> bool:  # fmt: skip
+    """P5 in depth: a standing neighbour touches b on the side it would tip to."""
+    nx, ny = outward
+    if nx == ny == 0.0:
+        return False
+    sides, axis_sign = (con.side_x, nx) if abs(nx) >= abs(ny) else (con.side_y, ny)
+    if axis_sign > 0:  # towards +x (+y): b is the pair's first
+        return any(a == b and n in alive for a, n in sides)
+    return any(n == b and a in alive for a, n in sides)
 
 
 def _pinned(rel: Relations, k: str, alive: frozenset[str]) -> bool:

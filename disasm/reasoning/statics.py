@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..model.contacts import Contacts
 from ..model.relations import Pile, Relations
 from ..model.scene import GROUND
 
@@ -351,7 +352,7 @@ class MaxSetLP:
         return memoised(self._cache, self.cache_size, rel, (alive, mu, delta), solve)
 
 
-def reading(rel: Relations, kind: str, friction_factor: float, delta_m: float
+def reading(rel: Relations | Contacts, kind: str, friction_factor: float, delta_m: float
             ) -> tuple[float, float]:  # fmt: skip
     """(mu, delta) of one reading of the bitmap, for both lp analyzers: "robust" (the margin:
     friction scaled, interfaces `delta_m` shorter at both ends), "exact", or "longer" (the
@@ -365,7 +366,7 @@ def reading(rel: Relations, kind: str, friction_factor: float, delta_m: float
             "longer": (rel.friction, step)}[kind]  # fmt: skip
 
 
-def memoised(cache: OrderedDict, size: int, rel: Relations, key: tuple, compute: Any) -> Any:
+def memoised(cache: OrderedDict, size: int, rel: object, key: tuple, compute: Any) -> Any:
     """compute(), remembered per (rel, key) in `cache`, the least recently used dropped beyond
     `size`: PD asks for the same remaining set in many orders."""
     full = (id(rel), *key)

@@ -12,7 +12,7 @@ from disasm.model.scene_file import parse_scene
 from disasm.model.support import EVERYWHERE, between, hull, pivots, protrudes
 from disasm.reasoning import QS
 
-from ..conftest import ACROSS, BACK_ROW, OUT_FRONT, SEESAW_Y, TRUCK_ROW
+from ..conftest import ACROSS, BACK_ROW, DEPTH_PULLS, OUT_FRONT, SEESAW_Y, TRUCK_ROW
 
 
 @pytest.mark.parametrize(
@@ -56,14 +56,29 @@ def test_between_is_strict_and_beyond_is_closed_on_the_plane():
     assert protrudes(EVERYWHERE, (5.0, 5.0), None) is None  # nothing is beyond the ground
 
 
-def test_only_qs_reasons_in_depth_yet_and_the_others_say_so():
+def test_the_maximal_stable_subset_still_reasons_on_2d_piles_only_and_says_so():
     from disasm.errors import InputError
 
     pile = pile_of(parse_scene(TRUCK_ROW, "row.yaml"))
-    assert survey(pile, "qs")["b2"] == ("b3",)
-    for name in ("qs+", "lp", "lp-maxset"):
+    for name in ("qs", "qs+", "lp", "lp-nominal"):
+        assert survey(pile, name)["b2"] == ("b3",), name
+    for name in ("lp-maxset", "lp-maxset-nominal"):
         with pytest.raises(InputError, match="reasons on 2D piles only"):
             survey(pile, name)
+
+
+@pytest.mark.parametrize(("text", "pulled", "moved"), DEPTH_PULLS)
+def test_qs_plus_in_depth_on_the_hand_made_piles(text, pulled, moved):
+    from disasm.reasoning import QSPlus
+
+    pile = pile_of(parse_scene(text, "pile.yaml"))
+    falls = QSPlus().falls(pile, pulled)
+    if (text, pulled) == (SEESAW_Y, "fw"):
+        # P1 examines the base; P2 tips it with its exclusive load (the plank and bw), whose
+        # centre is 1 cm behind its back edge; in MuJoCo the plank tips off the heavy base
+        assert falls == {*moved, "base"}
+    else:
+        assert falls == set(moved)  # P1 and P2 catch the seesaw along y that QS misses
 
 
 def test_plan_takes_a_pile_in_depth_and_pd_runs_on_qs_in_depth(tmp_path):

@@ -15,7 +15,7 @@ from disasm.model.scene_file import parse_scene
 from disasm.sim.mjcf import block_body, build_tree, to_xml
 from disasm.sim.params import DEFAULT
 
-from ..conftest import ACROSS, BACK_ROW, OUT_FRONT, SEESAW_Y, TRUCK_ROW
+from ..conftest import DEPTH_PULLS, TRUCK_ROW
 
 runner = CliRunner()
 
@@ -79,18 +79,7 @@ def test_what_reads_the_front_camera_refuses_a_pile_in_depth_in_one_line(row, tm
     assert "evaluate --geometry" in last
 
 
-@pytest.mark.parametrize(
-    ("text", "pulled", "moved"),
-    [
-        (OUT_FRONT, "cw", ["top"]),  # the front view sees top squarely on low
-        (BACK_ROW, "f", []),
-        (BACK_ROW, "k", ["t"]),
-        (ACROSS, "k", []),
-        (ACROSS, "f", ["t"]),
-        (SEESAW_Y, "bw", ["plank", "fw"]),  # it tips towards the camera
-        (SEESAW_Y, "fw", ["plank", "bw"]),  # and away from it
-    ],
-)
+@pytest.mark.parametrize(("text", "pulled", "moved"), DEPTH_PULLS)
 def test_hand_made_piles_in_depth_in_mujoco(tmp_path, text, pulled, moved):
     path = tmp_path / "pile.yaml"
     path.write_text(text)

@@ -1,0 +1,62 @@
+"""HiGHS, quiet and direct: the mechanism LPs are small and solved thousands of times, so they
+go to highspy's core without scipy's wrapper, each model built once and re-bounded per query."""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import Any
+
+import numpy as np
+
+_INF = float("inf")
+_CORE: list[Any] = []  # highspy's core module, once imported quietly
+
+
+def highs() -> Any:
+    """A fresh, silent HiGHS instance. HiGHS prints a banner to the C stdout when a process
+    makes its first one, which would corrupt `--json` output: that one is made with fd 1 on
+    /dev/null."""
+    if not _CORE:
+        from highspy import _core
+
+        sys.stdout.flush()
+        saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(null, 1)
+            _core._Highs()
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+            os.close(null)
+        _CORE.append(_core)
+    core = _CORE[0]
+    h = core._Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("presolve", "off")  # a few hundred rows: presolve costs more than it saves
+    return h
+
+
+def model(cost: np.ndarray, upper: np.ndarray, a: np.ndarray) -> Any:
+    """A HiGHS instance holding min cost.x, -upper <= x <= upper, a x <= 0 (bounds change per
+    query)."""
+    h = highs()
+    core = _CORE[0]
+    from scipy.sparse import csc_array
+
+    lp = core.HighsLp()
+    lp.num_col_, lp.num_row_ = a.shape[1], a.shape[0]
+    lp.col_cost_, lp.col_lower_, lp.col_upper_ = cost, -upper, upper
+    lp.row_lower_ = np.full(a.shape[0], -_INF)
+    lp.row_upper_ = np.zeros(a.shape[0])
+    columns = csc_array(a)
+    lp.a_matrix_.format_ = core.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = columns.indptr.astype(np.int32)
+    lp.a_matrix_.index_ = columns.indices.astype(np.int32)
+    lp.a_matrix_.value_ = columns.data
+    h.passModel(lp)
+    return h
+
+
+def optimal(h: Any) -> bool:
+    return bool(h.getModelStatus() == _CORE[0].HighsModelStatus.kOptimal)
