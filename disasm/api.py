@@ -358,13 +358,15 @@ def benchmark(
     from .experiment import default_workers
     from .experiment.benchmark import Hooks, Spec, run_benchmark
     from .experiment.generate import STYLES, WALL_STYLE, Draw
-    from .reasoning import get_analyzers
+    from .reasoning import check_in_depth, get_analyzers
     from .sim.params import DEFAULT
     from .sim.runner import with_thresholds
 
     check_mode(mode)
     names = tuple(a.name for a in get_analyzers(analyzers, "analyzer"))
     get_planner(planner, "planner")
+    if style == WALL_STYLE:
+        check_in_depth(names)
     if style not in (*STYLES, "mixed", WALL_STYLE):
         raise InputError([Problem("style", "", f"unknown style '{style}'")])
     params = with_thresholds(DEFAULT, moved_cm, moved_deg)

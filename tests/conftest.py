@@ -292,4 +292,3 @@ DEPTH_PULLS = [
     (SEESAW_Y, "bw", ["plank", "fw"]),  # it tips towards the camera
     (SEESAW_Y, "fw", ["plank", "bw"]),  # and away from it
 ]
-

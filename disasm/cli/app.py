@@ -26,13 +26,18 @@ from .simulate import simulate
 from .unload import unload
 from .view import view
 
-app = typer.Typer(
-    help="Which blocks of a pile can a robot pull out without a collapse? "
-    "QS and PD as published (Walega et al.), plus simulation.",
-    no_args_is_help=True,
-    pretty_exceptions_enable=False,
-    rich_markup_mode=None,  # plain help: prose that wraps, as click writes it
-)
+
+def _typer() -> typer.Typer:
+    return typer.Typer(
+        help="Which blocks of a pile can a robot pull out without a collapse? "
+        "QS and PD as published (Walega et al.), plus simulation.",
+        no_args_is_help=True,
+        pretty_exceptions_enable=False,
+        rich_markup_mode=None,  # plain help: prose that wraps, as click writes it
+    )
+
+
+app = _typer()
 # the command list's one line each (a docstring's first sentence is cut off there)
 SUMMARIES: dict[Callable[..., None], str] = {
     plan: "What falls if each block is pulled; with --target, PD's shortest safe sequence.",
@@ -55,7 +60,6 @@ def _print_version(value: bool) -> None:
         raise typer.Exit()
 
 
-@app.callback()
 def _main(
     version: Annotated[
         bool,
@@ -65,6 +69,23 @@ def _main(
 ) -> None:  # fmt: skip
     # the app's help is Typer(help=...) above; this callback only carries --version
     pass
+
+
+app.callback()(_main)
+
+
+def app_for(argv: list[str]) -> typer.Typer:
+    """The app to run `disasm ARGV` with: when ARGV names a command, one holding that command
+    alone (typer 0.29 builds every registered command's parameters, with pydantic, each time
+    the app runs: about 45 ms of `disasm plan`'s cold start for the other eight); otherwise
+    (no command, --help, --version, a mistyped name) the whole app. Tested: the same output."""
+    chosen = next((c for c in SUMMARIES if argv and c.__name__ == argv[0]), None)
+    if chosen is None:
+        return app
+    one = _typer()
+    one.command(cls=Command, short_help=SUMMARIES[chosen])(chosen)
+    one.callback()(_main)
+    return one
 
 
 def _terminate_like_interrupt() -> None:
@@ -84,7 +105,7 @@ def main() -> None:
     usage_error: Any = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
     _terminate_like_interrupt()
     try:
-        code = app(standalone_mode=False)
+        code = app_for(sys.argv[1:])(standalone_mode=False)
     except usage_error as exc:  # a bad or missing option or argument
         ctx = getattr(exc, "ctx", None)
         where = ctx.command_path if ctx is not None else "disasm"

@@ -35,7 +35,7 @@ def predict(
 
     pile = Pile.of(relations)
     search = get_planner(planner)
-    judge = Reachable(analyzer) if access else analyzer
+    judge = Reachable(analyzer) if access and scene.in_depth else analyzer
     # PD also needs a bound on the orderings it enumerates, and its failed lists (up to
     # millions of sequences) are not kept: nothing here reads them
     extra = {"max_sequences": None if budget is None else 100 * budget, "keep_failed": False}

@@ -111,6 +111,19 @@ ANALYZERS: dict[str, Analyzer] = {
 }
 
 
+# what reasons on a pile several rows deep (issue 25); the others say so when asked
+IN_DEPTH = ("qs", "qs-literal", "qs-front", "qs+", "lp", "lp-nominal", "none")
+
+
+def check_in_depth(names: Sequence[str], parameter: str = "analyzer") -> None:
+    """Refuse, in one line naming them, analyzers that reason on 2D piles only."""
+    flat = [n for n in names if n not in IN_DEPTH]
+    if flat:
+        why = (f"{', '.join(flat)} reason{'s' if len(flat) == 1 else ''} on 2D piles only; for "
+               f"piles several rows deep use {', '.join(IN_DEPTH)} (docs/depth.md)")  # fmt: skip
+        raise InputError([Problem(parameter, "", why)])
+
+
 def get_analyzer(name: str, parameter: str = "analyzer") -> Analyzer:
     """The analyzer called `name`, or a clear error naming `parameter` and the known ones."""
     return pick(ANALYZERS, name, "analyzer", parameter)
@@ -127,6 +140,6 @@ def get_analyzers(names: str | Sequence[str], parameter: str = "analyzer") -> tu
 
 
 __all__ = [
-    "ANALYZERS", "LP", "QS", "Analyzer", "Blind", "MaxSetLP", "QSPlus", "QSReading", "get_analyzer",
-    "get_analyzers", "qual_stab",
+    "ANALYZERS", "IN_DEPTH", "LP", "QS", "Analyzer", "Blind", "MaxSetLP", "QSPlus", "QSReading",
+    "check_in_depth", "get_analyzer", "get_analyzers", "qual_stab",
 ]  # fmt: skip

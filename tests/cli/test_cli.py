@@ -243,3 +243,21 @@ def test_the_statics_table_flags_marginal_verdicts():
     assert json.loads(run("c2", "--analyzer", "lp-nominal", "--json").stdout)["blocks"]["b10"][
         "safe"
     ]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [["plan", "c2"], ["plan", "--help"], ["plan", "c2", "--analyzer", "qq"], ["simulate", "--help"],
+     ["plan", "c2", "--target", "b2", "--json"]],
+)  # fmt: skip
+def test_the_app_holding_one_command_answers_as_the_whole_app(args):
+    """`main` runs a named command from an app that holds it alone (cold start): the same
+    output, errors and exit code as the whole app."""
+    from disasm.cli.app import app, app_for
+
+    one = app_for(args)
+    assert one is not app and len(one.registered_commands) == 1
+    whole, alone = (CliRunner().invoke(a, args, prog_name="disasm") for a in (app, one))
+    assert (alone.exit_code, alone.stdout, alone.stderr) == (
+        whole.exit_code, whole.stdout, whole.stderr)  # fmt: skip
+    assert app_for(["--help"]) is app and app_for(["plna"]) is app

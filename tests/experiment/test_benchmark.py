@@ -167,3 +167,22 @@ def test_resume_refuses_a_pile_of_another_seed_mixed_into_the_stream(whole, tmp_
                    "stream was edited or mixed with another benchmark's: run without --resume to "
                    "start over\n")  # fmt: skip
     assert (tmp_path / STREAM_FILE).read_bytes() == before
+
+
+@pytest.mark.slow
+def test_a_benchmark_of_walls_in_depth_judges_every_pull_against_mujoco(tmp_path):
+    """`benchmark --style wall3d` (make benchmark-3d, smaller): lp reads the walls in depth,
+    qs-front reads their front view, and every trial is a simulated pull."""
+    args = ["benchmark", "--style", "wall3d", "--piles", "2", "--seed", "0", "--blocks", "6..12",
+            "--analyzer", "lp,qs-front", "--workers", "1", "--out", str(tmp_path)]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.stderr
+    piles = list(read_stream(tmp_path / STREAM_FILE).piles.values())
+    trials = [t for p in piles for t in p.trials]
+    assert len(trials) == sum(len(p.scene_yaml.split("- {name:")) - 1 for p in piles)
+    assert all(t.error is None for t in trials)
+    for t in trials:  # lp is never dangerous here: what it calls safe moved nothing
+        assert t.predicted_by["lp"] or not t.observed, t
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert list(summary["analyzers"]) == ["lp", "qs-front"]
+    assert summary["analyzers"]["lp"]["dangerous"] == 0

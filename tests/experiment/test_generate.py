@@ -112,6 +112,10 @@ def test_generate_wall3d_writes_walls_at_rest(tmp_path):
     walls = [load_scene(p) for p in sorted(out.glob("s0_*.yaml"))]
     assert len(walls) == 2 and all(w.in_depth for w in walls)
     assert "y: " in (out / "s0_000.yaml").read_text()
+    # the default analyzers include lp-maxset, which reasons on 2D piles only: refused up front
     refused = runner.invoke(app, ["benchmark", "--piles", "1", "--style", "wall3d", "--out",
                                   str(tmp_path / "b")])  # fmt: skip
-    assert refused.exit_code == 2 and "does not take piles in depth yet" in refused.stderr
+    assert refused.exit_code == 2 and not (tmp_path / "b").exists()
+    assert refused.stderr.strip().splitlines()[-1].startswith(
+        "--analyzer: lp-maxset, lp-maxset-nominal reason on 2D piles only; for piles several "
+        "rows deep use qs, qs-literal, qs-front, qs+, lp, lp-nominal, none")  # fmt: skip
