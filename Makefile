@@ -57,6 +57,7 @@ bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_statics.py
 	$(BIN)/python bench/bench_unload.py
 	$(BIN)/python bench/bench_trials.py
+	$(BIN)/python bench/bench_depth.py
 
 # The analyzers on 200 random piles nobody tuned for (seed 0), each pile drawn, planned and
 # simulated in one task; an interrupted run continues with `disasm benchmark ... --resume`.

@@ -37,7 +37,17 @@ def plan(
     ] = False,
     png: Annotated[
         Path | None,
-        typer.Option(help="Also draw the pile (from its bitmap) with the target and its fall set."),
+        typer.Option(
+            help="Also draw the pile (from its bitmap) with the target and its fall set; "
+            "a pile in depth in three views: front, side and top."
+        ),
+    ] = None,
+    render: Annotated[
+        Path | None,
+        typer.Option(
+            help="Also write MuJoCo's oblique render of the pile, the target red and "
+            "what falls orange (PNG; needs MUJOCO_GL=egl without a screen)."
+        ),
     ] = None,
     explain: Annotated[
         bool,
@@ -78,11 +88,11 @@ def plan(
         raise InputError([Problem("--resolution", "", "only with --from-render")])
     params = camera(resolution, spec) if from_render else None
     pile = api.pile_of(spec, from_render, params)
+    inputs = [Path(spec.source)] if spec.source else []
     if png is not None:
-        if spec.in_depth:
-            why = "draws a 2D pile's front view; a pile several rows deep has no picture yet"
-            raise InputError([Problem("--png", "", why)])
-        o.png_path(png, "--png", [Path(spec.source)] if spec.source else [])
+        o.png_path(png, "--png", inputs)
+    if render is not None:
+        o.png_path(render, "--render", inputs)
     if target is None:
         found = Survey.of(pile, chosen)
         typer.echo(json.dumps(found.to_json(spec.name, chosen.name)) if as_json
@@ -104,6 +114,11 @@ def plan(
 
         draw_verdict(spec, pile, chosen, png, target, falls)
         say(f"wrote {png}")
+    if render is not None:
+        from ..figures.views import draw_render
+
+        draw_render(spec, render, target, falls)
+        say(f"wrote {render}")
     if target is not None and result.sequence is None:
         if result.exhausted:
             say(gave_up(planner, result))

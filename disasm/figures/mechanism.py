@@ -50,9 +50,16 @@ def draw_mechanism(scene: Scene, mechanism: Mechanism, path: Path, target: str) 
 def draw_verdict(scene: Scene, pile: object, analyzer: object, path: Path,
                  target: str | None, falls: tuple[str, ...]) -> None:  # fmt: skip
     """`disasm plan --png`: the pile, the target and its fall set; for a mechanism analyzer
-    with a target that brings something down, the mechanism too."""
+    with a target that brings something down, the mechanism too. A pile in depth gets its
+    three views (`views.draw_views`)."""
     from ..reasoning.mechanism import LP
 
+    if scene.in_depth:
+        from ..model.contacts import contacts_of
+        from .views import draw_views
+
+        draw_views(scene, contacts_of(scene), path, target, falls)
+        return
     if target is not None and falls and isinstance(analyzer, LP):
         draw_mechanism(scene, analyzer.mechanism(pile, target), path, target)
     else:

@@ -95,3 +95,29 @@ def render_angled(scene: Scene, params: SimParams) -> PinholeImage:
     cam = world.model.camera(ANGLED_CAMERA)
     d = world.data.camera(ANGLED_CAMERA)
     return PinholeImage(rgb, d.xpos.copy(), d.xmat.reshape(3, 3).copy(), float(cam.fovy[0]))
+
+
+OBLIQUE_PX = (1024, 768)
+
+
+def render_oblique(scene: Scene, params: SimParams = DEFAULT) -> np.ndarray:
+    """MuJoCo's render of the pile from the front right and above (any pile, in depth too; no
+    arm, blocks as built), to look at: RGB, `OBLIQUE_PX`."""
+    model = mujoco.MjModel.from_xml_string(to_xml(build_tree(scene, params, arm=False)))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    low = np.array([min(b.x for b in scene.blocks), -scene.depth / 2, 0.0])
+    high = np.array([max(b.right for b in scene.blocks), scene.depth / 2,
+                     max(b.top for b in scene.blocks)])  # fmt: skip
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.lookat[:] = (low + high) / 2
+    camera.distance = 1.5 * float(np.linalg.norm(high - low))
+    camera.azimuth, camera.elevation = 125.0, -25.0  # looking in from the front right, down
+    width, height = OBLIQUE_PX
+    renderer = open_renderer(model, width, height)
+    try:
+        renderer.update_scene(data, camera=camera)
+        return renderer.render().copy()
+    finally:
+        renderer.close()

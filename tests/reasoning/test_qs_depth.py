@@ -95,8 +95,36 @@ def test_plan_takes_a_pile_in_depth_and_pd_runs_on_qs_in_depth(tmp_path):
         "in front of it: b1 (the arm takes it out first)",  # b2 stands behind b1
         "sequence: b1 -> b3 -> b2",
     ]
-    png = CliRunner().invoke(app, ["plan", str(path), "--png", str(tmp_path / "p.png")])
-    assert png.exit_code == 2 and "a pile several rows deep has no picture yet" in png.stderr
+
+
+def test_plan_png_draws_a_pile_in_depth_in_three_views_and_render_colours_mujocos(tmp_path):
+    import cv2
+    import numpy as np
+    from typer.testing import CliRunner
+
+    from disasm.cli import app
+    from disasm.figures.pile import FALL_COLOR, TARGET_COLOR
+    from disasm.figures.views import panels, three_views
+
+    path = tmp_path / "truck_row.yaml"
+    path.write_text(TRUCK_ROW)
+    png, render = tmp_path / "p.png", tmp_path / "r.png"
+    result = CliRunner().invoke(app, ["plan", str(path), "--target", "b2", "--png", str(png),
+                                      "--render", str(render)])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    scene = parse_scene(TRUCK_ROW, str(path))
+    con = contacts_of(scene)
+    assert np.array_equal(cv2.imread(str(png)), three_views(scene, con, "b2", ["b3"]))
+    front, side, top = panels(scene, con, "b2", ["b3"])
+    red = [int(np.all(p == TARGET_COLOR, axis=2).sum()) for p in (front, side, top)]
+    hatched = [int(np.all(p == FALL_COLOR, axis=2).sum()) for p in (front, side, top)]
+    # b2 (the target) shows in front and side but is hidden under b3 from above; b3 falls
+    assert red[0] > 500 and red[1] > 500 and red[2] == 0, red
+    assert min(hatched) > 500, hatched
+    shot = cv2.imread(str(render)).astype(int)  # MuJoCo's render, lit: hues, not exact colours
+    b, g, r = shot[..., 0], shot[..., 1], shot[..., 2]
+    assert ((r > 80) & (g < 0.3 * r) & (b < 0.3 * r)).sum() > 2000  # the target, red
+    assert ((r > 120) & (g > 0.35 * r) & (g < 0.75 * r) & (b < 0.2 * r)).sum() > 2000  # orange
 
 
 @pytest.mark.parametrize(
