@@ -25,6 +25,7 @@ from bench_statics import per_call, solver_seconds  # isort: skip
 
 CONTACTS_TARGET_S = 0.020
 CALL_TARGETS_S = {30: 0.010, 240: 0.150}
+BIG_CALLS = 6  # calls timed on the 240-box wall (each block once would take minutes)
 
 
 def bonded_wall(columns: int = 10, layers: int = 8, rows: int = 3) -> Scene:
@@ -65,10 +66,18 @@ def main() -> None:
         for pile in group:  # build the models (one per pile and reading)
             lp.falls(pile, min(pile.present))
         build = (time.perf_counter() - start) / len(group)
-        call = per_call(lp, group, rounds=3 if blocks < 100 else 1)
-        before, t = solver_seconds(lp), time.perf_counter()
-        per_call(lp, group, rounds=1)
-        whole, solver = time.perf_counter() - t, solver_seconds(lp) - before
+        if blocks < 100:
+            call = per_call(lp, group, rounds=3)
+            before, t = solver_seconds(lp), time.perf_counter()
+            per_call(lp, group, rounds=1)
+            whole, solver = time.perf_counter() - t, solver_seconds(lp) - before
+        else:  # a few pulls spread over the wall: each takes seconds
+            before, t = solver_seconds(lp), time.perf_counter()
+            for b in big.names[:: len(big.names) // BIG_CALLS]:
+                lp._cache.clear()
+                lp.falls(group[0], b)
+            whole, solver = time.perf_counter() - t, solver_seconds(lp) - before
+            call = whole / len(big.names[:: len(big.names) // BIG_CALLS])
         line(f"lp in depth, one call, {blocks}-box wall", call, target)
         print(f"  whole call / HiGHS run() inside it    {whole / solver:9.2f}    "
               f"(HiGHS {solver / (whole / call) * 1000:.2f} ms per call)")  # fmt: skip

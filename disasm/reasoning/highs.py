@@ -37,18 +37,24 @@ def highs() -> Any:
     return h
 
 
-def model(cost: np.ndarray, upper: np.ndarray, a: np.ndarray) -> Any:
+def model(cost: np.ndarray, upper: np.ndarray, a: Any) -> Any:
     """A HiGHS instance holding min cost.x, -upper <= x <= upper, a x <= 0 (bounds change per
     query)."""
+    rows = a.shape[0]
+    return general(cost, -upper, upper, a, np.full(rows, -_INF), np.zeros(rows))
+
+
+def general(cost: np.ndarray, lower: np.ndarray, upper: np.ndarray, a: Any,
+            row_lower: np.ndarray, row_upper: np.ndarray) -> Any:  # fmt: skip
+    """A HiGHS instance holding min cost.x, lower <= x <= upper, row_lower <= a x <= row_upper."""
     h = highs()
     core = _CORE[0]
     from scipy.sparse import csc_array
 
     lp = core.HighsLp()
     lp.num_col_, lp.num_row_ = a.shape[1], a.shape[0]
-    lp.col_cost_, lp.col_lower_, lp.col_upper_ = cost, -upper, upper
-    lp.row_lower_ = np.full(a.shape[0], -_INF)
-    lp.row_upper_ = np.zeros(a.shape[0])
+    lp.col_cost_, lp.col_lower_, lp.col_upper_ = cost, lower, upper
+    lp.row_lower_, lp.row_upper_ = row_lower, row_upper
     columns = csc_array(a)
     lp.a_matrix_.format_ = core.MatrixFormat.kColwise
     lp.a_matrix_.start_ = columns.indptr.astype(np.int32)

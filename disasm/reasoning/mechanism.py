@@ -28,7 +28,9 @@ share: 35; the full friction let 2 dangerous pulls through). `lp-nominal` reads 
 the friction exactly; docs/algorithms.md "lp".
 
 The LPs are HiGHS models built once per pile and reading (`Kinematics`) and re-solved with new
-bounds for each remaining set, from the intact pile's optimal basis.
+bounds for each remaining set, from the intact pile's optimal basis. A pile in depth of up to
+FORCE_FORM_MAX_BLOCKS blocks is handed to HiGHS as the LPs' duals instead (`forces.py`: the same
+answers, tested, in a basis of 6 rows per block instead of 32 per contact patch).
 """
 
 from __future__ import annotations
@@ -43,11 +45,15 @@ import numpy as np
 from ..model.contacts import Contacts
 from ..model.relations import Relations
 from .admissible import flat_rows, rows_in_depth
+from .forces import ForceKinematics
 from .highs import model, optimal
 from .statics import MARGIN_M, memoised, reading
 
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion
 DROP_TOL = 1e-9  # an energy rate below -DROP_TOL (of the pile's weight x unit speed) is a collapse
+# in depth, the force form (forces.py) answers a 30-carton wall's query 2.5x faster than the
+# velocity LP, but on 240 cartons its first solve takes minutes where the velocity LP's takes 29 s
+FORCE_FORM_MAX_BLOCKS = 60
 KEEP_RATE = 1 - 1e-7  # the second LP keeps this share of the optimal rate
 _INF = float("inf")
 
@@ -168,14 +174,19 @@ class Kinematics:
         return float(h.getInfo().objective_function_value)
 
     def _mechanism(self, x: np.ndarray, rate: float) -> Mechanism:
-        k = self._dof
-        velocity = {b: tuple(float(v) for v in x[k * i : k * (i + 1)])
-                    for i, b in enumerate(self.blocks)}  # fmt: skip
-        moving = {b: v for b, v in velocity.items() if max(map(abs, v)) > MOVES_TOL}
-        rel = self.rel
-        pivots = {b: _pivot(rel, b, v, self.scale) if isinstance(rel, Relations) else None
-                  for b, v in moving.items()}  # fmt: skip
-        return Mechanism(frozenset(moving), rate, moving, pivots)
+        return motion(self.rel, self.blocks, self._dof, self.scale, x, rate)
+
+
+def motion(rel: Relations | Contacts, blocks: tuple[str, ...], dof: int, scale: float,
+           x: np.ndarray, rate: float) -> Mechanism:  # fmt: skip
+    """The mechanism of the velocities x (`dof` per block, in `blocks`' order): who moves
+    (a component above MOVES_TOL), how, and (in 2D) about which point."""
+    velocity = {b: tuple(float(v) for v in x[dof * i : dof * (i + 1)])
+                for i, b in enumerate(blocks)}  # fmt: skip
+    moving = {b: v for b, v in velocity.items() if max(map(abs, v)) > MOVES_TOL}
+    pivots = {b: _pivot(rel, b, v, scale) if isinstance(rel, Relations) else None
+              for b, v in moving.items()}  # fmt: skip
+    return Mechanism(frozenset(moving), rate, moving, pivots)
 
 
 def collapse(
@@ -224,8 +235,12 @@ class LP:
         mu, delta = reading(rel, kind, self.friction_factor, self.delta_m)
 
         def solve() -> Mechanism:
-            model = memoised(self._models, 64, rel, (mu, delta),
-                             lambda: Kinematics(rel, mu, self.side_mu, delta))  # fmt: skip
+            def build() -> Kinematics | ForceKinematics:
+                if isinstance(rel, Relations) or len(rel.names) > FORCE_FORM_MAX_BLOCKS:
+                    return Kinematics(rel, mu, self.side_mu, delta)
+                return ForceKinematics(rel, mu, self.side_mu, delta)  # the same answers
+
+            model = memoised(self._models, 64, rel, (mu, delta), build)
             return model.collapse(alive)
 
         return memoised(self._cache, self.cache_size, rel, (alive, mu, delta), solve)

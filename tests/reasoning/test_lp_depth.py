@@ -92,3 +92,21 @@ def test_in_depth_the_mechanism_lp_is_the_dual_of_the_equilibrium_of_forces(inde
         for mu in (0.0, 0.5):
             stands = not collapse(con, alive, mu).falls
             assert stands == _stands(con, alive, mu), (wall.name, pulled, mu)
+
+
+@pytest.mark.parametrize("index", range(10))
+def test_the_force_form_answers_as_the_velocity_lp(index):
+    """lp in depth solves the duals (reasoning/forces.py) for speed: the same rate and fall set
+    as the velocity LP (`Kinematics`) for every pull of generated walls, in both readings."""
+    from disasm.reasoning.forces import ForceKinematics
+    from disasm.reasoning.mechanism import Kinematics
+    from disasm.reasoning.statics import reading
+
+    con = contacts_of(draw_scene(9, index, Draw((4, 24), WALL_STYLE)))
+    for kind in ("robust", "exact"):
+        mu, delta = reading(con, kind, 0.6, 1e-3)
+        velocity, force = Kinematics(con, mu, 0.0, delta), ForceKinematics(con, mu, 0.0, delta)
+        for pulled in con.names:
+            alive = frozenset(con.names) - {pulled}
+            v, f = velocity.collapse(alive), force.collapse(alive)
+            assert f.falls == v.falls and f.rate == pytest.approx(v.rate, abs=1e-8), pulled
