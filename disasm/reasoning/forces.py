@@ -7,7 +7,8 @@ on one of 240. The simplex on the velocity LP carries every one of those rows in
 dual has a row per velocity component instead (each block's balance of force and moment) and
 a column per admissibility row (a force along one edge of the friction pyramid, at one
 corner), so its basis is 6 rows per block. LP duality gives the same optimum, and the motion is
-read off the duals of the balance rows (x = minus them, HiGHS's sign).
+read off the duals of the balance rows (x is them, with HiGHS's sign; tested: the motion
+drops the pile at the LP's rate).
 
 With A x <= 0 the admissibility rows, c the weights (c.x the potential-energy rate), u_j 1 for a
 component of an alive block and 0 for a removed one:
@@ -131,5 +132,5 @@ class ForceKinematics:
         if not optimal(h):
             raise RuntimeError(f"force LP failed: {h.modelStatusToString(h.getModelStatus())}")
         if values:
-            return -np.asarray(h.getSolution().row_dual)
+            return np.asarray(h.getSolution().row_dual)
         return float(h.getInfo().objective_function_value)

@@ -272,6 +272,7 @@ class LP:
 def _motion(m: Mechanism, b: str) -> str:
     v, about = m.velocity[b], m.pivots[b]
     if len(v) == 6:  # in depth: the mass centre's velocity and the spin (pile size per unit)
+        v = tuple(c if abs(c) >= 5e-3 else 0.0 for c in v)  # no "-0.00"
         turns = "" if max(map(abs, v[3:])) <= MOVES_TOL else (
             " and turns ({:+.2f}, {:+.2f}, {:+.2f})".format(*v[3:]))  # fmt: skip
         return "moves ({:+.2f}, {:+.2f}, {:+.2f})".format(*v[:3]) + turns

@@ -110,3 +110,8 @@ def test_the_force_form_answers_as_the_velocity_lp(index):
             alive = frozenset(con.names) - {pulled}
             v, f = velocity.collapse(alive), force.collapse(alive)
             assert f.falls == v.falls and f.rate == pytest.approx(v.rate, abs=1e-8), pulled
+            # the motion read off the duals is the mechanism itself: it drops the pile at the
+            # rate (a sign slip would raise it)
+            weight = sum(con.mass[b] for b in alive)
+            drop = sum(con.mass[b] * vel[2] for b, vel in f.velocity.items()) / weight
+            assert drop == pytest.approx(f.rate, abs=1e-6), pulled
