@@ -35,6 +35,10 @@ APPROACH_GAP_M = 0.08  # the cup pauses this far in front of the face before the
 CONTACT_GAP_M = 0.001  # the cup stops this close to the face (a seal needs no pressure)
 SUCTION_TOLERANCE_M = 0.005  # suction engages only within this distance of the front face
 PULL_MARGIN_M = 0.10  # pull out by the depth plus this
+# in a pile in depth the arm's straight pull goes this far at most (its reach along a line, as
+# for a 2D pile's 0.3 m cartons); the platform backing away with the block (the carry) pulls
+# the rest out along the same line
+ARM_PULL_M = 0.40
 PULL_SPEED_MPS = 0.08  # mean speed of the straight-line pull
 MOVE_SPEED_RADPS = 1.0  # mean joint speed of free moves
 DROP_SWING_DEG = 75.0  # the carry swings joint 1 by this much, away from the pile's middle
@@ -197,7 +201,8 @@ class Arm:
         """
         pre = face - np.array([0.0, APPROACH_GAP_M, 0.0])
         contact = face - np.array([0.0, CONTACT_GAP_M, 0.0])
-        out = contact - np.array([0.0, _pull_m(scene, block), 0.0])
+        by_arm = _arm_pull_m(scene, block)
+        out = contact - np.array([0.0, by_arm, 0.0])
         q_out = self._solve_from(out, CUP_R, base)
         if q_out is None:
             return None
@@ -216,7 +221,8 @@ class Arm:
             self.clearance(q, base, boxes) < ARM_CLEARANCE_M for q in (*forward, *approach, *pull)
         ):
             return None
-        carry = self._plan_carry(scene, block, pull[-1], base, boxes)
+        carry = self._plan_carry(scene, block, pull[-1], base, boxes,
+                                 _pull_m(scene, block) - by_arm)  # fmt: skip
         if carry is None:
             return None
         back, q_drop = carry
@@ -225,8 +231,11 @@ class Arm:
         t = timed_line(wps, t, approach, APPROACH_GAP_M / 0.05, "contact")
         suction_on = t + 0.3
         wps.append(Waypoint(suction_on, approach[-1], "contact"))
-        t = timed_line(wps, suction_on, pull, _pull_m(scene, block) / PULL_SPEED_MPS, "pull")
-        t = platform_move(wps, t, pull[-1], base, back, CARRY_BACK_S, "carry")
+        t = timed_line(wps, suction_on, pull, by_arm / PULL_SPEED_MPS, "pull")
+        # what the arm left of the pull, the platform pulls at the pull's speed
+        still_in = _pull_m(scene, block) - by_arm
+        t = platform_move(wps, t, pull[-1], base, back, CARRY_BACK_S + still_in / PULL_SPEED_MPS,
+                          "carry")  # fmt: skip
         t = free_move(wps, t, pull[-1], q_drop, MOVE_SPEED_RADPS, "carry")
         release = t + 0.2
         wps.append(Waypoint(release, q_drop, "release"))
@@ -256,16 +265,18 @@ class Arm:
         return qs
 
     def _plan_carry(
-        self, scene: Scene, block: Block, q_out: np.ndarray, base: np.ndarray, boxes: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray] | None:
+        self, scene: Scene, block: Block, q_out: np.ndarray, base: np.ndarray, boxes: np.ndarray,
+        still_in: float = 0.0,
+    ) -> tuple[np.ndarray, np.ndarray] | None:  # fmt: skip
         """Where the platform backs away to, and the swing of joint 1 there, keeping the held
         block and the arm clear of the pile: a wide block's rear corner would swing into the
-        pile if the arm turned right in front of it."""
+        pile if the arm turned right in front of it. `still_in`: how much of the pull the arm
+        left to the platform (a deep block's), which it backs at least that much further."""
         pile = np.array([i for i, b in enumerate(scene.blocks) if b.name != block.name], dtype=int)
         others = boxes[pile]
         corners = _held_block_points(scene, block)
         centre_side = 1.0 if block.cx < np.mean([b.cx for b in scene.blocks]) else -1.0
-        for distance in CARRY_BACK_M:
+        for distance in (d + still_in for d in CARRY_BACK_M):
             back = base - np.array([0.0, distance, 0.0])
             for side in (centre_side, -centre_side):
                 q_drop = q_out.copy()
@@ -388,6 +399,12 @@ def _distance_to_boxes(points: np.ndarray, boxes: np.ndarray) -> float:
 def _pull_m(scene: Scene, block: Block) -> float:
     """How far the arm pulls a block: until its back is out past the pile's front plane."""
     return block.y + scene.depth_of(block) + PULL_MARGIN_M
+
+
+def _arm_pull_m(scene: Scene, block: Block) -> float:
+    """How much of the pull the arm makes: all of a 2D pile's, at most ARM_PULL_M in depth."""
+    pull = _pull_m(scene, block)
+    return min(pull, ARM_PULL_M) if scene.in_depth else pull
 
 
 def _boxes(scene: Scene) -> np.ndarray:

@@ -147,7 +147,8 @@ def simulate(
         _check_access(scene, sequence)
         # every pull is planned before anything moves: a block out of reach fails at once
         # (plans read only the scene's geometry, and removals only free space)
-        plans = {b: world.arm.plan_pull(scene, scene.block(b)) for b in sequence}
+        plans = {b: world.arm.plan_pull(_planned_in(scene, sequence, b), scene.block(b))
+                 for b in sequence}  # fmt: skip
     mcap = out / "run.mcap" if log and out is not None else None
     try:
         writer = McapLog(mcap, about) if mcap else None
@@ -350,6 +351,16 @@ def with_thresholds(
 def rest_problem(scene: Scene, params: SimParams = DEFAULT) -> str | None:
     """Why the intact pile does not stay at rest in simulation, or None when it does."""
     return Settled.of(scene, params).problem
+
+
+def _planned_in(scene: Scene, sequence: Sequence[str], block: str) -> Scene:
+    """The pile the pull of `block` is planned in. A 2D pile: whole (removals only free space,
+    so a plan in the whole pile holds). A pile in depth: without the blocks pulled before it,
+    since the arm reaches in through where those in front of it stood."""
+    if not scene.in_depth:
+        return scene
+    gone = set(sequence[: list(sequence).index(block)])
+    return replace(scene, blocks=tuple(b for b in scene.blocks if b.name not in gone))
 
 
 def _check_access(scene: Scene, sequence: Sequence[str]) -> None:

@@ -88,3 +88,24 @@ def test_hand_made_piles_in_depth_in_mujoco(tmp_path, text, pulled, moved):
     result = runner.invoke(app, args)
     assert result.exit_code == (1 if moved else 0), result.output
     assert sorted(json.loads(result.stdout)["steps"][0]["moved"]) == sorted(moved)
+
+
+@pytest.mark.slow
+def test_the_platform_finishes_a_pull_longer_than_the_arms_reach(row, tmp_path):
+    """b3 is 0.6 m deep from 0.1 m behind the front plane: a 0.8 m pull. The arm pulls it 0.4 m
+    (`arm.ARM_PULL_M`), and the platform backs away with it for the rest; b1, in front of b2,
+    comes out first, and the arm reaches b3 through where b1 stood."""
+    from mcap.reader import make_reader
+
+    out = tmp_path / "run"
+    result = runner.invoke(app, ["simulate", str(row), "--sequence", "b1,b3", "--out", str(out),
+                                 "--no-images", "--json"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["completed"] and [s["moved"] for s in doc["steps"]] == [[], []]
+    with open(out / "run.mcap", "rb") as f:
+        events = [json.loads(m.data)["message"]
+                  for _, _, m in make_reader(f).iter_messages(topics=["/events"])]  # fmt: skip
+    suction = [e for e in events if e.startswith("suction")]
+    assert suction == ["suction on: b1", "suction off: b1 released in the drop zone",
+                       "suction on: b3", "suction off: b3 released in the drop zone"]  # fmt: skip
