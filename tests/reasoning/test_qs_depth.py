@@ -97,7 +97,7 @@ def test_plan_takes_a_pile_in_depth_and_pd_runs_on_qs_in_depth(tmp_path):
     ]
 
 
-def test_plan_png_draws_a_pile_in_depth_in_three_views_and_render_colours_mujocos(tmp_path):
+def test_plan_png_draws_a_pile_in_depth_in_three_views(tmp_path):
     import cv2
     import numpy as np
     from typer.testing import CliRunner
@@ -108,9 +108,8 @@ def test_plan_png_draws_a_pile_in_depth_in_three_views_and_render_colours_mujoco
 
     path = tmp_path / "truck_row.yaml"
     path.write_text(TRUCK_ROW)
-    png, render = tmp_path / "p.png", tmp_path / "r.png"
-    result = CliRunner().invoke(app, ["plan", str(path), "--target", "b2", "--png", str(png),
-                                      "--render", str(render)])  # fmt: skip
+    png = tmp_path / "p.png"
+    result = CliRunner().invoke(app, ["plan", str(path), "--target", "b2", "--png", str(png)])
     assert result.exit_code == 0, result.output
     scene = parse_scene(TRUCK_ROW, str(path))
     con = contacts_of(scene)
@@ -121,6 +120,21 @@ def test_plan_png_draws_a_pile_in_depth_in_three_views_and_render_colours_mujoco
     # b2 (the target) shows in front and side but is hidden under b3 from above; b3 falls
     assert red[0] > 500 and red[1] > 500 and red[2] == 0, red
     assert min(hatched) > 500, hatched
+
+
+@pytest.mark.sim
+def test_plan_render_colours_mujocos_own_render_by_the_verdict(tmp_path):
+    import cv2
+    from typer.testing import CliRunner
+
+    from disasm.cli import app
+
+    path = tmp_path / "truck_row.yaml"
+    path.write_text(TRUCK_ROW)
+    render = tmp_path / "r.png"
+    result = CliRunner().invoke(app, ["plan", str(path), "--target", "b2", "--render",
+                                      str(render)])  # fmt: skip
+    assert result.exit_code == 0, result.output
     shot = cv2.imread(str(render)).astype(int)  # MuJoCo's render, lit: hues, not exact colours
     b, g, r = shot[..., 0], shot[..., 1], shot[..., 2]
     assert ((r > 80) & (g < 0.3 * r) & (b < 0.3 * r)).sum() > 2000  # the target, red
