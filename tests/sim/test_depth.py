@@ -109,3 +109,20 @@ def test_the_platform_finishes_a_pull_longer_than_the_arms_reach(row, tmp_path):
     suction = [e for e in events if e.startswith("suction")]
     assert suction == ["suction on: b1", "suction off: b1 released in the drop zone",
                        "suction on: b3", "suction off: b3 released in the drop zone"]  # fmt: skip
+
+
+@pytest.mark.slow
+def test_evaluate_geometry_judges_a_pile_in_depth_against_mujoco(row, tmp_path):
+    """`evaluate --geometry` reads a pile in depth from its contacts (the front camera cannot):
+    every block's verdict, in vanish mode, against the simulated pull."""
+    out = tmp_path / "ev"
+    args = ["evaluate", str(row), "--geometry", "--mode", "vanish", "--analyzer", "lp,qs-front",
+            "--workers", "1", "--out", str(out)]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    trials = summary["configs"]["truck_row"]["trials"]
+    assert {b: t["observed"] for b, t in trials.items()} == {"b1": [], "b2": ["b3"], "b3": []}
+    assert {b: t["predicted"] for b, t in trials.items()} == {"b1": [], "b2": ["b3"], "b3": []}
+    # the front view sees b2's face above b1's, as if it lay on it
+    assert summary["analyzers"]["qs-front"]["over_cautious"] == 1
