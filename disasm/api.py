@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -66,11 +65,9 @@ def plan(
     if isinstance(pile.relations, Relations):
         return search(target, pile, chosen, all_solutions, **budgets)
     # a pile in depth: the arm reaches a block only once what stands in front of it is out
-    from .planning.access import Reachable, blockers
+    from .planning.access import reachable_plan
 
-    found = search(target, pile, Reachable(chosen), all_solutions, **budgets)
-    falls = tuple(pile.ordered(chosen.falls(pile, target)))
-    return replace(found, falls=falls, in_front=blockers(pile, target))
+    return reachable_plan(search, target, pile, chosen, all_solutions, **budgets)
 
 
 def survey(pile: Pile, analyzer: str | Analyzer = "qs") -> dict[str, tuple[str, ...]]:

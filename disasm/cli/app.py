@@ -76,9 +76,9 @@ app.callback()(_main)
 
 def app_for(argv: list[str]) -> typer.Typer:
     """The app to run `disasm ARGV` with: when ARGV names a command, one holding that command
-    alone (typer 0.29 builds every registered command's parameters, with pydantic, each time
-    the app runs: about 45 ms of `disasm plan`'s cold start for the other eight); otherwise
-    (no command, --help, --version, a mistyped name) the whole app. Tested: the same output."""
+    alone (typer builds every registered command's parameters each time the app runs: with
+    typer 0.28, 34 ms for all nine against 8 ms for `plan` alone); otherwise (no command,
+    --help, --version, a mistyped name) the whole app. Tested: the same output."""
     chosen = next((c for c in SUMMARIES if argv and c.__name__ == argv[0]), None)
     if chosen is None:
         return app

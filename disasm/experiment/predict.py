@@ -5,7 +5,8 @@ from what the front camera sees.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
+from functools import partial
 from typing import TYPE_CHECKING
 
 from ..model.contacts import Contacts
@@ -31,22 +32,17 @@ def predict(
     cases get every shortest solution, so both C3/b11 orders can be executed. With `access`
     (the arm pulls), a block behind others in a pile in depth is planned with them out first
     (`planning.access.Reachable`)."""
-    from ..planning.access import Reachable, blockers
+    from ..planning.access import reachable_plan
 
     pile = Pile.of(relations)
     search = get_planner(planner)
-    judge = Reachable(analyzer) if access and scene.in_depth else analyzer
     # PD also needs a bound on the orderings it enumerates, and its failed lists (up to
     # millions of sequences) are not kept: nothing here reads them
     extra = {"max_sequences": None if budget is None else 100 * budget, "keep_failed": False}
     options = {"max_calls": budget, **(extra if search is pile_dec else {})}
-    plans = {b: search(b, pile, judge, (scene.name, b) in PD_TARGETS, **options)
-             for b in pile.present}  # fmt: skip
-    if judge is analyzer:
-        return plans
-    # the plan's fall set is the analyzer's own (what stands in front is not what falls)
-    return {b: replace(p, falls=tuple(pile.ordered(analyzer.falls(pile, b))),
-                       in_front=blockers(pile, b)) for b, p in plans.items()}  # fmt: skip
+    plan = partial(reachable_plan, search) if access and scene.in_depth else search
+    return {b: plan(b, pile, analyzer, (scene.name, b) in PD_TARGETS, **options)
+            for b in pile.present}  # fmt: skip
 
 
 def time_calls(analyzer: Analyzer, rel: Relations | Contacts) -> tuple[float, int]:

@@ -9,6 +9,8 @@ from pathlib import Path
 import cv2
 
 from ..model.bitmap import rasterize
+from ..model.contacts import Contacts
+from ..model.relations import Pile
 from ..model.scene import Scene
 from ..reasoning.mechanism import Mechanism
 from .draw import arrow, text, write_png
@@ -47,18 +49,17 @@ def draw_mechanism(scene: Scene, mechanism: Mechanism, path: Path, target: str) 
     write_png(img, path)
 
 
-def draw_verdict(scene: Scene, pile: object, analyzer: object, path: Path,
+def draw_verdict(scene: Scene, pile: Pile, analyzer: object, path: Path,
                  target: str | None, falls: tuple[str, ...]) -> None:  # fmt: skip
     """`disasm plan --png`: the pile, the target and its fall set; for a mechanism analyzer
     with a target that brings something down, the mechanism too. A pile in depth gets its
     three views (`views.draw_views`)."""
     from ..reasoning.mechanism import LP
 
-    if scene.in_depth:
-        from ..model.contacts import contacts_of
+    if isinstance(pile.relations, Contacts):  # a pile in depth
         from .views import draw_views
 
-        draw_views(scene, contacts_of(scene), path, target, falls)
+        draw_views(scene, pile.relations, path, target, falls)
         return
     if target is not None and falls and isinstance(analyzer, LP):
         draw_mechanism(scene, analyzer.mechanism(pile, target), path, target)

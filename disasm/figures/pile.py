@@ -88,11 +88,7 @@ def bitmap_image(
             img[mask] = (0.45 * img[mask] + 0.55 * np.array(colors[name])).astype(np.uint8)
         if name in falls:
             _hatch(img, mask)
-    for k, name in enumerate(bitmap.names):  # outlines after fills, so they stay visible
-        mask = (labels == k + 1).astype(np.uint8)
-        contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-        color, width = (TARGET_COLOR, 4) if name == target else ((40, 40, 40), 1)
-        cv2.drawContours(img, contours, -1, color, width)
+    outline(img, labels, bitmap.names, target)  # after the fills, so they stay visible
     rows = np.arange(labels.shape[0])
     for upper, lower in rel.pairs():  # arrow: upper's centre -> middle of its border with lower
         k = bitmap.names.index(upper) + 1
@@ -113,6 +109,17 @@ def bitmap_image(
         img, caption, (MARGIN_PX, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (0, 0, 0), 1, cv2.LINE_AA
     )
     return img
+
+
+def outline(img: np.ndarray, labels: np.ndarray, names: Iterable[str], target: str | None
+            ) -> None:  # fmt: skip
+    """Each block's outline where it shows (label k + 1 is the k-th name): the target's in red,
+    thick."""
+    for k, name in enumerate(names):
+        mask = (labels == k + 1).astype(np.uint8)
+        contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        color, width = (TARGET_COLOR, 4) if name == target else ((40, 40, 40), 1)
+        cv2.drawContours(img, contours, -1, color, width)
 
 
 def _col(bitmap: LabelBitmap, x: float, scale: float) -> int:

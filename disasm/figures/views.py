@@ -21,7 +21,7 @@ import numpy as np
 from ..model.contacts import Contacts
 from ..model.scene import GROUND, Scene
 from .draw import arrow, bgr, centred, text, write_png
-from .pile import ARROW_COLOR, BACKGROUND, GROUND_COLOR, TARGET_COLOR, _hatch
+from .pile import ARROW_COLOR, BACKGROUND, GROUND_COLOR, _hatch, outline
 
 VIEW_PX = 420  # the taller extent of the pile (z, or y on top) drawn this many pixels
 MARGIN = 40
@@ -69,7 +69,9 @@ def _paint(con: Contacts, axes: tuple[int, int], depth_axis: int, sign: int,
 
 
 def _image(con: Contacts, scene: Scene, view: _View, title: str, target: str | None,
-           falls: set[str], arrows: tuple[int, int] | None) -> np.ndarray:  # fmt: skip
+           falls: set[str], side_on: tuple[int, int] | None) -> np.ndarray:  # fmt: skip
+    """One view; `side_on`, its axes when it looks along a horizontal (the front and the side:
+    lies_on arrows and the ground), None for the top."""
     labels = view.labels
     img = np.full((*labels.shape, 3), BACKGROUND, np.uint8)
     colours = {b.name: bgr(b.color) for b in scene.blocks}
@@ -78,13 +80,9 @@ def _image(con: Contacts, scene: Scene, view: _View, title: str, target: str | N
         img[mask] = colours[n]
         if n in falls:
             _hatch(img, mask)
-    for k, n in enumerate(con.names):
-        mask = (labels == k + 1).astype(np.uint8)
-        contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-        colour, width = (TARGET_COLOR, 4) if n == target else ((40, 40, 40), 1)
-        cv2.drawContours(img, contours, -1, colour, width)
-    if arrows is not None:
-        a, b = arrows
+    outline(img, labels, con.names, target)
+    if side_on is not None:
+        a, b = side_on
         for (upper, lower), rect in con.patch.items():
             if lower == GROUND:
                 continue
@@ -98,7 +96,7 @@ def _image(con: Contacts, scene: Scene, view: _View, title: str, target: str | N
             centred(img, n, (int(cols.mean()), int(rows.mean())), 0.5, thick=2 if n == target
                     else 1)  # fmt: skip
     ground = np.full((6, labels.shape[1], 3), GROUND_COLOR, np.uint8)
-    body = img if title.startswith("top") else np.vstack([img, ground])
+    body = img if side_on is None else np.vstack([img, ground])
     body = cv2.copyMakeBorder(body, CAPTION, MARGIN // 2, MARGIN // 2, MARGIN // 2,
                               cv2.BORDER_CONSTANT, value=BACKGROUND)  # fmt: skip
     text(body, title, (MARGIN // 2, 24), 0.6)
@@ -113,7 +111,7 @@ def panels(scene: Scene, con: Contacts, target: str | None = None,
     px_per_m = VIEW_PX / max(extent, 1e-3)
     fell = set(falls)
     return [_image(con, scene, _paint(con, axes, depth, sign, px_per_m), title, target, fell,
-                   axes if not title.startswith("top") else None)
+                   None if depth == 4 else axes)  # seen along z: the top
             for title, (axes, depth, sign) in VIEWS.items()]  # fmt: skip
 
 

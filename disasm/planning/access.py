@@ -7,12 +7,14 @@ In a 2D pile every block's front face is on the front plane, so every block is a
 
 from __future__ import annotations
 
-from collections.abc import Collection, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Collection, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
 
 from ..model.relations import Pile, Relations
 from ..model.scene import CONTACT_EPS_M, Block, Scene
 from ..reasoning import Analyzer
+from .plan import Plan
 
 
 def in_front_of(scene: Scene, block: str, present: Collection[str]) -> tuple[str, ...]:
@@ -73,3 +75,13 @@ class Reachable:
         ahead = blockers(pile, block)
         note = [f"in front of {block}: {', '.join(ahead)}"] if ahead else []
         return [*note, *self.inner.explain(pile, block)]
+
+
+def reachable_plan(search: Callable[..., Plan], target: str, pile: Pile, analyzer: Analyzer,
+                   *args: Any, **options: Any) -> Plan:  # fmt: skip
+    """`search`'s plan for `target` as the arm must carry it out: judged with `Reachable`, so
+    what stands in front of a block comes out first, and reporting the analyzer's own fall set
+    and what stands in front of the target (`Plan.in_front`)."""
+    found = search(target, pile, Reachable(analyzer), *args, **options)
+    falls = tuple(pile.ordered(analyzer.falls(pile, target)))
+    return replace(found, falls=falls, in_front=blockers(pile, target))

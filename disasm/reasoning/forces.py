@@ -26,14 +26,13 @@ query starts from the intact pile's optimal bases, as in `Kinematics`.
 
 from __future__ import annotations
 
-import time
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..model.contacts import Contacts
 from .admissible import rows_in_depth
-from .highs import general, optimal
+from .highs import general, run
 
 if TYPE_CHECKING:
     from .mechanism import Mechanism
@@ -58,7 +57,6 @@ class ForceKinematics:
         self._total = sum(con.mass[b] for b in self.blocks)
         c = np.zeros(n)
         c[rows.up :: rows.dof] = [con.mass[b] / self._total for b in self.blocks]
-        self._c = c
         eye = sparse.eye_array(n, format="csc")
         zeros, ones, inf = np.zeros, np.ones, np.full
         # drop: columns lam (m), s+ (n), s- (n); rows A' lam - s+ + s- = -c
@@ -104,7 +102,7 @@ class ForceKinematics:
 
     def _bound(self, h: Any, present: np.ndarray, rho: float) -> None:
         n, m = self._n, self._m
-        on = np.repeat(present[:-1], 6).astype(float)
+        on = np.repeat(present[:-1], self._dof).astype(float)
         force = np.where(present[self._bodies].all(axis=1), _INF, 0.0)
         h.changeColsBounds(m, np.arange(m, dtype=np.int32), np.zeros(m), force)
         first = m if h is self._drop else m + 1 + n
@@ -126,11 +124,7 @@ class ForceKinematics:
         return self._run(h, values)
 
     def _run(self, h: Any, values: bool) -> Any:
-        start = time.perf_counter()
-        h.run()
-        self.solver_seconds += time.perf_counter() - start
-        if not optimal(h):
-            raise RuntimeError(f"force LP failed: {h.modelStatusToString(h.getModelStatus())}")
+        self.solver_seconds += run(h, "force LP")
         if values:
             return np.asarray(h.getSolution().row_dual)
         return float(h.getInfo().objective_function_value)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from typing import Any
 
 import numpy as np
@@ -64,5 +65,13 @@ def general(cost: np.ndarray, lower: np.ndarray, upper: np.ndarray, a: Any,
     return h
 
 
-def optimal(h: Any) -> bool:
-    return bool(h.getModelStatus() == _CORE[0].HighsModelStatus.kOptimal)
+def run(h: Any, what: str) -> float:
+    """Solve `h`; the seconds inside HiGHS's run() (make bench: a call's limit), or a
+    RuntimeError naming `what` when it found no optimum (the zero motion, or no force beyond
+    the weights, is always feasible, so that is a bug)."""
+    start = time.perf_counter()
+    h.run()
+    seconds = time.perf_counter() - start
+    if h.getModelStatus() != _CORE[0].HighsModelStatus.kOptimal:
+        raise RuntimeError(f"{what} failed: {h.modelStatusToString(h.getModelStatus())}")
+    return seconds

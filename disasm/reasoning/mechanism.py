@@ -35,7 +35,6 @@ answers, tested, in a basis of 6 rows per block instead of 32 per contact patch)
 
 from __future__ import annotations
 
-import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
@@ -46,7 +45,7 @@ from ..model.contacts import Contacts
 from ..model.relations import Relations
 from .admissible import flat_rows, rows_in_depth
 from .forces import ForceKinematics
-from .highs import model, optimal
+from .highs import model, run
 from .statics import MARGIN_M, memoised, reading
 
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion
@@ -163,12 +162,7 @@ class Kinematics:
         h.changeRowsBounds(rows, np.arange(rows, dtype=np.int32), np.full(rows, -_INF), row_upper)
 
     def _run(self, h: Any, values: bool) -> Any:
-        start = time.perf_counter()
-        h.run()
-        self.solver_seconds += time.perf_counter() - start  # make bench: the call's limit
-        status = h.getModelStatus()
-        if not optimal(h):  # the zero motion is always admissible
-            raise RuntimeError(f"mechanism LP failed: {h.modelStatusToString(status)}")
+        self.solver_seconds += run(h, "mechanism LP")
         if values:
             return np.asarray(h.getSolution().col_value)
         return float(h.getInfo().objective_function_value)
@@ -197,7 +191,16 @@ def collapse(
     empty one when they stand. mu, side_mu and delta as for `statics.max_stable_falls`."""
     if not alive & set(rel.names):
         return STANDS
-    return Kinematics(rel, mu, side_mu, delta, blocks=alive).collapse(alive)
+    return kinematics(rel, mu, side_mu, delta, blocks=alive).collapse(alive)
+
+
+def kinematics(rel: Relations | Contacts, mu: float, side_mu: float = 0.0, delta: float = 0.0,
+               blocks: frozenset[str] | None = None) -> Kinematics | ForceKinematics:  # fmt: skip
+    """The mechanism LPs of a pile and reading: `Kinematics`, or for a pile in depth of up to
+    FORCE_FORM_MAX_BLOCKS blocks their force form (the same answers, faster)."""
+    if isinstance(rel, Relations) or len(rel.names) > FORCE_FORM_MAX_BLOCKS:
+        return Kinematics(rel, mu, side_mu, delta, blocks)
+    return ForceKinematics(rel, mu, side_mu, delta, blocks)
 
 
 def _pivot(rel: Relations, block: str, v: tuple[float, ...], scale: float
@@ -235,12 +238,8 @@ class LP:
         mu, delta = reading(rel, kind, self.friction_factor, self.delta_m)
 
         def solve() -> Mechanism:
-            def build() -> Kinematics | ForceKinematics:
-                if isinstance(rel, Relations) or len(rel.names) > FORCE_FORM_MAX_BLOCKS:
-                    return Kinematics(rel, mu, self.side_mu, delta)
-                return ForceKinematics(rel, mu, self.side_mu, delta)  # the same answers
-
-            model = memoised(self._models, 64, rel, (mu, delta), build)
+            model = memoised(self._models, 64, rel, (mu, delta),
+                             lambda: kinematics(rel, mu, self.side_mu, delta))  # fmt: skip
             return model.collapse(alive)
 
         return memoised(self._cache, self.cache_size, rel, (alive, mu, delta), solve)

@@ -221,8 +221,8 @@ class Arm:
             self.clearance(q, base, boxes) < ARM_CLEARANCE_M for q in (*forward, *approach, *pull)
         ):
             return None
-        carry = self._plan_carry(scene, block, pull[-1], base, boxes,
-                                 _pull_m(scene, block) - by_arm)  # fmt: skip
+        still_in = _pull_m(scene, block) - by_arm  # what the arm leaves to the platform
+        carry = self._plan_carry(scene, block, pull[-1], base, boxes, still_in)
         if carry is None:
             return None
         back, q_drop = carry
@@ -232,8 +232,7 @@ class Arm:
         suction_on = t + 0.3
         wps.append(Waypoint(suction_on, approach[-1], "contact"))
         t = timed_line(wps, suction_on, pull, by_arm / PULL_SPEED_MPS, "pull")
-        # what the arm left of the pull, the platform pulls at the pull's speed
-        still_in = _pull_m(scene, block) - by_arm
+        # the platform pulls what the arm left at the pull's speed
         t = platform_move(wps, t, pull[-1], base, back, CARRY_BACK_S + still_in / PULL_SPEED_MPS,
                           "carry")  # fmt: skip
         t = free_move(wps, t, pull[-1], q_drop, MOVE_SPEED_RADPS, "carry")

@@ -146,7 +146,7 @@ def simulate(
     if mode == "arm":
         _check_access(scene, sequence)
         # every pull is planned before anything moves: a block out of reach fails at once
-        # (plans read only the scene's geometry, and removals only free space)
+        # (plans read only the scene's geometry, and removals only free space: `_planned_in`)
         plans = {b: world.arm.plan_pull(_planned_in(scene, sequence, b), scene.block(b))
                  for b in sequence}  # fmt: skip
     mcap = out / "run.mcap" if log and out is not None else None
