@@ -93,6 +93,9 @@ def plan(
         o.png_path(png, "--png", inputs)
     if render is not None:
         o.png_path(render, "--render", inputs)
+        if png is not None and png.resolve() == render.resolve():
+            why = f"'{render}' is --png's file too; give each picture a file of its own"
+            raise InputError([Problem("--render", "", why)])
     if target is None:
         found = Survey.of(pile, chosen)
         typer.echo(json.dumps(found.to_json(spec.name, chosen.name)) if as_json

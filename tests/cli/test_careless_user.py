@@ -615,3 +615,19 @@ def test_a_scale_the_segmenter_cannot_read_at_is_one_line_not_twenty(tmp_path):
     assert result.exit_code == 2
     (line,) = result.stderr.splitlines()
     assert line.startswith(f"{pic}: ") and "blocks[" not in line and "tolerance_px" not in line
+
+
+def test_png_and_render_into_one_file_is_refused_before_anything_is_written(tmp_path):
+    # one picture would silently replace the other, and "wrote" be said twice
+    from ..conftest import TRUCK_ROW
+
+    scene = tmp_path / "row.yaml"
+    scene.write_text(TRUCK_ROW)
+    picture = tmp_path / "views.png"
+    result = runner.invoke(app, ["plan", str(scene), "--png", str(picture), "--render",
+                                 str(tmp_path / "." / "views.png")])  # fmt: skip
+    assert result.exit_code == 2
+    assert result.stderr.strip().splitlines()[-1] == (
+        f"--render: '{tmp_path}/views.png' is --png's file too; give each picture a file of "
+        "its own")  # fmt: skip
+    assert not picture.exists()
