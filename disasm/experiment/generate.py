@@ -36,6 +36,9 @@ from ..provenance import SCHEMA_VERSION
 from .parallel import parallel_map
 from .walls import draw_wall, wall_features
 
+# in depth, a pile is kept only if its at-rest check turns no box more than this (`leans`)
+LEAN_DEG = 0.1
+
 if TYPE_CHECKING:  # loads MuJoCo
     from ..sim.settled import Settled
 
@@ -291,9 +294,18 @@ def settled_pile(seed: int, index: int, draw: Draw, max_attempts: int) -> tuple[
         if k >= max_attempts:
             raise NoPileAtRest(f"pile {index}: no draw stayed at rest in {max_attempts} attempts")
         settled = Settled.of(scene)
-        if settled.problem is None:
+        if settled.problem is None and not leans(scene, settled):
             return Generated(scene, index, draw.style_of(index), k + 1), settled
     raise AssertionError("unreachable")
+
+
+def leans(scene: Scene, settled: Settled) -> bool:
+    """A pile in depth whose at-rest check turned a box by more than LEAN_DEG: the box tips
+    onto a neighbour across a gap the file leaves open, and comes to rest leaning on it (up to
+    3 degrees in the 200 walls of `make benchmark-3d`, the 12th most 0.05). Every analyzer would
+    read a pile the file does not hold, so the drawing is redrawn. 2D piles keep the at-rest test
+    alone, so that their benchmark stays the one published."""
+    return scene.in_depth and settled.turned_deg > LEAN_DEG
 
 
 @dataclass(frozen=True)

@@ -38,6 +38,7 @@ class Settled:
     events: tuple[Event, ...] = ()
     problem: str | None = None  # why the pile is not at rest (then no run can start from it)
     removed: tuple[str, ...] = ()  # blocks already taken off (a snapshot part-way through a run)
+    turned_deg: float = 0.0  # the most any block turned in the at-rest check
 
     @staticmethod
     def of(scene: Scene, params: SimParams = DEFAULT, arm: bool = False) -> Settled:
@@ -46,23 +47,24 @@ class Settled:
 
         world, xml = start_world(scene, params, arm=arm)
         restore = warnings_into(world)
-        problem = None
+        problem, turned = None, 0.0
         try:
-            world.check_at_rest()
+            turned = max(world.check_at_rest().rotation_deg.values(), default=0.0)
             world.note("pile at rest")
         except SimulationError as exc:  # each run of the pile stops on it, as it used to
             problem = str(exc)
         finally:
             restore()
         return Settled(scene, params, arm, xml, world.model, world.data, world.steps_done,
-                       tuple(world.events), problem)  # fmt: skip
+                       tuple(world.events), problem, turned_deg=turned)  # fmt: skip
 
     def after(self, world: World) -> Settled:
         """A snapshot of `world`, a world of this pile part-way through a run, to go on from
         (copies: the world runs on unchanged)."""
         model, data = _copied(world.model, world.data)
         return Settled(self.scene, self.params, self.arm, self.xml, model, data, world.steps_done,
-                       tuple(world.events), None, tuple(world.removed))  # fmt: skip
+                       tuple(world.events), None, tuple(world.removed),
+                       self.turned_deg)  # fmt: skip
 
     def world(self) -> World:
         """A world of its own in the settled state: the same bits as if it had run the check."""

@@ -196,8 +196,8 @@ class World:
         moved = tuple(n for n in self.present() if disp[n] > p.moved_m or rot[n] > p.moved_deg)
         return Motion(disp, rot, moved)
 
-    def check_at_rest(self) -> float:
-        """The intact pile must stay where the scene puts it; returns simulated seconds.
+    def check_at_rest(self) -> Motion:
+        """The intact pile must stay where the scene puts it; returns how far each block went.
 
         Measured from the scene's own poses, not after the pre-settle: a pile that collapses
         within the first fraction of a second must not pass for one at rest.
@@ -215,7 +215,7 @@ class World:
                 f"in {p.presettle_s + p.stability_check_s:.1f} s; fix its geometry "
                 "(docs/scene-format.md)"
             )
-        return p.presettle_s + p.stability_check_s
+        return motion
 
     # ------------------------------------------------------------------------- removal
 

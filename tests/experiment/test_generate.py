@@ -103,6 +103,25 @@ def test_walls_in_depth_are_valid_two_or_three_rows_deep_and_the_same_every_time
     assert spans > 0  # some cartons span two columns or two rows
 
 
+@pytest.mark.sim
+def test_a_wall_whose_carton_leans_onto_a_neighbour_is_redrawn():
+    """Pile 60 of seed 0, attempt 3: carton b7 rests 4.8 cm past its support's back edge, and
+    b9 stands 17 mm behind it. MuJoCo tips b7 about 1.8 degrees onto b9, within the at-rest
+    check's 1 cm and 5 degrees, so the check alone keeps the wall; its file would describe a
+    b7 touching nothing behind. The generator redraws it, and what it keeps does not lean."""
+    from disasm.experiment.generate import LEAN_DEG, WALL_STYLE, leans, settled_pile
+    from disasm.sim.settled import Settled
+
+    draw = Draw((6, 40), WALL_STYLE)
+    leaning = draw_scene(0, 60, draw, attempt=3)
+    settled = Settled.of(leaning)
+    assert settled.problem is None and 1.0 < settled.turned_deg < 5.0
+    assert leans(leaning, settled)
+    kept, world = settled_pile(0, 60, draw, 200)
+    assert kept.attempts == 5 and kept.scene != leaning  # attempt 3 was the old pick
+    assert world.turned_deg <= LEAN_DEG and not leans(kept.scene, world)
+
+
 def test_generate_wall3d_writes_walls_at_rest(tmp_path):
     out = tmp_path / "walls"
     args = ["generate", "--n", "2", "--style", "wall3d", "--blocks", "6..16", "--workers", "1",
