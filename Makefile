@@ -6,6 +6,7 @@ STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
 .PHONY: setup lock demo test test-fast test-core test-matrix bench benchmark benchmark-3d \
+	benchmark-masses \
 	unload-benchmark lint format clean perception-benchmark
 
 setup: $(STAMP)
@@ -58,6 +59,7 @@ bench: setup  ## speed targets, printed as times and ratios
 	$(BIN)/python bench/bench_unload.py
 	$(BIN)/python bench/bench_trials.py
 	$(BIN)/python bench/bench_depth.py
+	$(BIN)/python bench/bench_masses.py
 
 # The analyzers on 200 random piles nobody tuned for (seed 0), each pile drawn, planned and
 # simulated in one task; an interrupted run continues with `disasm benchmark ... --resume`.
@@ -66,6 +68,21 @@ benchmark: setup  ## all six analyzers against simulation on 200 random piles
 	$(BIN)/disasm benchmark --piles 200 --seed 0 --blocks 8..20 \
 		--analyzer qs,qs+,lp,lp-nominal,lp-maxset,lp-maxset-nominal \
 		--mode vanish --pd-budget 2000 --out $(BENCHMARK)
+
+# The 200 piles of `make benchmark` (run first if absent) judged again by analyzers that do not
+# know the masses (issue 26): told the scene's, told density x volume (the generator's 110
+# kg/m^3), and told that with the range 0.5-2x; the same simulated trials, no new ones.
+MASSES_BY := qs,qs+,lp,lp-robust,lp-robust-margin,lp-sampled,sim
+benchmark-masses: setup  ## the 200 benchmark piles judged again by analyzers told density masses and ranges
+	test -f $(BENCHMARK)/piles.jsonl || $(MAKE) benchmark
+	$(BIN)/disasm benchmark --from $(BENCHMARK) --analyzer $(MASSES_BY) --masses scene \
+		--out runs/benchmark-masses/scene
+	$(BIN)/disasm benchmark --from $(BENCHMARK) --analyzer $(MASSES_BY) --masses density:110 \
+		--out runs/benchmark-masses/density
+	$(BIN)/disasm benchmark --from $(BENCHMARK) --analyzer $(MASSES_BY) --masses density:110 \
+		--mass-range 0.5,2 --out runs/benchmark-masses/density-range
+	$(BIN)/python bench/masses_table.py runs/benchmark-masses/scene \
+		runs/benchmark-masses/density runs/benchmark-masses/density-range
 
 # The same on 200 walls several rows deep (issue 25): what the front view costs (qs-front) beside
 # the readings in depth.
@@ -83,6 +100,9 @@ unload-benchmark: setup  ## unload 50 random piles (vanish) and C1-C3 (arm) with
 		--mode vanish --max-calls 20000 --out $(UNLOAD_BENCHMARK)/vanish
 	$(BIN)/disasm unload all-configs --analyzer qs,qs+,lp,none --mode arm --max-calls 20000 \
 		--out $(UNLOAD_BENCHMARK)/arm
+	$(BIN)/disasm unload '$(UNLOAD_BENCHMARK)/piles/*.yaml' --analyzer lp,lp-robust \
+		--masses density:110 --mass-range 0.5,2 --mode vanish --max-calls 20000 \
+		--out $(UNLOAD_BENCHMARK)/vanish-density
 
 # The eye on 318 pictures drawn outside the renderer (six styles of disasm/perception/foreign.py).
 perception-benchmark: setup  ## perceive on foreign pictures: fully right, refused, confident wrong

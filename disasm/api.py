@@ -24,6 +24,7 @@ from .reasoning import Analyzer, get_analyzer
 if TYPE_CHECKING:  # annotations only: these load MuJoCo
     from .experiment import Evaluation, Hooks
     from .experiment.benchmark import Benchmark
+    from .model.masses import MassKnowledge
     from .sim.params import SimParams
     from .sim.runner import RunOutcome
     from .unload import Episode, Nudge
@@ -86,21 +87,25 @@ def survey(pile: Pile, analyzer: str | Analyzer = "qs") -> dict[str, tuple[str, 
     return _survey(pile, _analyzer(analyzer))
 
 
-def pile_of(scene: Scene, from_render: bool = False, params: SimParams | None = None) -> Pile:
+def pile_of(scene: Scene, from_render: bool = False, params: SimParams | None = None,
+            masses: MassKnowledge | None = None) -> Pile:  # fmt: skip
     """The pile the analyzers reason on: from the scene's geometry, or from what the front
-    camera sees (`from_render`; rendered and segmented, every block must be found).
+    camera sees (`from_render`; rendered and segmented, every block must be found), with the
+    masses (and ranges) they are told (`masses`; None: the scene's).
 
     Raises:
         InputError: perception did not find the scene's blocks.
     """
+    from .model.masses import SCENE, told
+
     if not from_render:
         from .model.geometry import geometric_relations
 
-        return Pile.of(geometric_relations(scene))
+        return Pile.of(told(geometric_relations(scene), scene, masses or SCENE))
     from .perception.seen import relations_seen
     from .sim.params import DEFAULT
 
-    return Pile.of(relations_seen(scene, params or DEFAULT))
+    return Pile.of(told(relations_seen(scene, params or DEFAULT), scene, masses or SCENE))
 
 
 def check_mode(mode: str) -> None:
@@ -175,6 +180,7 @@ def evaluate(
     workers: int | None = None, seed: int = 0, params: SimParams | None = None,
     images: bool = False, pd_budget: int | None = 10_000, planner: str = "pd",
     cluster: str | None = None, command: str = "", hooks: Hooks | None = None,
+    masses: str = "scene", mass_range: str | None = None,
 ) -> Evaluation:  # fmt: skip
     """The paper's experiment on any scenes: every block pulled out of the intact pile in
     simulation against each analyzer's prediction, and PD's sequences executed.
@@ -193,6 +199,8 @@ def evaluate(
         planner: `"pd"` or `"optimal"`.
         cluster: a Dask scheduler's address to run on instead of local processes.
         command, hooks: what made the evaluation (for the manifest); progress callbacks.
+        masses, mass_range: what the analyzers are told each block weighs, as `--masses`
+            and `--mass-range` spell it (`model.masses`); the simulation weighs the scene's.
 
     Returns:
         The `Evaluation`: per configuration its trials and counts, PD's runs, `summary()`.
@@ -201,12 +209,14 @@ def evaluate(
         InputError: a bad scene, analyzer, planner or mode.
     """
     from .experiment import Hooks, Request, default_workers, resolve_suite, run_evaluation
+    from .model.masses import parse_masses
     from .reasoning import get_analyzers
     from .sim.params import DEFAULT
 
     check_mode(mode)
     chosen = get_analyzers(analyzers, "analyzer")
     get_planner(planner, "planner")
+    knowledge = parse_masses(masses, mass_range)
     names = [scenes] if isinstance(scenes, str) else list(scenes)
     if all(isinstance(s, Scene) for s in names):
         specs = [s for s in names if isinstance(s, Scene)]
@@ -216,7 +226,7 @@ def evaluate(
     request = Request(
         suite=suite, scenes=tuple(specs), mode=mode, analyzers=chosen, geometry=geometry,
         folder=out_dir, workers=workers or default_workers(), seed=seed, params=params or DEFAULT,
-        images=images, pd_budget=pd_budget, planner=planner, cluster=cluster,
+        images=images, pd_budget=pd_budget, planner=planner, cluster=cluster, masses=knowledge,
     )  # fmt: skip
     return run_evaluation(request, command, hooks or Hooks())
 
@@ -227,7 +237,8 @@ def unload(
     max_calls: int | None = 200_000,
     accept_risk: bool = False, nudges: Sequence[Nudge] = (), density: float | None = None,
     out_dir: Path | None = None, log: bool = True, params: SimParams | None = None,
-    command: str = "", progress: Callable[[str], None] | None = None,
+    command: str = "", progress: Callable[[str], None] | None = None, masses: str = "scene",
+    mass_range: str | None = None,
 ) -> Episode:  # fmt: skip
     """Take a pile apart from the camera in MuJoCo: look, decide, pull, look again.
 
@@ -242,6 +253,8 @@ def unload(
         accept_risk: when no block is safe, pull the one with the smallest predicted fall set.
         nudges: test hooks that shift a block between two steps (`disasm.unload.Nudge`).
         density: kg/m^3 for blocks the camera finds that the scene does not name.
+        masses, mass_range: what the analyzer is told of the scene's blocks, as for
+            `evaluate` (the world weighs the scene's masses).
         out_dir: the episode's folder (episode.json, report.md, strip.png, episode.mcap unless
             `log` is off); None writes nothing.
         params: simulation settings; command, progress: what started it (for the log's
@@ -254,12 +267,14 @@ def unload(
         InputError: an unknown target, analyzer, planner or mode; SimulationError: the pile is
         not at rest.
     """
+    from .model.masses import parse_masses
     from .model.scene import DEFAULT_DENSITY
     from .sim.params import DEFAULT
     from .unload import Settings
     from .unload import unload as run
 
     check_mode(mode)
+    knowledge = parse_masses(masses, mass_range)
     if target is not None:
         check_block_names(scene, "target", [target])
     for n in nudges:
@@ -270,7 +285,7 @@ def unload(
         analyzer_name=analyzer if isinstance(analyzer, str) else type(analyzer).__name__,
         planner_name=planner, target=target, mode=mode, max_pulls=max_pulls, max_calls=max_calls,
         accept_risk=accept_risk, nudges=tuple(nudges), density=density or DEFAULT_DENSITY,
-        params=params or DEFAULT, command=command,
+        params=params or DEFAULT, command=command, masses=knowledge,
         log=out_dir / "episode.mcap" if out_dir is not None and log else None,
     )  # fmt: skip
     from .unload.report import EPISODE_FILES
@@ -303,7 +318,7 @@ def unload_benchmark(
     scenes: Sequence[Scene], analyzers: str | Sequence[str] = ("qs", "qs+", "lp", "none"),
     mode: str = "vanish", *, workers: int | None = None, max_calls: int = 20_000,
     out_dir: Path | None = None, command: str = "", on_done: Callable[[Any], None] | None = None,
-    params: SimParams | None = None,
+    params: SimParams | None = None, masses: str = "scene", mass_range: str | None = None,
 ) -> list[Any]:  # fmt: skip
     """Unload every scene with every analyzer (closed loop, no nudges) and count how it went.
 
@@ -314,6 +329,7 @@ def unload_benchmark(
     from .experiment import default_workers
     from .experiment.unloading import UNLOAD_BENCHMARK_FILES
     from .experiment.unloading import unload_benchmark as run
+    from .model.masses import parse_masses
     from .reasoning import get_analyzers
     from .sim.params import DEFAULT
 
@@ -322,11 +338,13 @@ def unload_benchmark(
         [a.strip() for a in analyzers.split(",")] if isinstance(analyzers, str) else list(analyzers)
     )
     get_analyzers(names, "analyzer")
+    parse_masses(masses, mass_range)  # refused before anything is claimed
     check_resolvable(scenes, params or DEFAULT)
     with _claimed(out_dir, UNLOAD_BENCHMARK_FILES, command, scenes, None, "unload benchmark"):
         return run(scenes, names, mode, workers=workers or default_workers(),
                    max_calls=max_calls, out_dir=out_dir, command=command,
-                   on_done=on_done, params=params or DEFAULT)  # fmt: skip
+                   on_done=on_done, params=params or DEFAULT, masses=masses,
+                   mass_range=mass_range)  # fmt: skip
 
 
 def benchmark(
@@ -336,7 +354,8 @@ def benchmark(
     out_dir: Path, resume: bool = False, workers: int | None = None, cluster: str | None = None,
     max_attempts: int = 200, moved_cm: float | None = None, moved_deg: float | None = None,
     command: str = "", on_start: Callable[[int, int], None] | None = None,
-    on_pile: Callable[[Any], None] | None = None,
+    on_pile: Callable[[Any], None] | None = None, masses: str = "scene",
+    mass_range: str | None = None,
 ) -> Benchmark:  # fmt: skip
     """Draw `piles` random piles at rest (as `generate` does) and evaluate every analyzer on
     them from the exact geometry (as `evaluate --geometry` does on their files), one pile per
@@ -347,6 +366,7 @@ def benchmark(
             settings; the pile count may grow): only missing piles are run.
         workers, cluster: local processes (default: the usable cores), or a Dask scheduler.
         on_start, on_pile: progress callbacks: (piles to run, piles already done); a pile done.
+        masses, mass_range: what the analyzers are told, as for `evaluate`.
 
     Returns:
         The `experiment.benchmark.Benchmark`: its `evaluation` (as `evaluate` returns), the
@@ -355,6 +375,7 @@ def benchmark(
     from .experiment import default_workers
     from .experiment.benchmark import Hooks, Spec, run_benchmark
     from .experiment.generate import STYLES, WALL_STYLE, Draw
+    from .model.masses import parse_masses
     from .reasoning import check_in_depth, get_analyzers
     from .sim.params import DEFAULT
     from .sim.runner import with_thresholds
@@ -368,10 +389,37 @@ def benchmark(
         raise InputError([Problem("style", "", f"unknown style '{style}'")])
     params = with_thresholds(DEFAULT, moved_cm, moved_deg)
     spec = Spec(seed=seed, draw=Draw(blocks, style), analyzers=names, pd_budget=pd_budget,
-                planner=planner, mode=mode, params=params, max_attempts=max_attempts)  # fmt: skip
+                planner=planner, mode=mode, params=params, max_attempts=max_attempts,
+                masses=parse_masses(masses, mass_range))  # fmt: skip
     return run_benchmark(spec, piles, out_dir, resume=resume,
                          workers=workers or default_workers(), cluster=cluster, command=command,
                          hooks=Hooks(start=on_start, done=on_pile))  # fmt: skip
+
+
+def rescore(
+    source: Path, analyzers: str | Sequence[str] = "qs,qs+,lp,lp-robust", *,
+    masses: str = "scene", mass_range: str | None = None, out_dir: Path | None = None,
+    workers: int | None = None, command: str = "", on_start: Callable[[int], None] | None = None,
+    on_pile: Callable[[Any], None] | None = None,
+) -> Any:  # fmt: skip
+    """The piles of the benchmark in `source` (its piles.jsonl) judged again by `analyzers`,
+    told the masses `masses` and `mass_range` say, against the same simulated trials.
+
+    Returns:
+        The `experiment.rescore.Rescored`: its `evaluation` (as `benchmark` returns, without
+        PD runs) and, per analyzer with a witness, (over-cautious verdicts, witnesses that drop
+        something in MuJoCo).
+    """
+    from .experiment import default_workers
+    from .experiment.rescore import rescore as run
+    from .model.masses import parse_masses
+    from .reasoning import get_analyzers
+
+    names = tuple(a.name for a in get_analyzers(analyzers, "analyzer"))
+    knowledge = parse_masses(masses, mass_range)
+    return run(Path(source), names, knowledge, out_dir=out_dir,
+               workers=workers or default_workers(), command=command, on_start=on_start,
+               on_pile=on_pile)  # fmt: skip
 
 
 def workers_or_default(workers: int | None) -> int:

@@ -38,7 +38,7 @@ def test_readme_console_transcripts_are_real_output(tmp_path, monkeypatch):
 
 
 def test_scene_format_examples_load():
-    flat, deep = fenced(ROOT / "docs" / "scene-format.md", "yaml")
+    flat, deep, parcels = fenced(ROOT / "docs" / "scene-format.md", "yaml")
     scene = parse_scene(flat, "scene-format.md")
     assert scene.names == ("l", "r", "p", "t") and scene.block("t").color == "#c8a064"
     assert not scene.in_depth
@@ -46,6 +46,8 @@ def test_scene_format_examples_load():
     assert row.in_depth and row.block("b3").y == 0.1
     (page,) = fenced(ROOT / "docs" / "depth.md", "yaml")
     assert parse_scene(page, "depth.md") == row
+    known = parse_scene(parcels, "scene-format.md")  # issue 26's ranges
+    assert known.mass_ranges() == {"b1": (2.0, 8.0), "b2": (1.5, 2.5)}
 
 
 def test_readme_python_examples_print_what_their_comments_say():

@@ -6,7 +6,7 @@ import contextlib
 import json
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -34,8 +34,8 @@ def evaluate(
         str,
         typer.Option(
             help="Analyzer, or a comma list compared on the same simulated trials (the first "
-            "one's predictions fill the matrices): qs, qs-literal, qs+, lp, lp-nominal, lp-maxset, "
-            "lp-maxset-nominal."
+            "one's predictions fill the matrices): qs, qs-literal, qs-front, qs+, lp, lp-nominal, "
+            "lp-robust, lp-maxset, lp-maxset-nominal, none."
         ),
     ] = "qs",
     pd_budget: Annotated[
@@ -46,6 +46,8 @@ def evaluate(
         ),
     ] = 10_000,
     planner: o.PlannerOpt = "pd",
+    masses: o.MassesOpt = "scene",
+    mass_range: o.MassRangeOpt = None,
     cluster: o.ClusterOpt = None,
     geometry: Annotated[
         bool,
@@ -84,7 +86,8 @@ def evaluate(
             scenes, analyzers=analyzer, mode=mode, geometry=geometry, out_dir=folder,
             workers=workers, seed=seed, params=params,
             images=images, pd_budget=pd_budget, planner=planner, cluster=cluster,
-            command="disasm evaluate " + " ".join(sys.argv[2:]), hooks=hooks,
+            command="disasm evaluate " + " ".join(sys.argv[2:]), hooks=hooks, masses=masses,
+            mass_range=mass_range,
         )  # fmt: skip
     if as_json:
         typer.echo(json.dumps(evaluation.summary()))
@@ -121,9 +124,22 @@ def _bars(mode: str, cluster: str | None, workers: int | None) -> Iterator[Hooks
                     jobs=runs_start, done=lambda _: bars["runs"].update(1))  # fmt: skip
 
 
+def _told(masses: Mapping[str, Any]) -> str:
+    """summary.json's masses as --masses and --mass-range spell them."""
+    kind = masses["masses"]
+    text = {"density": f"density:{masses.get('density_kg_m3', 0):g}",
+            "jitter": f"jitter:{masses.get('jitter_pct', 0):g}:{masses.get('seed', 0)}"
+            }.get(kind, kind)  # fmt: skip
+    factor = masses.get("mass_range_factor")
+    return text if not factor else f"{text}, range {factor[0]:g}-{factor[1]:g}"
+
+
 def evaluation_lines(evaluation: Evaluation) -> list[str]:
     lines = [f"{evaluation.suite}: {evaluation.analyzer} ({evaluation.prediction}) vs MuJoCo "
              f"({evaluation.mode})"]  # fmt: skip
+    told = evaluation.masses
+    if told.get("masses", "scene") != "scene" or told.get("mass_range_factor"):
+        lines.append(f"masses told: {_told(told)} (the simulation weighs the scene's)")
     rows = [
         [name, c.trials, c.correct_safe, c.dangerous, c.over_cautious, c.exact]
         for name, c in ((n, config.counts) for n, config in evaluation.configs.items())

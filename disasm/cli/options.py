@@ -26,8 +26,12 @@ ANALYZERS = (
     "qs+",
     "lp",
     "lp-nominal",
+    "lp-robust",
+    "lp-robust-margin",
+    "lp-sampled",
     "lp-maxset",
     "lp-maxset-nominal",
+    "sim",
     "none",
 )  # as reasoning.ANALYZERS (tested)
 PLANNERS = ("pd", "optimal")
@@ -102,8 +106,12 @@ AnalyzerOpt = Annotated[
         help="Stability analyzer: qs (the paper), qs-literal, qs-front (QS on what the front "
         "view shows of a pile in depth), qs+ (QS with more rules), "
         "lp (rigid-block statics with a margin; what falls is the collapse mechanism), "
-        "lp-nominal (the same, no margin), lp-maxset and lp-maxset-nominal (the same "
-        "statics; what falls is all but the largest set that can stand), none (no reasoning: "
+        "lp-nominal (the same, no margin), lp-robust (lp for every mass in the ranges: see "
+        "--mass-range; lp-robust-margin: with lp's margin too), lp-sampled (lp for 5 random "
+        "draws of the masses in the ranges), "
+        "lp-maxset and lp-maxset-nominal (the same "
+        "statics; what falls is all but the largest set that can stand), sim (the pile as "
+        "told, simulated in MuJoCo without the block: slow), none (no reasoning: "
         "every block is safe; the baseline).",
         autocompletion=_completing(*ANALYZERS),
     ),
@@ -113,6 +121,19 @@ DensityOpt = Annotated[
     typer.Option(help="The goods' density (kg/m^3), for masses the scene cannot give: a "
                  "picture's blocks, or blocks the camera finds that the scene does not name.",
                  callback=within(1e-3, 1e5, "kg/m^3")),
+]  # fmt: skip
+MassesOpt = Annotated[
+    str,
+    typer.Option(help="What the analyzers are told each block weighs: scene (its own mass, "
+                 "as the paper has it), density[:KG_PER_M3] (density x volume; 100 kg/m^3 when "
+                 "not given) or jitter:PCT[:SEED] (the scene's masses off by up to PCT % either "
+                 "way). The simulation always weighs the scene's masses (docs/scene-format.md)."),
+]  # fmt: skip
+MassRangeOpt = Annotated[
+    str | None,
+    typer.Option(help="LO,HI: every block may weigh LO to HI times the mass it is told (e.g. "
+                 "0.5,2); lp-robust calls a pull safe only if the pile stands for all of them. "
+                 "A block's own mass_range in the scene file (kg) wins over it."),
 ]  # fmt: skip
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
 

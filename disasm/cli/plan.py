@@ -13,6 +13,7 @@ from . import options as o
 from .output import command, say
 
 if TYPE_CHECKING:
+    from ..model.masses import MassKnowledge
     from ..model.scene import Scene
     from ..planning import Plan, Survey
     from ..sim.params import SimParams
@@ -28,6 +29,8 @@ def plan(
         ),
     ] = None,
     analyzer: o.AnalyzerOpt = "qs",
+    masses: o.MassesOpt = "scene",
+    mass_range: o.MassRangeOpt = None,
     as_json: o.JsonOpt = False,
     all_solutions: Annotated[
         bool,
@@ -74,12 +77,14 @@ def plan(
 ) -> None:
     """What falls if each block is pulled; with --target, a shortest safe sequence (PD's)."""
     from .. import api
+    from ..model.masses import parse_masses
     from ..model.scene import check_block_names
     from ..model.scene_file import load_scene
     from ..planning import Survey, get_planner
     from ..reasoning import get_analyzer
 
     spec = load_scene(scene)
+    knowledge = parse_masses(masses, mass_range)
     if target is not None:
         check_block_names(spec, "target", [target])
     chosen = get_analyzer(analyzer)
@@ -87,7 +92,7 @@ def plan(
     if resolution is not None and not from_render:
         raise InputError([Problem("--resolution", "", "only with --from-render")])
     params = camera(resolution, spec) if from_render else None
-    pile = api.pile_of(spec, from_render, params)
+    pile = api.pile_of(spec, from_render, params, knowledge)
     inputs = [Path(spec.source)] if spec.source else []
     if png is not None:
         o.png_path(png, "--png", inputs)
@@ -98,8 +103,9 @@ def plan(
             raise InputError([Problem("--render", "", why)])
     if target is None:
         found = Survey.of(pile, chosen)
-        typer.echo(json.dumps(found.to_json(spec.name, chosen.name)) if as_json
-                   else "\n".join(survey_lines(spec.name, chosen.name, found)))  # fmt: skip
+        typer.echo(json.dumps(told_json(found.to_json(spec.name, chosen.name), knowledge))
+                   if as_json else "\n".join(told_lines(survey_lines(spec.name, chosen.name, found),
+                                                         knowledge)))  # fmt: skip
         falls: tuple[str, ...] = ()
     else:
         result = api.plan(pile, target, chosen, planner, all_solutions=all_solutions,
@@ -107,10 +113,10 @@ def plan(
         if explain:
             for line in explanation(target, analyzer, chosen.explain(pile, target)):
                 say(line)
-        doc = result.to_json(spec.name, chosen.name, planner, all_solutions)
+        doc = told_json(result.to_json(spec.name, chosen.name, planner, all_solutions), knowledge)
         typer.echo(json.dumps(doc) if as_json
-                   else "\n".join(plan_lines(spec.name, chosen.name, planner, result,
-                                             all_solutions)))  # fmt: skip
+                   else "\n".join(told_lines(plan_lines(spec.name, chosen.name, planner, result,
+                                                         all_solutions), knowledge)))  # fmt: skip
         falls = result.falls
     if png is not None:
         from ..figures.mechanism import draw_verdict
@@ -126,6 +132,21 @@ def plan(
         if result.exhausted:
             say(gave_up(planner, result))
         raise typer.Exit(EXIT_NO)
+
+
+def told_json(doc: dict, knowledge: MassKnowledge) -> dict:
+    """The JSON answer, with what the analyzer was told of the masses where that is not the
+    scene's (a plain run's JSON is what it always was)."""
+    return doc if knowledge.exact else {**doc, **knowledge.to_json()}
+
+
+def told_lines(lines: list[str], knowledge: MassKnowledge) -> list[str]:
+    """The answer's lines, with what the analyzer was told after the first where that is not
+    the scene's masses."""
+    if knowledge.exact:
+        return lines
+    return [lines[0], f"masses told: {knowledge.label()} (the simulation weighs the scene's)",
+            *lines[1:]]  # fmt: skip
 
 
 def camera(resolution: str | None, *specs: Scene) -> SimParams:

@@ -70,6 +70,8 @@ def unload(
         ),
     ] = None,
     density: o.DensityOpt = DEFAULT_DENSITY,
+    masses: o.MassesOpt = "scene",
+    mass_range: o.MassRangeOpt = None,
     out: Annotated[
         Path | None,
         typer.Option(
@@ -102,16 +104,18 @@ def unload(
         if target or nudge:
             why = "a benchmark (several scenes or analyzers) unloads every pile whole, undisturbed"
             raise InputError([Problem("--target/--nudge", "", why)])
-        benchmark(specs, analyzer, mode, out, as_json, workers, max_calls, look)
+        benchmark(specs, analyzer, mode, out, as_json, workers, max_calls, look, masses,
+                  mass_range)  # fmt: skip
         return
     episode(specs[0], target, analyzer, planner, mode, max_pulls, accept_risk, nudge, density,
-            out, as_json, max_calls, log, look)  # fmt: skip
+            out, as_json, max_calls, log, look, masses, mass_range)  # fmt: skip
 
 
 def episode(spec: Scene, target: str | None, analyzer: str, planner: str, mode: str,
             max_pulls: int | None, accept_risk: bool, nudge: list[str] | None, density: float,
             out: Path | None, as_json: bool, max_calls: int, log: bool,
-            look: str = "default") -> None:  # fmt: skip
+            look: str = "default", masses: str = "scene",
+            mass_range: str | None = None) -> None:  # fmt: skip
     from .. import api
     from ..sim.params import DEFAULT, with_look
     from ..sim.runner import default_out_dir
@@ -121,7 +125,7 @@ def episode(spec: Scene, target: str | None, analyzer: str, planner: str, mode: 
         spec, target, analyzer, planner, mode, max_pulls=max_pulls, max_calls=max_calls,
         accept_risk=accept_risk, nudges=[nudge_of(n) for n in nudge or ()], density=density,
         out_dir=folder, log=log, command="disasm unload " + " ".join(sys.argv[2:]), progress=say,
-        params=with_look(DEFAULT, look),
+        params=with_look(DEFAULT, look), masses=masses, mass_range=mass_range,
     )  # fmt: skip
     typer.echo(json.dumps(result.to_json()) if as_json else "\n".join(lines(result, folder)))
     if not result.clean:
@@ -129,7 +133,8 @@ def episode(spec: Scene, target: str | None, analyzer: str, planner: str, mode: 
 
 
 def benchmark(specs: list[Scene], analyzers: str, mode: str, out: Path | None, as_json: bool,
-              workers: int | None, max_calls: int, look: str = "default") -> None:  # fmt: skip
+              workers: int | None, max_calls: int, look: str = "default", masses: str = "scene",
+              mass_range: str | None = None) -> None:  # fmt: skip
     from .. import api
     from ..experiment.unloading import table
     from ..sim.params import DEFAULT, with_look
@@ -139,7 +144,7 @@ def benchmark(specs: list[Scene], analyzers: str, mode: str, out: Path | None, a
         rows = api.unload_benchmark(
             specs, names, mode, workers=workers, max_calls=max_calls, out_dir=out,
             command="disasm unload " + " ".join(sys.argv[2:]), on_done=lambda _: bar.update(1),
-            params=with_look(DEFAULT, look),
+            params=with_look(DEFAULT, look), masses=masses, mass_range=mass_range,
         )  # fmt: skip
     if as_json:
         typer.echo(json.dumps({"schema_version": SCHEMA_VERSION, "mode": mode,

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, Problem
 from ..model.geometry import geometric_relations
+from ..model.masses import SCENE, MassKnowledge
 from ..model.relations import Relations
 from ..model.scene_file import parse_scene
 from ..model.scene_write import scene_yaml
@@ -54,6 +55,7 @@ class Spec:
     mode: str
     params: SimParams
     max_attempts: int = 200
+    masses: MassKnowledge = SCENE  # what the analyzers are told (the world weighs the scene's)
 
     def header(self) -> dict[str, Any]:
         """The stream's first line: a resumed run must match it (the pile count may grow)."""
@@ -62,6 +64,7 @@ class Spec:
             "analyzers": list(self.analyzers), "pd_budget": self.pd_budget,
             "planner": self.planner, "mode": self.mode, "max_attempts": self.max_attempts,
             "params": self.params.manifest(), "versions": _repeatable_versions(),
+            **({} if self.masses.exact else {"masses": self.masses.to_json()}),
         })  # fmt: skip
 
 
@@ -105,7 +108,7 @@ def pile_task(index: int, spec: Spec) -> PileResult:
     flat = rel if isinstance(rel, Relations) and scene == drawn.scene else None
     counted = features(drawn.scene, flat)
     task = PredictTask(scene, rel, spec.analyzers, spec.pd_budget, spec.planner,
-                       access=spec.mode == "arm")  # fmt: skip
+                       access=spec.mode == "arm", masses=spec.masses)  # fmt: skip
     predicted = predict_task(task)
     plans_by = {n: {scene.name: predicted.plans[n]} for n in spec.analyzers}
     runs = Runs.of((scene,), spec.analyzers, plans_by)
@@ -200,7 +203,7 @@ def evaluation_of(piles: tuple[PileResult, ...], spec: Spec) -> Evaluation:
         suite=f"benchmark: {len(piles)} piles of seed {spec.seed}", mode=spec.mode,
         analyzer=spec.analyzers[0], prediction="geometry", seed=spec.seed,
         moved_cm=100 * spec.params.moved_m, configs=configs, pd=runs, analyzers=spec.analyzers,
-        us_per_call=us, planner=spec.planner,
+        us_per_call=us, planner=spec.planner, masses=spec.masses.to_json(),
     )  # fmt: skip
 
 

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 from ..model.contacts import Contacts
 from ..model.geometry import geometric_relations
+from ..model.masses import SCENE, MassKnowledge, told
 from ..model.relations import Pile, Relations, relations_of
 from ..model.scene import Scene
 from ..planning import Plan, get_planner, pile_dec
@@ -70,6 +71,7 @@ class PredictTask:
     params: SimParams | None = None
     perceived: bool = False
     access: bool = False  # the arm pulls: `predict`'s access
+    masses: MassKnowledge = SCENE  # what the analyzers are told (the world weighs the scene's)
 
     @property
     def weight(self) -> int:
@@ -97,6 +99,7 @@ def predict_task(task: PredictTask) -> Predicted:
     else:
         seen = _seen(task.scene, task.params)
         rel, match = seen, set(seen.pairs()) == set(relations_of(task.scene).pairs())
+    rel = told(rel, task.scene, task.masses)
     plans, seconds, calls = {}, {}, {}
     for a in task.analyzers:
         seconds[a], calls[a] = time_calls(ANALYZERS[a], rel)

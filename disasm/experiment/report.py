@@ -317,7 +317,8 @@ def write_report(
         written.append(folder / "analyzers.png")
     write_text(folder / "report.md", report_markdown(ev, wall_s, runs))
     about = manifest(command, workers=workers, runs=runs, wall_seconds=round(wall_s, 1),
-                     params=params, **(extra or {}))  # fmt: skip
+                     params=params, masses=ev.told,
+                     **(extra or {}))  # fmt: skip
     if not measured:
         about["us_per_call"] = {k: round(v, 1) for k, v in ev.us_per_call.items()}
     write_text(folder / "manifest.json", json.dumps(about, indent=2) + "\n")

@@ -8,6 +8,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from ..model.masses import SCENE
 from ..model.scene import Scene
 from ..provenance import SCHEMA_VERSION, versions
 from .paper import Comparison, compare_all
@@ -118,6 +119,12 @@ class Evaluation:
     analyzers: tuple[str, ...] = ()  # all compared, the first is `analyzer`
     us_per_call: Mapping[str, float] = field(default_factory=dict)  # measured, not repeatable
     planner: str = "pd"
+    masses: Mapping[str, Any] = field(default_factory=dict)  # what the analyzers were told
+
+    @property
+    def told(self) -> dict[str, Any]:
+        """What the analyzers were told of the masses (`model.masses`), as JSON."""
+        return dict(self.masses) or SCENE.to_json()
 
     def pd_of(self, analyzer: str) -> tuple[PdRun, ...]:
         return tuple(r for r in self.pd if r.analyzer == analyzer)
@@ -182,6 +189,7 @@ class Evaluation:
             "mode": self.mode,
             "analyzer": self.analyzer,
             "planner": self.planner,
+            "masses": self.told,
             "prediction": self.prediction,
             "seed": self.seed,
             "moved_cm": self.moved_cm,

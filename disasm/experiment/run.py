@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..model.contacts import Contacts
+from ..model.masses import SCENE, MassKnowledge
 from ..model.relations import Pile, Relations
 from ..model.scene import Scene
 from ..planning import Plan
@@ -61,6 +62,7 @@ class Request:
     pd_budget: int | None = DEFAULT_PD_BUDGET
     planner: str = "pd"
     cluster: str | None = None  # a Dask scheduler's address: run there, not in local processes
+    masses: MassKnowledge = SCENE  # what the analyzers are told (the world weighs the scene's)
 
     @property
     def analyzer(self) -> Analyzer:
@@ -111,7 +113,7 @@ def evaluate(request: Request, hooks: Hooks = Hooks()) -> Evaluation:
     names = [a.name for a in request.analyzers]
     tasks = [PredictTask(s, None, tuple(names), request.pd_budget, request.planner,
                          request.params, perceived=not request.geometry,
-                         access=request.mode == "arm")
+                         access=request.mode == "arm", masses=request.masses)
              for s in request.scenes]  # fmt: skip
     if hooks.planning:
         hooks.planning(len(tasks), ", ".join(names))
@@ -173,6 +175,7 @@ def _simulated(
         prediction="geometry" if request.geometry else "perceived", seed=request.seed,
         moved_cm=100 * request.params.moved_m, configs=configs, pd=pd_runs,
         analyzers=tuple(names), us_per_call=us, planner=request.planner,
+        masses=request.masses.to_json(),
     )  # fmt: skip
 
 

@@ -41,32 +41,37 @@ class Row:
     failed: tuple[str, ...] = ()  # "scene: block: why" for each pull the arm could not make
 
 
-def episode_of(job: tuple[Scene, str], mode: str, max_calls: int,
-               params: SimParams = DEFAULT) -> dict[str, Any]:  # fmt: skip
+def episode_of(job: tuple[Scene, str], mode: str, max_calls: int, params: SimParams = DEFAULT,
+               masses: str = "scene", mass_range: str | None = None) -> dict[str, Any]:  # fmt: skip
     """One episode, as its JSON (a worker's task: module level, so it pickles)."""
     from ..api import unload
 
     scene, analyzer = job
     return unload(scene, analyzer=analyzer, mode=mode, max_calls=max_calls, log=False,
-                  params=params).to_json()  # fmt: skip
+                  params=params, masses=masses, mass_range=mass_range).to_json()  # fmt: skip
 
 
 def unload_benchmark(
     scenes: Sequence[Scene], analyzers: Sequence[str], mode: str = "vanish", *,
     workers: int = 1, max_calls: int = 20_000, out_dir: Path | None = None,
     command: str = "", on_done: Callable[[Any], None] | None = None,
-    params: SimParams = DEFAULT,
+    params: SimParams = DEFAULT, masses: str = "scene", mass_range: str | None = None,
 ) -> list[Row]:  # fmt: skip
-    """Unload every scene with every analyzer; the table's rows, in the analyzers' order."""
+    """Unload every scene with every analyzer; the table's rows, in the analyzers' order.
+    `masses` and `mass_range` say what the analyzers are told (`model.masses`)."""
+    from ..model.masses import parse_masses
+
+    told = parse_masses(masses, mass_range).to_json()
     jobs = [(s, a) for s in scenes for a in analyzers]
     start = time.perf_counter()
-    task = partial(episode_of, mode=mode, max_calls=max_calls, params=params)
+    task = partial(episode_of, mode=mode, max_calls=max_calls, params=params, masses=masses,
+                   mass_range=mass_range)  # fmt: skip
     docs = parallel_map(task, jobs, workers,
                         on_done=on_done, weight=lambda j: len(j[0].blocks))  # fmt: skip
     rows = [_row(a, [d for (_, b), d in zip(jobs, docs, strict=True) if b == a])
             for a in analyzers]  # fmt: skip
     if out_dir is not None:
-        _write(out_dir, jobs, docs, rows, mode, command, time.perf_counter() - start)
+        _write(out_dir, jobs, docs, rows, mode, command, time.perf_counter() - start, told)
     return rows
 
 
@@ -97,15 +102,16 @@ def table(rows: Sequence[Row]) -> list[str]:
 
 
 def _write(out: Path, jobs: list[tuple[Scene, str]], docs: list[dict[str, Any]], rows: list[Row],
-           mode: str, command: str, wall_s: float) -> None:  # fmt: skip
+           mode: str, command: str, wall_s: float, told: dict[str, Any]) -> None:  # fmt: skip
     for (scene, analyzer), doc in zip(jobs, docs, strict=True):
         folder = out / "episodes" / scene.name
         make_folder(folder)
         write_text(folder / f"{analyzer}.json", json.dumps(doc, indent=2) + "\n")
     about = manifest(command, mode=mode, scenes=list(dict.fromkeys(s.name for s, _ in jobs)),
-                     analyzers=[r.analyzer for r in rows], wall_s=round(wall_s, 1))  # fmt: skip
+                     analyzers=[r.analyzer for r in rows], wall_s=round(wall_s, 1),
+                     masses=told)  # fmt: skip
     write_text(out / "manifest.json", json.dumps(about, indent=2) + "\n")
     write_text(out / "table.md", "\n".join(table(rows)) + "\n")
-    summary = {"schema_version": SCHEMA_VERSION, "mode": mode,
+    summary = {"schema_version": SCHEMA_VERSION, "mode": mode, "masses": told,
                "rows": [vars(r) for r in rows]}  # fmt: skip
     write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")

@@ -48,6 +48,8 @@ class Contacts:
     friction: float
     px_per_m: float
     scene: Scene = field(compare=False, repr=False)  # what the contacts are of (qs-front's view)
+    # kg each block may weigh (`Scene.mass_ranges`); a block not in it weighs `mass`
+    mass_range: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     lies_under: Mapping[str, tuple[str, ...]] = field(init=False)  # b -> blocks lying on b
     order: Mapping[str, int] = field(init=False)
 
@@ -113,6 +115,7 @@ def contacts_of(scene: Scene) -> Contacts:
         friction=scene.friction,
         px_per_m=scene.px_per_m,
         scene=scene,
+        mass_range=scene.mass_ranges(),
     )
 
 

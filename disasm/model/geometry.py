@@ -49,6 +49,8 @@ def relations_of_geometry(scene: Scene) -> Relations:
         beside=dict(sorted(beside.items(), key=lambda kv: (label[kv[0][0]], label[kv[0][1]]))),
         friction=k.friction,
         px_per_m=k.px_per_m,
+        mass_range=k.mass_range,
+        scene=scene,
     )
 
 

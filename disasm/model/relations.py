@@ -55,6 +55,10 @@ class Relations:
     beside: Mapping[tuple[str, str], Span] = field(default_factory=dict)  # (left, right) -> z span
     friction: float = DEFAULT_FRICTION  # Coulomb coefficient between blocks (the scene's)
     px_per_m: float = 0.0  # the bitmap's resolution (0: unknown)
+    # kg each block may weigh (`Scene.mass_ranges`); a block not in it weighs `mass`
+    mass_range: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    # the scene they are of, where they were computed from one (the `sim` analyzer's pile)
+    scene: Scene | None = field(default=None, compare=False, repr=False)
     lies_under: Mapping[str, tuple[str, ...]] = field(init=False)  # b -> blocks lying on b
     order: Mapping[str, int] = field(init=False)
 
@@ -72,6 +76,7 @@ def relations_from_bitmap(
     masses: Mapping[str, float],
     tolerance_px: int,
     friction: float = DEFAULT_FRICTION,
+    mass_range: Mapping[str, tuple[float, float]] | None = None,
 ) -> Relations:
     """Compute lies_on, borders, extents and centres from a label bitmap (exact or perceived)."""
     names = bitmap.names
@@ -102,6 +107,7 @@ def relations_from_bitmap(
         beside=_side_contacts(bitmap, tolerance_px),
         friction=friction,
         px_per_m=bitmap.px_per_m,
+        mass_range={n: r for n, r in (mass_range or {}).items() if n in names},
     )
 
 
@@ -224,14 +230,16 @@ def relations_of_front(scene: Scene) -> Relations:
     read from `bitmap.rasterize_front` (the nearest face wins; a 2D pile's is its bitmap)."""
     bitmap = rasterize_front(scene)
     masses = {b.name: b.mass for b in scene.blocks if b.name in bitmap.names}
-    return relations_from_bitmap(bitmap, masses, scene.tolerance_px, scene.friction)
+    return relations_from_bitmap(bitmap, masses, scene.tolerance_px, scene.friction,
+                                 scene.mass_ranges())  # fmt: skip
 
 
 def relations_of_bitmap(scene: Scene) -> Relations:
     """Relations of a scene's exact bitmap, read pixel by pixel (what `relations_of` must equal;
     the figures and the benchmark's ratio use it)."""
     masses = {b.name: b.mass for b in scene.blocks}
-    return relations_from_bitmap(rasterize(scene), masses, scene.tolerance_px, scene.friction)
+    return relations_from_bitmap(rasterize(scene), masses, scene.tolerance_px, scene.friction,
+                                 scene.mass_ranges())  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- a pile view

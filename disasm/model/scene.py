@@ -39,6 +39,8 @@ RANGES = {
     "depth": (1e-3, 100.0, "m"),
     "px_per_m": (10.0, 1e6, "pixels per metre"),
     "friction": (0.0, 10.0, "Coulomb coefficient"),
+    "mass_factor": (1e-3, 1e3, "times the mass"),
+    "density": (1e-3, 1e5, "kg/m^3"),
 }
 MAX_TOLERANCE_PX = 1000
 
@@ -63,6 +65,7 @@ class Block:
     line: int = field(default=0, compare=False)  # where it was written, for later errors
     y: float = 0.0  # m: its front face, from the pile's front plane into the pile
     d: float | None = None  # m: its depth; None: the scene's `depth`
+    mass_range: tuple[float, float] | None = None  # kg it may weigh, where known (issue 26)
 
     @property
     def right(self) -> float:
@@ -89,6 +92,8 @@ class Scene:
     friction: float = DEFAULT_FRICTION  # Coulomb coefficient between all surfaces
     description: str = ""
     source: str = field(default="", compare=False)  # the file it came from, for messages
+    # what every block may weigh, as factors on its mass, where the block says nothing itself
+    mass_range_factor: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         # one form for one pile: a block's own depth equal to the scene's is no depth of its own
@@ -116,6 +121,15 @@ class Scene:
         several rows deep, which the front view alone does not show."""
         return any(b.y != 0.0 or self.depth_of(b) != self.depth for b in self.blocks)
 
+    def mass_ranges(self) -> dict[str, tuple[float, float]]:
+        """What the blocks may weigh (kg), where the scene says: a block's own `mass_range`,
+        else `mass_range_factor` times its mass. A block in neither has a known mass."""
+        out = {b.name: b.mass_range for b in self.blocks if b.mass_range is not None}
+        if self.mass_range_factor is not None:
+            lo, hi = self.mass_range_factor
+            out = {b.name: out.get(b.name, (lo * b.mass, hi * b.mass)) for b in self.blocks}
+        return {b.name: out[b.name] for b in self.blocks if b.name in out}
+
     def where(self, block: Block | None = None) -> str:
         """'file:line' of a block (or of the file) for messages about this scene."""
         src = self.source or self.name
@@ -139,6 +153,7 @@ def scene_problems(scene: Scene) -> list[Problem]:
 
     _check_names(scene, at)
     _check_sizes(scene, at)
+    _check_mass_ranges(scene, at, problems)
     overlapping = _check_overlaps(scene, at)
     _check_support(scene, at, skip=overlapping)  # an overlap says more than "rests on nothing"
     if not scene.in_depth:  # a pile in depth is reasoned on from its geometry, never rasterised
@@ -175,6 +190,22 @@ def _check_sizes(scene: Scene, at: _At) -> None:
                     f"{size:g} m is {size * scene.px_per_m:.1f} px at px_per_m {scene.px_per_m:g}; "
                     f"a block must span at least tolerance_px = {scene.tolerance_px} px",
                 )  # fmt: skip
+
+
+def _check_mass_ranges(scene: Scene, at: _At, problems: list[Problem]) -> None:
+    factor = scene.mass_range_factor
+    if factor is not None and factor[0] > factor[1]:
+        problems.append(Problem(scene.where(), "mass_range_factor", f"[{factor[0]:g}, "
+                                f"{factor[1]:g}]: the low end is above the high one"))  # fmt: skip
+    for i, b in enumerate(scene.blocks):
+        if b.mass_range is None:
+            continue
+        lo, hi = b.mass_range
+        if lo > hi:
+            at(b, i, ".mass_range", f"[{lo:g}, {hi:g}] kg: the low end is above the high one")
+        elif not lo <= b.mass <= hi:
+            at(b, i, ".mass_range", f"[{lo:g}, {hi:g}] kg does not hold the block's own mass "
+               f"({b.mass:g} kg), which is what the world weighs")  # fmt: skip
 
 
 def _overlap(a0: float, a1: float, b0: float, b1: float) -> float:

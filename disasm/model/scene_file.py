@@ -38,11 +38,11 @@ _COLOR_RE = re.compile(r"#[0-9a-fA-F]{6}\Z")
 
 _TOP_KEYS = {
     "name": True, "blocks": True, "description": False, "depth": False,
-    "px_per_m": False, "tolerance_px": False, "friction": False,
+    "px_per_m": False, "tolerance_px": False, "friction": False, "mass_range_factor": False,
 }  # fmt: skip
 _BLOCK_KEYS = {
     "name": True, "x": True, "y": False, "z": True, "w": True, "d": False, "h": True,
-    "mass": True, "color": False,
+    "mass": True, "mass_range": False, "color": False,
 }  # fmt: skip
 
 
@@ -174,6 +174,18 @@ class YamlReader:
             return None
         return value
 
+    def pair(self, node: yaml.Node, path: str, limits: str | tuple[float, float, str]
+             ) -> tuple[float, float] | None:  # fmt: skip
+        """[low, high]: two numbers, each as `number` checks it (their order is the scene's
+        check: it names both ends)."""
+        if not isinstance(node, yaml.SequenceNode) or len(node.value) != 2:
+            what = f"a list of {len(node.value)}" if isinstance(node, yaml.SequenceNode) else (
+                _describe(node))  # fmt: skip
+            self.add(node, path, f"expected [low, high], two numbers, got {what}")
+            return None
+        lo, hi = (self.number(n, f"{path}[{i}]", limits) for i, n in enumerate(node.value))
+        return None if lo is None or hi is None else (lo, hi)
+
     def integer(
         self, node: yaml.Node, path: str, minimum: int, maximum: int, unit: str
     ) -> int | None:
@@ -269,6 +281,9 @@ def _read_settings(reader: YamlReader, top: dict[str, yaml.Node]) -> dict[str, A
         )
     if "friction" in top:
         out["friction"] = reader.number(top["friction"], "friction", "friction")
+    if "mass_range_factor" in top:
+        out["mass_range_factor"] = reader.pair(top["mass_range_factor"], "mass_range_factor",
+                                               "mass_factor")  # fmt: skip
     return out
 
 
@@ -314,12 +329,14 @@ def _read_block(reader: YamlReader, node: yaml.Node, path: str, index: int) -> B
     for key, limits in (("x", "position"), ("z", "position"), ("w", "size"), ("h", "size")):
         if key in keys:
             values[key] = reader.number(keys[key], f"{path}.{key}", limits)
-    in_depth: dict[str, Any] = {}  # optional: a 2D pile's blocks say neither
+    optional: dict[str, Any] = {}  # a 2D pile's blocks say neither y nor d
     for key, limits in (("y", "position"), ("d", "size")):
         if key in keys:
-            in_depth[key] = reader.number(keys[key], f"{path}.{key}", limits)
+            optional[key] = reader.number(keys[key], f"{path}.{key}", limits)
     if "mass" in keys:
         values["mass"] = reader.number(keys["mass"], f"{path}.mass", "mass")
+    if "mass_range" in keys:
+        optional["mass_range"] = reader.pair(keys["mass_range"], f"{path}.mass_range", "mass")
     color = PALETTE[index % len(PALETTE)]
     if "color" in keys:
         color = (
@@ -327,4 +344,4 @@ def _read_block(reader: YamlReader, node: yaml.Node, path: str, index: int) -> B
         )
     if len(reader.problems) > before or len(values) < 6:
         return None
-    return Block(color=color, line=node.start_mark.line + 1, **values, **in_depth)
+    return Block(color=color, line=node.start_mark.line + 1, **values, **optional)

@@ -22,6 +22,8 @@ from .blind import Blind
 from .mechanism import LP
 from .qs import LITERAL, PAPER, QSReading, qual_stab
 from .qs_plus import QSPlus
+from .robust import RobustLP, with_margin
+from .sampled import SampledLP
 from .statics import MaxSetLP
 
 
@@ -98,6 +100,36 @@ def _front_of(scene: Scene, present: frozenset[str]) -> Pile:
     return Pile(rel, frozenset(rel.names))
 
 
+@dataclass(frozen=True)
+class Elsewhere:
+    """An analyzer that lives outside the pure core (`sim` runs MuJoCo): its module is
+    loaded, and the analyzer made, on its first question in a process."""
+
+    name: str
+    module: str
+    attribute: str
+
+    def _made(self) -> Analyzer:
+        return _made(self.module, self.attribute)
+
+    def falls(self, pile: Pile, block: str) -> frozenset[str]:
+        return self._made().falls(pile, block)
+
+    def marginal(self, pile: Pile, block: str) -> bool:
+        return self._made().marginal(pile, block)
+
+    def explain(self, pile: Pile, block: str) -> list[str]:
+        return self._made().explain(pile, block)
+
+
+@functools.cache
+def _made(module: str, attribute: str) -> Analyzer:
+    import importlib
+
+    made: Analyzer = getattr(importlib.import_module(module), attribute)()
+    return made
+
+
 ANALYZERS: dict[str, Analyzer] = {
     "qs": QS(),
     "qs-literal": QS(LITERAL, name="qs-literal"),
@@ -105,14 +137,19 @@ ANALYZERS: dict[str, Analyzer] = {
     "qs+": QSPlus(),
     "lp": LP(),
     "lp-nominal": LP(name="lp-nominal", robust=False),
+    "lp-robust": RobustLP(),
+    "lp-robust-margin": with_margin(),
+    "lp-sampled": SampledLP(),
     "lp-maxset": MaxSetLP(),
     "lp-maxset-nominal": MaxSetLP(name="lp-maxset-nominal", robust=False),
+    "sim": Elsewhere("sim", "disasm.sim.lookahead", "Lookahead"),  # MuJoCo's lookahead
     "none": Blind(),  # the baseline: no reasoning, everything is safe
 }
 
 
 # what reasons on a pile several rows deep (issue 25); the others say so when asked
-IN_DEPTH = ("qs", "qs-literal", "qs-front", "qs+", "lp", "lp-nominal", "none")
+IN_DEPTH = ("qs", "qs-literal", "qs-front", "qs+", "lp", "lp-nominal", "lp-robust",
+            "lp-robust-margin", "lp-sampled", "sim", "none")  # fmt: skip
 
 
 def check_in_depth(names: Sequence[str], parameter: str = "analyzer") -> None:
@@ -141,5 +178,5 @@ def get_analyzers(names: str | Sequence[str], parameter: str = "analyzer") -> tu
 
 __all__ = [
     "ANALYZERS", "IN_DEPTH", "LP", "QS", "Analyzer", "Blind", "MaxSetLP", "QSPlus", "QSReading",
-    "check_in_depth", "get_analyzer", "get_analyzers", "qual_stab",
+    "RobustLP", "SampledLP", "check_in_depth", "get_analyzer", "get_analyzers", "qual_stab",
 ]  # fmt: skip

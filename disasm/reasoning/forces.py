@@ -50,7 +50,8 @@ class ForceKinematics:
         self.rel = con
         chosen = tuple(b for b in con.names if blocks is None or b in blocks)
         rows = rows_in_depth(con, chosen, mu, side_mu, delta)
-        self.blocks, self.scale, self._dof = rows.blocks, rows.scale, rows.dof
+        self.blocks, self.scale, self._dof, self._up = rows.blocks, rows.scale, rows.dof, rows.up
+        self.mass = dict(con.mass)
         at = sparse.csc_array(rows.a).T.tocsc()  # (n components, m rows)
         n, m = at.shape
         self._n, self._m = n, m
@@ -82,11 +83,22 @@ class ForceKinematics:
             # (which solves the intact pile far faster) needs hundreds
             h.setOptionValue("simplex_strategy", 4)
 
+    def reweigh(self, mass: dict[str, float]) -> None:
+        """`Kinematics.reweigh`: in this form the weights are the drop LP's right-hand side
+        and the least LP's rate column."""
+        c = np.zeros(self._n)
+        c[self._up :: self._dof] = [mass[b] / self._total for b in self.blocks]
+        rows = np.arange(self._n, dtype=np.int32)
+        self._drop.changeRowsBounds(self._n, rows, -c, -c)
+        for row in rows[self._up :: self._dof]:
+            self._least.changeCoeff(int(row), self._m, float(c[row]))
+        self.mass = dict(mass)
+
     def collapse(self, alive: frozenset[str]) -> Mechanism:
         """The collapse mechanism of the blocks `alive`, or STANDS (`Kinematics.collapse`)."""
         from .mechanism import DROP_TOL, KEEP_RATE, STANDS
 
-        weight = sum(self.rel.mass[b] for b in self.blocks if b in alive)
+        weight = sum(self.mass[b] for b in self.blocks if b in alive)
         if not weight:
             return STANDS
         present = np.array([b in alive for b in self.blocks] + [True])  # [-1]: the ground

@@ -34,6 +34,10 @@ def highs() -> Any:
     core = _CORE[0]
     h = core._Highs()
     h.setOptionValue("output_flag", False)
+    # one thread for every instance (HiGHS's task pool is the process's, set up by the first
+    # run with the threads it is asked for; a later instance asking for others fails): the LPs
+    # are serial anyway, and lp-robust's mixed-integer program stays deterministic
+    h.setOptionValue("threads", 1)
     h.setOptionValue("presolve", "off")  # a few hundred rows: presolve costs more than it saves
     return h
 

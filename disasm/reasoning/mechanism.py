@@ -94,9 +94,10 @@ class Kinematics:
         chosen = tuple(b for b in rel.names if blocks is None or b in blocks)
         rows = (flat_rows(rel, chosen, mu, side_mu, delta) if isinstance(rel, Relations)
                 else rows_in_depth(rel, chosen, mu, side_mu, delta))  # fmt: skip
-        self.blocks, self.scale, self._dof = rows.blocks, rows.scale, rows.dof
+        self.blocks, self.scale, self._dof, self._up = rows.blocks, rows.scale, rows.dof, rows.up
         a = sparse.csr_array(rows.a)
         m, n = a.shape
+        self._m, self.mass = m, dict(rel.mass)
         self._total = sum(rel.mass[b] for b in self.blocks)
         c = np.zeros(n)
         c[rows.up :: rows.dof] = [rel.mass[b] / self._total for b in self.blocks]
@@ -122,9 +123,19 @@ class Kinematics:
                                          np.zeros(m + 1 + 2 * n)),
         }  # fmt: skip
 
+    def reweigh(self, mass: dict[str, float]) -> None:
+        """Ask the next questions with these masses (kg per block; `lp-robust`'s witness):
+        the costs and the rate row change, the rows and the starting bases do not."""
+        c = np.array([mass[b] / self._total for b in self.blocks])
+        cols = (self._up + self._dof * np.arange(len(self.blocks))).astype(np.int32)
+        self._drop.changeColsCost(len(cols), cols, c)
+        for col, value in zip(cols, c, strict=True):
+            self._least.changeCoeff(self._m, int(col), float(value))
+        self.mass = dict(mass)
+
     def collapse(self, alive: frozenset[str]) -> Mechanism:
         """The collapse mechanism of the blocks `alive`, or STANDS."""
-        weight = sum(self.rel.mass[b] for b in self.blocks if b in alive)
+        weight = sum(self.mass[b] for b in self.blocks if b in alive)
         if not weight:
             return STANDS
         present = np.array([b in alive for b in self.blocks] + [True])  # [-1]: the ground

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SimulationError
+from ..model.masses import SCENE, MassKnowledge
 from ..model.relations import Pile
 from ..model.scene import DEFAULT_DENSITY, Block, Scene, check_front_view
 from ..perception.blocks import Calibration
@@ -87,6 +88,7 @@ class Episode:
     calibration: Calibration | None = field(repr=False, default=None)  # the camera's
     exhausted: bool = False  # a search ran out of analyzer calls on the way
     unapplied: tuple[str, ...] = ()  # --nudge hooks that never came to be applied, and why
+    masses: dict[str, Any] = field(default_factory=dict)  # what the analyzer was told
 
     @property
     def pulled(self) -> tuple[str, ...]:
@@ -106,6 +108,7 @@ class Episode:
             "blocked_by": {b: list(f) for b, f in self.blocked_by.items()},
             "clean": self.clean, "exhausted": self.exhausted, "sim_s": round(self.sim_s, 3),
             "wall_s": round(self.wall_s, 3), "unapplied_nudges": list(self.unapplied),
+            "masses": self.masses or SCENE.to_json(),
         }  # fmt: skip
 
 
@@ -121,6 +124,7 @@ class Settings:
     accept_risk: bool = False
     nudges: Sequence[Nudge] = ()
     density: float = DEFAULT_DENSITY
+    masses: MassKnowledge = SCENE  # what the analyzer is told (the world weighs the scene's)
     params: SimParams = DEFAULT
     max_calls: int | None = 200_000
     log: Path | None = None  # the episode's MCAP file; None: no log
@@ -137,7 +141,7 @@ def unload(scene: Scene, settings: Settings,
     start = time.perf_counter()
     world, _ = start_world(scene, s.params, arm=s.mode == "arm")
     world.check_at_rest()
-    eye = Eye(world, s.density, scene.depth)
+    eye = Eye(world, s.density, scene.depth, s.masses)
     log = EpisodeLog(s.log, _manifest(scene, s), world, eye.calibration) if s.log else None
     decider = Decider(s.analyzer, s.planner, s.target, s.accept_risk, s.max_calls)
     steps: list[Step] = []
@@ -206,7 +210,7 @@ def _episode(scene: Scene, s: Settings, steps: list[Step], looks: list[Look], se
         mode=s.mode, steps=tuple(steps), remaining=tuple(sorted(left, key=_scene_order(scene))),
         stop=stop, blocked_by=blocked, sim_s=world.time, wall_s=time.perf_counter() - start,
         looks=tuple(looks), calibration=eye.calibration, exhausted=decider.exhausted,
-        unapplied=_unapplied(s.nudges, len(steps)),
+        unapplied=_unapplied(s.nudges, len(steps)), masses=s.masses.to_json(),
     )  # fmt: skip
 
 
@@ -220,7 +224,8 @@ def _unapplied(nudges: Sequence[Nudge], pulls: int) -> tuple[str, ...]:
 def _manifest(scene: Scene, s: Settings) -> dict[str, Any]:
     return manifest(s.command or " ".join(sys.argv), scene=scene.name, scene_file=scene.source,
                     mode=s.mode, target=s.target, analyzer=s.analyzer_name,
-                    planner=s.planner_name, params=s.params.manifest())  # fmt: skip
+                    planner=s.planner_name, params=s.params.manifest(),
+                    masses=s.masses.to_json())  # fmt: skip
 
 
 def _goal_met(seen: Look, target: str | None, steps: list[Step], first: Look) -> str:

@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import mujoco
 import numpy as np
 
+from ..model.masses import SCENE, MassKnowledge, told_scene
 from ..model.relations import Relations
 from ..model.scene import Scene
 from ..perception.blocks import Calibration, SeenBlock, relations_of_look, see_world
@@ -46,7 +47,8 @@ class Look:
 class Eye:
     """One renderer for a whole episode (making one takes longer than a look)."""
 
-    def __init__(self, world: World, density: float, depth: float):
+    def __init__(self, world: World, density: float, depth: float,
+                 masses: MassKnowledge = SCENE):  # fmt: skip
         self.world = world
         scene = world.scene
         self.view: FrontView = front_view(scene, world.params)
@@ -56,7 +58,10 @@ class Eye:
         # segments not at all (measured): the eye renders without them
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
         self.margin_px = scene.tolerance_px + seam_px(self.view.px_per_m) + 4
-        self.masses = {b.name: b.mass for b in scene.blocks}
+        known = told_scene(scene, masses)  # what the analyzer is told, not what the world weighs
+        self.masses = {b.name: b.mass for b in known.blocks}
+        self.ranges = known.mass_ranges()
+        self.factor = masses.factor or scene.mass_range_factor  # for blocks it finds new
         self.density, self.depth = density, depth
         self.news = 0
 
@@ -80,7 +85,9 @@ class Eye:
             self.news += 1
             names[s.label] = f"new{self.news}"
             new.append(names[s.label])
-            self.masses[names[s.label]] = self.density * s.w * s.h * self.depth
+            mass = self.masses[names[s.label]] = self.density * s.w * s.h * self.depth
+            if self.factor is not None:
+                self.ranges[names[s.label]] = (self.factor[0] * mass, self.factor[1] * mass)
         blocks = {names[s.label]: s for s in seen}
         relations = self._relations(segments, seen, names, window)
         return Look(rgb, blocks, tracked.missing, tuple(new), relations)
@@ -106,8 +113,11 @@ class Eye:
         scene: Scene = self.world.scene
         order = [n for n in scene.names if n in names.values()]
         order += sorted(n for n in names.values() if n not in scene.names)
-        return relations_of_look(self.world.params.look, segments, seen, names, order, window,
-                                 self.masses, scene.tolerance_px, scene.friction)  # fmt: skip
+        rel = relations_of_look(self.world.params.look, segments, seen, names, order, window,
+                                self.masses, scene.tolerance_px, scene.friction)  # fmt: skip
+        if not self.ranges:
+            return rel
+        return replace(rel, mass_range={n: self.ranges[n] for n in rel.names if n in self.ranges})
 
 
 def changes(before: Look, after: Look, pulled: str, moved_m: float) -> list[tuple[str, str]]:

@@ -135,6 +135,9 @@ def test_generate_wall3d_writes_walls_at_rest(tmp_path):
     refused = runner.invoke(app, ["benchmark", "--piles", "1", "--style", "wall3d", "--out",
                                   str(tmp_path / "b")])  # fmt: skip
     assert refused.exit_code == 2 and not (tmp_path / "b").exists()
-    assert refused.stderr.strip().splitlines()[-1].startswith(
+    from disasm.reasoning import IN_DEPTH
+
+    assert refused.stderr.strip().splitlines()[-1] == (
         "--analyzer: lp-maxset, lp-maxset-nominal reason on 2D piles only; for piles several "
-        "rows deep use qs, qs-literal, qs-front, qs+, lp, lp-nominal, none")  # fmt: skip
+        f"rows deep use {', '.join(IN_DEPTH)} (docs/depth.md)")  # fmt: skip
+    assert "lp-robust" in IN_DEPTH and "sim" in IN_DEPTH

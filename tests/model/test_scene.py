@@ -53,7 +53,7 @@ def test_unknown_key_suggests_the_near_miss():
     text = "name: t\nblocks:\n  - {name: b1, x: 0, z: 0, w: 0.2, h: 0.2, mas: 1}\n"
     assert problems(text)[0] == (
         "x.yaml:3 blocks[0].mas: unknown key (did you mean 'mass'?); "
-        "block keys are: name, x, y, z, w, d, h, mass, color"
+        "block keys are: name, x, y, z, w, d, h, mass, mass_range, color"
     )
 
 

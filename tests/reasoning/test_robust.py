@@ -1,0 +1,125 @@
+"""lp-robust: the pile stands for every mass in the ranges, checked against every corner."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from disasm.experiment.generate import Draw, draw_scene
+from disasm.model.geometry import geometric_relations
+from disasm.model.masses import parse_masses, told
+from disasm.model.relations import Pile
+from disasm.reasoning.mechanism import LP, collapse, kinematics
+from disasm.reasoning.robust import CornerMILP, RobustLP, with_margin
+from disasm.reasoning.statics import reading
+
+from ..conftest import CANTILEVER, dropped_piles, examples, pile_of
+
+
+def corners_fall(rel, alive, friction_factor=1.0, delta_m=0.0):
+    """Whether lp, built afresh, calls the pile collapsing at any corner of the ranges, in
+    lp-robust's reading (the exact one; lp-robust-margin's: 0.6 and 1 mm)."""
+    mu, delta = reading(rel, "robust", friction_factor, delta_m)
+    names = sorted(rel.mass_range)
+    for pick in itertools.product((0, 1), repeat=len(names)):
+        mass = {**rel.mass, **{n: rel.mass_range[n][k] for n, k in zip(names, pick, strict=True)}}
+        if collapse(replace(rel, mass=mass), alive, mu, 0.0, delta).falls:
+            return True
+    return False
+
+
+@settings(max_examples=examples(40), deadline=None)
+@given(dropped_piles(min_blocks=2, max_blocks=7), st.data())
+def test_lp_robust_says_safe_exactly_when_no_corner_of_the_ranges_collapses(scene, data):
+    rel = pile_of(scene).relations
+    factors = data.draw(st.lists(st.tuples(st.sampled_from([0.3, 0.5, 1.0]),
+                                           st.sampled_from([1.0, 2.0, 3.0])),
+                                 min_size=len(scene.names), max_size=len(scene.names)))  # fmt: skip
+    ranges = {b: (rel.mass[b] * lo, rel.mass[b] * hi)
+              for b, (lo, hi) in zip(scene.names, factors, strict=True) if hi > lo}  # fmt: skip
+    rel = replace(rel, mass_range=ranges)
+    pulled = data.draw(st.sampled_from(scene.names))
+    alive = frozenset(scene.names) - {pulled}
+    robust = RobustLP().worst(Pile.of(rel), pulled)
+    assert bool(robust.mechanism.falls) == corners_fall(rel, alive), (pulled, ranges)
+    margin = with_margin().worst(Pile.of(rel), pulled)
+    assert bool(margin.mechanism.falls) == corners_fall(rel, alive, 0.6, 1e-3), (pulled, ranges)
+    if robust.mechanism.falls:  # the witness is in the box, and lp drops the same with it
+        for b, kg in robust.witness.items():
+            lo, hi = ranges.get(b, (rel.mass[b], rel.mass[b]))
+            assert lo <= kg <= hi
+        heavier = Pile.of(replace(rel, mass={**rel.mass, **robust.witness}))
+        assert LP(robust=False).falls(heavier, pulled) == robust.mechanism.falls
+
+
+@pytest.mark.slow
+def test_on_generated_piles_of_up_to_10_blocks_every_verdict_is_the_corners():
+    """Density masses and ranges [0.5, 2], as `make benchmark-masses` tells them: every pull of
+    12 generated piles of 8-10 blocks against lp at every corner (up to 1 024 per pull), and
+    the mixed-integer program (its other exact answer) beside them."""
+    knowledge = parse_masses("density:110", "0.5,2")
+    checked = 0
+    for index in range(12):
+        scene = draw_scene(5, index, Draw((8, 10)))
+        rel = told(geometric_relations(scene), scene, knowledge)
+        pile, robust = Pile.of(rel), RobustLP()
+        mu, delta = reading(rel, "exact", 1.0, 0.0)  # lp-robust's reading
+        corners = kinematics(rel, mu, 0.0, delta)
+        milp = CornerMILP(rel, mu, 0.0, delta)
+        names = list(rel.names)
+        grid = np.array(list(itertools.product((0, 1), repeat=len(names))), dtype=bool)
+        for pulled in names:
+            alive = frozenset(names) - {pulled}
+            any_falls = False
+            for pick in grid:
+                corner = zip(names, pick, strict=True)
+                corners.reweigh({n: rel.mass_range[n][int(k)] for n, k in corner})
+                if corners.collapse(alive).falls:
+                    any_falls = True
+                    break
+            assert bool(robust.falls(pile, pulled)) == any_falls, (scene.name, pulled)
+            assert (milp.worst(alive)[0] < -1e-9) == any_falls, (scene.name, pulled)
+            checked += 1
+    assert checked >= 100
+
+
+def test_reweighed_lp_answers_as_lp_built_for_those_masses():
+    """`Kinematics.reweigh` (what lp-robust's fall set uses) against lp built afresh."""
+    scene = draw_scene(5, 3, Draw((8, 10)))
+    rel = geometric_relations(scene)
+    mu, delta = reading(rel, "robust", 0.6, 1e-3)
+    shared = kinematics(rel, mu, 0.0, delta)
+    rng = np.random.default_rng(0)
+    for pulled in rel.names:
+        mass = {b: float(rel.mass[b] * rng.choice([0.5, 2.0])) for b in rel.names}
+        shared.reweigh(mass)
+        alive = frozenset(rel.names) - {pulled}
+        fresh = kinematics(replace(rel, mass=mass), mu, 0.0, delta).collapse(alive)
+        assert shared.collapse(alive).falls == fresh.falls, pulled
+
+
+def test_a_light_counterweight_lets_the_cantilever_fall_and_the_witness_says_so():
+    """Told its 10 kg weight, the cantilever stands without its load; if the weight may be as
+    light as 0.1 kg, pulling the load is no longer safe, and the witness is the light weight."""
+    rel = pile_of(CANTILEVER).relations
+    assert not LP().falls(Pile.of(rel), "load")
+    ranged = replace(rel, mass_range={"weight": (0.1, 10.0), "beam": (2.0, 2.0)})
+    worst = RobustLP().worst(Pile.of(ranged), "load")
+    assert worst.mechanism.falls == {"beam", "weight"}
+    assert worst.witness["weight"] == 0.1
+    # told exactly, it is lp
+    assert RobustLP().falls(Pile.of(rel), "load") == LP().falls(Pile.of(rel), "load")
+
+
+def test_explain_names_the_witness():
+    rel = replace(pile_of(CANTILEVER).relations, mass_range={"weight": (0.1, 10.0)})
+    lines = RobustLP().explain(Pile.of(rel), "load")
+    assert lines[0].startswith("lp-robust: without load the pile collapses for masses in the "
+                               "ranges; the worst found weighs ")  # fmt: skip
+    assert "weight 0.1 kg (told 10)" in lines[0]
+    assert any(line.startswith("  beam: turns about") for line in lines[1:])
