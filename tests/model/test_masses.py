@@ -16,6 +16,8 @@ from disasm.model.masses import parse_masses, told, told_scene
 from disasm.model.scene_file import load_scene, parse_scene
 from disasm.model.scene_write import scene_yaml
 
+from ..conftest import CORE_ONLY
+
 runner = CliRunner()
 PILE = """name: t
 {top}blocks:
@@ -71,8 +73,11 @@ def test_a_hostile_range_in_the_file_is_one_line(top, b1, message):
 def test_hostile_masses_options_are_one_line_and_exit_2_before_anything_runs(
     tmp_path, args, message
 ):
-    for command in (["plan", "c2"], ["evaluate", "c1", "--out", str(tmp_path / "e")],
-                    ["benchmark", "--piles", "1", "--out", str(tmp_path / "b")]):  # fmt: skip
+    commands = [["plan", "c2"]]
+    if not CORE_ONLY:  # evaluate and benchmark check the renderer first, which loads MuJoCo
+        commands += [["evaluate", "c1", "--out", str(tmp_path / "e")],
+                     ["benchmark", "--piles", "1", "--out", str(tmp_path / "b")]]  # fmt: skip
+    for command in commands:
         result = runner.invoke(app, [*command, *args])
         assert result.exit_code == 2 and result.stderr.strip() == message, (command, result.stderr)
     assert not any(tmp_path.iterdir())  # refused before a folder was made

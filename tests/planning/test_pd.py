@@ -7,7 +7,7 @@ import itertools
 from hypothesis import HealthCheck, given, settings
 
 from disasm.planning import paper_worst_case_calls, pile_dec, worst_case_calls
-from disasm.reasoning import ANALYZERS, QS
+from disasm.reasoning import ANALYZERS, QS, Elsewhere
 
 from ..conftest import BRIDGE, TOWER, dropped_piles, examples, pile_of, scene_of
 
@@ -118,6 +118,8 @@ PROP_1_HOLDS = ("qs", "qs-literal")
 def test_pd_sequences_are_safe_step_by_step_and_shortest(scene):
     pile = pile_of(scene)
     for name, analyzer in ANALYZERS.items():
+        if isinstance(analyzer, Elsewhere):  # `sim` runs MuJoCo: tests/sim/test_lookahead.py
+            continue
         for target in scene.names:
             plan = pile_dec(target, pile, analyzer)
             # PD searches fall(b, B) (Alg. 4 line 7) completely: its answer is the shortest

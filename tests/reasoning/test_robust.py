@@ -123,3 +123,56 @@ def test_explain_names_the_witness():
                                "ranges; the worst found weighs ")  # fmt: skip
     assert "weight 0.1 kg (told 10)" in lines[0]
     assert any(line.startswith("  beam: turns about") for line in lines[1:])
+
+
+@pytest.mark.slow
+def test_in_depth_every_verdict_is_the_corners_too():
+    """Walls several rows deep (issue 25's generator, 6-8 cartons, not simulated: statics
+    needs no rest), their masses told with the range 0.5-2: every pull against lp at every
+    corner, in depth's own LPs (the force form, re-weighed). On walls this small the range
+    changes no verdict (flat cartons hold no counterweights); the cantilever below is one it
+    changes."""
+    from disasm.experiment.generate import WALL_STYLE
+
+    knowledge = parse_masses("scene", "0.5,2")
+    checked = 0
+    for index in range(4):
+        scene = draw_scene(7, index, Draw((6, 8), WALL_STYLE))
+        rel = told(geometric_relations(scene), scene, knowledge)
+        pile, robust = Pile.of(rel), RobustLP()
+        mu, delta = reading(rel, "exact", 1.0, 0.0)
+        corners = kinematics(rel, mu, 0.0, delta)
+        names = list(rel.names)
+        for pulled in names:
+            alive = frozenset(names) - {pulled}
+            any_falls = False
+            for pick in itertools.product((0, 1), repeat=len(names)):
+                corners.reweigh({n: rel.mass_range[n][k] for n, k in zip(names, pick, strict=True)})
+                if corners.collapse(alive).falls:
+                    any_falls = True
+                    break
+            assert bool(robust.falls(pile, pulled)) == any_falls, (scene.name, pulled)
+            checked += 1
+    assert checked >= 24
+
+
+def test_a_cantilever_along_y_needs_its_counterweight_in_depth_too():
+    """The cantilever turned to stick out away from the camera: told its weight may be as light
+    as 0.1 kg, pulling the load is unsafe, as every corner says."""
+    from disasm.model.scene_file import parse_scene
+
+    text = """name: deep_cantilever
+depth: 1.2
+blocks:
+  - {name: base, x: 0.0, y: 0.0, z: 0.0, w: 0.3, d: 0.4, h: 0.3, mass: 5}
+  - {name: beam, x: 0.0, y: 0.1, z: 0.3, w: 0.3, d: 1.0, h: 0.05, mass: 2}
+  - {name: weight, x: 0.0, y: 0.1, z: 0.35, w: 0.3, d: 0.2, h: 0.2, mass: 10, mass_range: [0.1, 10]}
+  - {name: load, x: 0.0, y: 0.85, z: 0.35, w: 0.3, d: 0.2, h: 0.2, mass: 1}
+"""
+    scene = parse_scene(text, "deep.yaml")
+    rel = geometric_relations(scene)
+    assert scene.in_depth and rel.mass_range == {"weight": (0.1, 10.0)}
+    assert not LP().falls(Pile.of(rel), "load")
+    worst = RobustLP().worst(Pile.of(rel), "load")
+    assert worst.mechanism.falls == {"beam", "weight"} and worst.witness["weight"] == 0.1
+    assert corners_fall(rel, frozenset(scene.names) - {"load"})
