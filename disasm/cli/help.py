@@ -48,7 +48,7 @@ METAVARS = {
     "resolution": "WxH", "blocks": "N..M", "density": "KG/M3", "cluster": "ADDRESS",
     "px_per_m": "PX", "pull_friction": "MU", "origin": "X,Z", "nudge": "B:DX[@K]",
     "noise": "SIGMA", "blur": "PIXELS", "depth": "METRES", "camera_file": "CAMERA.yaml",
-    "masses": "scene|density[:KG]|jitter:PCT[:SEED]", "mass_range": "LO,HI",
+    "masses": "scene|density[:KG]|jitter:PCT[:SEED]", "mass_range": "LO,HI", "source": "FOLDER",
 }  # fmt: skip
 
 
