@@ -6,7 +6,7 @@ import contextlib
 import json
 import sys
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -124,22 +124,14 @@ def _bars(mode: str, cluster: str | None, workers: int | None) -> Iterator[Hooks
                     jobs=runs_start, done=lambda _: bars["runs"].update(1))  # fmt: skip
 
 
-def _told(masses: Mapping[str, Any]) -> str:
-    """summary.json's masses as --masses and --mass-range spell them."""
-    kind = masses["masses"]
-    text = {"density": f"density:{masses.get('density_kg_m3', 0):g}",
-            "jitter": f"jitter:{masses.get('jitter_pct', 0):g}:{masses.get('seed', 0)}"
-            }.get(kind, kind)  # fmt: skip
-    factor = masses.get("mass_range_factor")
-    return text if not factor else f"{text}, range {factor[0]:g}-{factor[1]:g}"
-
-
 def evaluation_lines(evaluation: Evaluation) -> list[str]:
     lines = [f"{evaluation.suite}: {evaluation.analyzer} ({evaluation.prediction}) vs MuJoCo "
              f"({evaluation.mode})"]  # fmt: skip
-    told = evaluation.masses
-    if told.get("masses", "scene") != "scene" or told.get("mass_range_factor"):
-        lines.append(f"masses told: {_told(told)} (the simulation weighs the scene's)")
+    from ..model.masses import MassKnowledge
+
+    told = MassKnowledge.of_json(evaluation.told)
+    if not told.exact:
+        lines.append(f"masses told: {told.label()} (the simulation weighs the scene's)")
     rows = [
         [name, c.trials, c.correct_safe, c.dangerous, c.over_cautious, c.exact]
         for name, c in ((n, config.counts) for n, config in evaluation.configs.items())

@@ -19,8 +19,9 @@ from __future__ import annotations
 
 import math
 import zlib
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -66,6 +67,20 @@ class MassKnowledge:
         out["mass_range_factor"] = None if self.factor is None else list(self.factor)
         return out
 
+    @staticmethod
+    def of_json(doc: Mapping[str, Any]) -> MassKnowledge:
+        """The choice `to_json` wrote (a summary's `masses`)."""
+        factor = doc.get("mass_range_factor")
+        return MassKnowledge(doc.get("masses", "scene"),
+                             density=doc.get("density_kg_m3", DEFAULT_DENSITY),
+                             jitter_pct=doc.get("jitter_pct", 0.0), seed=doc.get("seed", 0),
+                             factor=None if factor is None else (factor[0], factor[1]))  # fmt: skip
+
+    def range_factor(self, scene: Scene) -> tuple[float, float] | None:
+        """The factors on the told masses for a block without a range of its own: the
+        option's, else the scene file's."""
+        return self.factor or scene.mass_range_factor
+
     def masses(self, scene: Scene) -> dict[str, float]:
         """The masses the analyzers are told (kg), by block."""
         if self.kind == "density":
@@ -93,7 +108,7 @@ def told_scene(scene: Scene, knowledge: MassKnowledge) -> Scene:
     if knowledge.exact:
         return scene
     masses = knowledge.masses(scene)
-    factor = knowledge.factor or scene.mass_range_factor
+    factor = knowledge.range_factor(scene)
     blocks = []
     for b in scene.blocks:
         known = b.mass_range

@@ -49,6 +49,21 @@ class Rows:
     pairs: list[tuple[str, str]]  # each row's two bodies (below or behind first)
     scale: float  # the pile's size (m): lengths are in units of it
 
+    def bodies(self) -> np.ndarray:
+        """Each row's two bodies as indices into `blocks`, -1 for the ground: a query switches
+        off the rows whose bodies are not all present."""
+        index = {b: i for i, b in enumerate(self.blocks)}
+        return np.array([[index.get(x, -1) for x in p] for p in self.pairs],
+                        dtype=int).reshape(-1, 2)  # fmt: skip
+
+
+def rows_of(rel: Relations | Contacts, blocks: tuple[str, ...], mu: float, side_mu: float,
+            delta: float) -> Rows:  # fmt: skip
+    """The rows of a pile, in the plane (`Relations`) or in depth (`Contacts`)."""
+    if isinstance(rel, Relations):
+        return flat_rows(rel, blocks, mu, side_mu, delta)
+    return rows_in_depth(rel, blocks, mu, side_mu, delta)
+
 
 def flat_rows(rel: Relations, blocks: tuple[str, ...], mu: float, side_mu: float, delta: float
                ) -> Rows:  # fmt: skip

@@ -71,9 +71,7 @@ class ForceKinematics:
             np.concatenate([inf(m + 1, _INF), ones(n), inf(2 * n, _INF)]),
             sparse.hstack([at, sparse.csc_array(c[:, None]), -eye, -eye, eye]), zeros(n), zeros(n),
         )  # fmt: skip
-        index = {b: i for i, b in enumerate(self.blocks)}
-        self._bodies = np.array([[index.get(x, -1) for x in p] for p in rows.pairs],
-                                dtype=int).reshape(-1, 2)  # fmt: skip
+        self._bodies = rows.bodies()
         self.solver_seconds = 0.0
         every = np.ones(len(self.blocks) + 1, bool)
         self._basis = {id(h): self._start(h, every) for h in (self._drop, self._least)}

@@ -43,7 +43,7 @@ import numpy as np
 
 from ..model.contacts import Contacts
 from ..model.relations import Relations
-from .admissible import flat_rows, rows_in_depth
+from .admissible import rows_of
 from .forces import ForceKinematics
 from .highs import model, run
 from .statics import MARGIN_M, memoised, reading
@@ -92,8 +92,7 @@ class Kinematics:
 
         self.rel = rel
         chosen = tuple(b for b in rel.names if blocks is None or b in blocks)
-        rows = (flat_rows(rel, chosen, mu, side_mu, delta) if isinstance(rel, Relations)
-                else rows_in_depth(rel, chosen, mu, side_mu, delta))  # fmt: skip
+        rows = rows_of(rel, chosen, mu, side_mu, delta)
         self.blocks, self.scale, self._dof, self._up = rows.blocks, rows.scale, rows.dof, rows.up
         a = sparse.csr_array(rows.a)
         m, n = a.shape
@@ -110,10 +109,7 @@ class Kinematics:
         ])  # fmt: skip
         self._least = model(np.concatenate([np.zeros(n), np.ones(n)]), np.ones(2 * n), least)
         self._n = n
-        index = {b: i for i, b in enumerate(self.blocks)}
-        # each row's two bodies as block indices, -1 for the ground
-        self._bodies = np.array([[index.get(x, -1) for x in p] for p in rows.pairs],
-                                dtype=int).reshape(-1, 2)  # fmt: skip
+        self._bodies = rows.bodies()
         self.solver_seconds = 0.0  # inside HiGHS's run(), summed
         # the intact pile's optima: every query starts from these bases
         every = np.ones(n)

@@ -55,7 +55,7 @@ import numpy as np
 
 from ..model.contacts import Contacts
 from ..model.relations import Pile, Relations
-from .admissible import flat_rows, rows_in_depth
+from .admissible import rows_of
 from .highs import general, model, run
 from .mechanism import DROP_TOL, LP, MOVES_TOL, STANDS, Mechanism, kinematics
 from .statics import MARGIN_M, memoised, reading
@@ -82,19 +82,15 @@ class CornerLP:
     def __init__(self, rel: Relations | Contacts, mu: float, side_mu: float, delta: float):
         from scipy import sparse
 
-        rows = (flat_rows(rel, rel.names, mu, side_mu, delta) if isinstance(rel, Relations)
-                else rows_in_depth(rel, rel.names, mu, side_mu, delta))  # fmt: skip
+        rows = rows_of(rel, rel.names, mu, side_mu, delta)
         self.blocks, self._dof, self._up = rows.blocks, rows.dof, rows.up
         a = sparse.csr_array(rows.a)
         self._m, self._n = a.shape
-        self.lo = np.array([_range(rel, b)[0] for b in self.blocks])
-        self.hi = np.array([_range(rel, b)[1] for b in self.blocks])
+        self.lo, self.hi = box(rel, self.blocks)
         self.told = np.clip([rel.mass[b] for b in self.blocks], self.lo, self.hi)
         self.weight = float(self.hi.sum())  # costs are per this weight
         self._h = model(self._cost(self.told), np.ones(self._n), a)
-        index = {b: i for i, b in enumerate(self.blocks)}
-        self._bodies = np.array([[index.get(x, -1) for x in p] for p in rows.pairs],
-                                dtype=int).reshape(-1, 2)  # fmt: skip
+        self._bodies = rows.bodies()
         self.solver_seconds = 0.0
         self._h.clearSolver()
         self.solver_seconds += run(self._h, "lp-robust's LP")
@@ -193,12 +189,10 @@ class CornerMILP:
     def __init__(self, rel: Relations | Contacts, mu: float, side_mu: float, delta: float):
         from scipy import sparse
 
-        rows = (flat_rows(rel, rel.names, mu, side_mu, delta) if isinstance(rel, Relations)
-                else rows_in_depth(rel, rel.names, mu, side_mu, delta))  # fmt: skip
-        self.rel, self.blocks, self._dof = rel, rows.blocks, rows.dof
+        rows = rows_of(rel, rel.names, mu, side_mu, delta)
+        self.blocks, self._dof = rows.blocks, rows.dof
         count, n = len(self.blocks), rows.dof * len(self.blocks)
-        self._lo = np.array([_range(rel, b)[0] for b in self.blocks])
-        self._hi = np.array([_range(rel, b)[1] for b in self.blocks])
+        self._lo, self._hi = box(rel, self.blocks)
         self._scale = float(self._hi.sum())  # rates per the heaviest pile's weight
         a = sparse.csr_array(rows.a)
         m = a.shape[0]
@@ -223,9 +217,7 @@ class CornerMILP:
                                       np.ones(count, dtype=np.uint8))  # fmt: skip
         self._n, self._m, self._count = n, m, count
         self._ranged = self._hi > self._lo
-        index = {b: i for i, b in enumerate(self.blocks)}
-        self._bodies = np.array([[index.get(x, -1) for x in p] for p in rows.pairs],
-                                dtype=int).reshape(-1, 2)  # fmt: skip
+        self._bodies = rows.bodies()
         self.solver_seconds = 0.0
 
     def worst(self, alive: frozenset[str]) -> tuple[float, np.ndarray, np.ndarray]:
@@ -256,9 +248,16 @@ class CornerMILP:
         return value * self._scale / weight, x[:n], x[n + 2 * count :] > 0.5
 
 
-def _range(rel: Relations | Contacts, block: str) -> tuple[float, float]:
+def bounds(rel: Relations | Contacts, block: str) -> tuple[float, float]:
+    """What the block may weigh (kg): its range, or its told mass when it has none."""
     lo, hi = rel.mass_range.get(block, (rel.mass[block], rel.mass[block]))
     return (lo, hi)
+
+
+def box(rel: Relations | Contacts, blocks: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The blocks' lower and upper masses (kg), in their order."""
+    pairs = np.array([bounds(rel, b) for b in blocks], dtype=float).reshape(-1, 2)
+    return pairs[:, 0], pairs[:, 1]
 
 
 @dataclass

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..model.relations import Pile
 from .mechanism import LP, kinematics
+from .robust import bounds
 from .statics import MARGIN_M, memoised, reading
 
 DRAWS = 5
@@ -59,8 +60,7 @@ class SampledLP:
         rng = np.random.default_rng([SEED, k])
         mass = dict(rel.mass)
         for b in rel.names:
-            lo, hi = rel.mass_range.get(b, (rel.mass[b], rel.mass[b]))
-            mass[b] = float(rng.uniform(lo, hi))
+            mass[b] = float(rng.uniform(*bounds(rel, b)))
         model = kinematics(rel, mu, self.side_mu, delta)
         model.reweigh(mass)
         return model

@@ -61,7 +61,7 @@ class Eye:
         known = told_scene(scene, masses)  # what the analyzer is told, not what the world weighs
         self.masses = {b.name: b.mass for b in known.blocks}
         self.ranges = known.mass_ranges()
-        self.factor = masses.factor or scene.mass_range_factor  # for blocks it finds new
+        self.factor = masses.range_factor(scene)  # for blocks it finds new
         self.density, self.depth = density, depth
         self.news = 0
 
