@@ -93,6 +93,12 @@ def rescore(source: Path, analyzers: Sequence[str], knowledge: MassKnowledge, *,
             on_start: Callable[[int], None] | None = None,
             on_pile: Callable[[Any], None] | None = None) -> Rescored:  # fmt: skip
     """The piles of the benchmark in `source` judged again by `analyzers`, told `knowledge`."""
+    if out_dir is not None and out_dir.resolve() == source.resolve():
+        why = (
+            f"'{out_dir}' would write over the benchmark it judges again ({source}: its "
+            "summary, report and pictures); give the new judgement a folder of its own"
+        )
+        raise InputError([Problem("out_dir", "", why)])
     stream = read_stream(source / STREAM_FILE)
     if stream.header.get("mode") != "vanish":
         why = (f"{source}'s benchmark pulled in {stream.header.get('mode')} mode; its piles are "

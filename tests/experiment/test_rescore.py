@@ -58,6 +58,15 @@ def test_told_density_and_a_range_lp_robust_has_witnesses_and_every_file_says_so
     assert "masses told: density:110, range 0.5-2" in result.stdout
 
 
+def test_from_never_writes_over_the_benchmark_it_judges(source, tmp_path):
+    before = {p.name: p.read_bytes() for p in source.iterdir() if p.is_file()}
+    result = runner.invoke(app, ["benchmark", "--from", str(source), "--out", str(source),
+                                 "--analyzer", "lp"])  # fmt: skip
+    assert result.exit_code == 2, result.stderr
+    assert result.stderr.strip().startswith(f"--out: '{source}' would write over the benchmark")
+    assert {p.name: p.read_bytes() for p in source.iterdir() if p.is_file()} == before
+
+
 def test_from_refuses_resume_and_a_folder_with_no_benchmark(tmp_path):
     result = runner.invoke(app, ["benchmark", "--from", str(tmp_path), "--resume",
                                  "--out", str(tmp_path / "o")])  # fmt: skip
