@@ -56,6 +56,23 @@ def draw_wall(rng: np.random.Generator, name: str, description: str,
     return None if scene_problems(scene) else scene
 
 
+def bonded_wall(columns: int = 10, layers: int = 8, rows: int = 3) -> Scene:
+    """A wall of 0.4 x 0.4 x 0.3 m, 5 kg cartons in running bond, `rows` deep: every other
+    layer shifted by half a carton, with a half carton at its left end (make bench's 240-carton
+    wall is the default)."""
+    w, d, h = 0.4, 0.4, 0.3
+    out: list[Block] = []
+    for layer in range(layers):
+        xs = [(i * w, w) for i in range(columns)]
+        if layer % 2:
+            xs = [(0.0, w / 2), *[(w / 2 + i * w, w) for i in range(columns - 1)]]
+        for row in range(rows):
+            for x, width in xs:
+                out.append(Block(f"b{len(out) + 1}", round(x, 3), round(layer * h, 3), width, h,
+                                 5.0, PALETTE[0], y=round(row * d, 3), d=d))  # fmt: skip
+    return Scene(name="bonded_wall", blocks=tuple(out), depth=rows * d)
+
+
 def _cells(rng: np.random.Generator, count: tuple[int, int]) -> list[float]:
     """The edges of 2-6 (or 2-3) cells side by side, from 0."""
     n = int(rng.integers(count[0], count[1] + 1))

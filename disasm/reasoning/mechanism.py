@@ -30,7 +30,9 @@ the friction exactly; docs/algorithms.md "lp".
 The LPs are HiGHS models built once per pile and reading (`Kinematics`) and re-solved with new
 bounds for each remaining set, from the intact pile's optimal basis. A pile in depth of up to
 FORCE_FORM_MAX_BLOCKS blocks is handed to HiGHS as the LPs' duals instead (`forces.py`: the same
-answers, tested, in a basis of 6 rows per block instead of 32 per contact patch).
+answers, tested, in a basis of 6 rows per block instead of 32 per contact patch); a bigger one
+is asked them on a neighbourhood of the pull, with a proof that the optima are the whole
+pile's (`local.py`).
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ from ..model.relations import Relations
 from .admissible import rows_of
 from .forces import ForceKinematics
 from .highs import model, run
+from .local import LocalKinematics
 from .statics import MARGIN_M, memoised, reading
 
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion
@@ -101,12 +104,7 @@ class Kinematics:
         c = np.zeros(n)
         c[rows.up :: rows.dof] = [rel.mass[b] / self._total for b in self.blocks]
         self._drop = model(c, np.ones(n), a)
-        eye = sparse.eye_array(n, format="csr")
-        least = sparse.vstack([
-            sparse.hstack([a, sparse.csr_array((m, n))]),
-            sparse.csr_array(np.concatenate([c, np.zeros(n)])[None, :]),  # keep the rate (row m)
-            sparse.hstack([eye, -eye]), sparse.hstack([-eye, -eye]),  # |x| <= u
-        ])  # fmt: skip
+        least = least_rows(a, c)
         self._least = model(np.concatenate([np.zeros(n), np.ones(n)]), np.ones(2 * n), least)
         self._n = n
         self._bodies = rows.bodies()
@@ -178,6 +176,20 @@ class Kinematics:
         return motion(self.rel, self.blocks, self._dof, self.scale, x, rate)
 
 
+def least_rows(a: Any, c: np.ndarray) -> Any:
+    """The second LP's rows over (x, u): a x <= 0, then c.x (row m: the rate kept), then
+    x - u <= 0 and -x - u <= 0 (|x| <= u, the motion it minimises)."""
+    from scipy import sparse
+
+    m, n = a.shape
+    eye = sparse.eye_array(n, format="csr")
+    return sparse.vstack([
+        sparse.hstack([a, sparse.csr_array((m, n))]),
+        sparse.csr_array(np.concatenate([c, np.zeros(n)])[None, :]),
+        sparse.hstack([eye, -eye]), sparse.hstack([-eye, -eye]),
+    ]).tocsr()  # fmt: skip
+
+
 def motion(rel: Relations | Contacts, blocks: tuple[str, ...], dof: int, scale: float,
            x: np.ndarray, rate: float) -> Mechanism:  # fmt: skip
     """The mechanism of the velocities x (`dof` per block, in `blocks`' order): who moves
@@ -202,11 +214,15 @@ def collapse(
 
 
 def kinematics(rel: Relations | Contacts, mu: float, side_mu: float = 0.0, delta: float = 0.0,
-               blocks: frozenset[str] | None = None) -> Kinematics | ForceKinematics:  # fmt: skip
-    """The mechanism LPs of a pile and reading: `Kinematics`, or for a pile in depth of up to
-    FORCE_FORM_MAX_BLOCKS blocks their force form (the same answers, faster)."""
-    if isinstance(rel, Relations) or len(rel.names) > FORCE_FORM_MAX_BLOCKS:
+               blocks: frozenset[str] | None = None
+               ) -> Kinematics | ForceKinematics | LocalKinematics:  # fmt: skip
+    """The mechanism LPs of a pile and reading: `Kinematics` in the plane; in depth, their
+    force form up to FORCE_FORM_MAX_BLOCKS blocks, and beyond, the same LPs asked near the
+    pull (`local.LocalKinematics`). The same answers, faster."""
+    if isinstance(rel, Relations):
         return Kinematics(rel, mu, side_mu, delta, blocks)
+    if len(rel.names) > FORCE_FORM_MAX_BLOCKS:
+        return LocalKinematics(rel, mu, side_mu, delta, blocks)
     return ForceKinematics(rel, mu, side_mu, delta, blocks)
 
 

@@ -103,6 +103,20 @@ def test_walls_in_depth_are_valid_two_or_three_rows_deep_and_the_same_every_time
     assert spans > 0  # some cartons span two columns or two rows
 
 
+def test_the_bonded_wall_is_a_valid_pile_three_rows_deep():
+    """make bench's 240-carton wall: 0.4 m deep cartons in three rows that touch and never
+    overlap (it once gave them the scene's 1.2 m, and the rows overlapped in volume)."""
+    from disasm.experiment.walls import bonded_wall
+    from disasm.model.contacts import contacts_of
+
+    wall = bonded_wall()
+    assert len(wall.blocks) == 240 and not scene_problems(wall)
+    assert parse_scene(scene_yaml(wall), "wall.yaml") == wall
+    con = contacts_of(wall)
+    assert con.lies_on["b31"] == ("b1",)  # the half carton at the left end of the second course
+    assert ("b1", "b11") in con.side_y  # the front row's carton against the one behind it
+
+
 @pytest.mark.sim
 def test_a_wall_whose_carton_leans_onto_a_neighbour_is_redrawn():
     """Pile 60 of seed 0, attempt 3: carton b7 rests 4.8 cm past its support's back edge, and

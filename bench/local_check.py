@@ -1,0 +1,79 @@
+"""lp asked near the pull against the whole pile's LPs, on every pull of the 240-carton wall
+of `make bench` (issue 25; reasoning/local.py).
+
+For each reading (lp's margin, and the exact one of lp-nominal) and each of the wall's 240
+cartons, the pull is answered by `LocalKinematics` and by `Kinematics` (the whole pile's two
+LPs, about 5 s a pull). This prints every pull where the two differ in the verdict, the fall
+set, or the rate (beyond 1e-8), the pulls the local one gave back to the whole pile, and the
+times. It takes about 40 minutes.
+
+    .venv/bin/python bench/local_check.py [--readings robust,exact] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from multiprocessing import Pool
+
+import numpy as np
+
+from disasm.experiment.walls import bonded_wall
+from disasm.model.contacts import contacts_of
+from disasm.provenance import versions
+from disasm.reasoning.local import LocalKinematics
+from disasm.reasoning.mechanism import LP, Kinematics
+from disasm.reasoning.statics import reading
+
+
+def check(job: tuple[str, int, int]) -> tuple[str, list[str], int, float, float]:
+    """One worker's share of a reading's pulls: (reading, differences, pulls the local LPs
+    gave back, seconds local, seconds whole)."""
+    kind, part, parts = job
+    wall = bonded_wall()
+    con = contacts_of(wall)
+    mu, delta = reading(con, kind, LP().friction_factor, LP().delta_m)
+    local, whole = LocalKinematics(con, mu, 0.0, delta), Kinematics(con, mu, 0.0, delta)
+    near, out, t_local, t_whole = LocalKinematics._near, [], 0.0, 0.0
+    given_back = 0
+    for b in wall.names[part::parts]:
+        alive = frozenset(wall.names) - {b}
+        t = time.perf_counter()
+        present = [x in alive for x in local.blocks] + [True]
+        weight = sum(con.mass[x] for x in alive)
+        answered = near(local, np.array(present), weight)
+        mine = answered if answered is not None else whole.collapse(alive)
+        t_local += time.perf_counter() - t
+        given_back += answered is None
+        t = time.perf_counter()
+        theirs = whole.collapse(alive)
+        t_whole += time.perf_counter() - t
+        if mine.falls != theirs.falls or abs(mine.rate - theirs.rate) > 1e-8:
+            out.append(f"{kind} {b}: near {sorted(mine.falls)} ({mine.rate:.3e}), whole "
+                       f"{sorted(theirs.falls)} ({theirs.rate:.3e})")  # fmt: skip
+    return kind, out, given_back, t_local, t_whole
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--readings", default="robust,exact")
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    kinds = args.readings.split(",")
+    jobs = [(k, part, args.workers) for k in kinds for part in range(args.workers)]
+    with Pool(args.workers) as pool:
+        results = pool.map(check, jobs)
+    for kind in kinds:
+        mine = [r for r in results if r[0] == kind]
+        differences = [d for r in mine for d in r[1]]
+        print(f"{kind}: 240 pulls, {len(differences)} differences, "
+              f"{sum(r[2] for r in mine)} given back to the whole pile; local "
+              f"{sum(r[3] for r in mine) / 240 * 1000:.1f} ms a pull, whole "
+              f"{sum(r[4] for r in mine) / 240 * 1000:.0f} ms")  # fmt: skip
+        for d in differences:
+            print("  " + d)
+    print(versions())
+
+
+if __name__ == "__main__":
+    main()
