@@ -57,7 +57,15 @@ def blockers(pile: Pile, block: str) -> tuple[str, ...]:
 class Reachable:
     """An analyzer as a planner uses it on a pile in depth: what stands in front of a block
     counts with what falls when it is pulled, since the arm must take those out first (and the
-    analyzer then judges each of those pulls in turn). On a 2D pile it is the analyzer."""
+    analyzer then judges each of those pulls in turn). On a 2D pile it is the analyzer.
+
+    The planners take off only the blocks this returns for the target (PD's fall(b, B), Alg. 4
+    line 7), so it is closed under what the arm needs: what stands in front of any of them, and
+    what falls when one that stands in front is pulled. Without that, a target behind a carton
+    that carries another had no safe sequence (`walls.bonded_wall`'s b11, behind b1, which
+    carries the half carton b31: b31 -> b1 -> b41 -> b11). It adds
+    nothing where nothing stands in front, so a block's verdict (safe: empty) is the analyzer's
+    and access's alone, and a 2D pile's plans are the paper's."""
 
     inner: Analyzer
 
@@ -66,7 +74,16 @@ class Reachable:
         return self.inner.name
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]:
-        return self.inner.falls(pile, block) | frozenset(blockers(pile, block))
+        falling = set(self.inner.falls(pile, block))
+        ahead = set(blockers(pile, block))
+        new = falling | ahead
+        while new:
+            more_ahead = {y for x in new for y in blockers(pile, x)} - ahead
+            more_falling = {y for x in new & ahead for y in self.inner.falls(pile, x)} - falling
+            ahead |= more_ahead
+            falling |= more_falling
+            new = (more_ahead | more_falling) - {block}
+        return frozenset((falling | ahead) - {block})
 
     def marginal(self, pile: Pile, block: str) -> bool:
         return self.inner.marginal(pile, block)

@@ -47,3 +47,17 @@ def test_a_target_behind_others_is_planned_with_them_out_first(planner):
     assert found.in_front == ("b1",) and found.falls == ("b3",)
     flat = plan(pile_of(load_scene("c2")), "b2", "qs", planner)
     assert flat.sequence == ("b6", "b7", "b5", "b2") and flat.in_front == ()
+
+
+@pytest.mark.parametrize("planner", ["pd", "optimal"])
+def test_what_a_block_in_front_carries_comes_off_before_it(planner):
+    """A bonded wall two rows deep: b7 stands behind b1, and b1 carries the half carton b13 (as
+    b7 carries b19, behind b13). The arm takes b13 off, then b1, then b19, then b7; the
+    planner's blocks to take off are closed under what stands in front and what a block in
+    front drops (before, there was no safe sequence)."""
+    from disasm.api import pile_of, plan
+    from disasm.experiment.walls import bonded_wall
+
+    found = plan(pile_of(bonded_wall(columns=6, layers=4, rows=2)), "b7", "lp", planner)
+    assert found.sequence == ("b13", "b1", "b19", "b7")
+    assert found.in_front == ("b1",) and found.falls == ("b19",)
