@@ -75,6 +75,11 @@ def run(h: Any, what: str) -> float:
     the weights, is always feasible, so that is a bug)."""
     start = time.perf_counter()
     h.run()
+    if h.getModelStatus() != _CORE[0].HighsModelStatus.kOptimal:
+        # a warm start can end in HiGHS's status "Unknown" (seen from the intact pile's basis
+        # on a 2D pile, tests/planning/test_pd.py's example): the same LP, solved afresh
+        h.clearSolver()
+        h.run()
     seconds = time.perf_counter() - start
     if h.getModelStatus() != _CORE[0].HighsModelStatus.kOptimal:
         raise RuntimeError(f"{what} failed: {h.modelStatusToString(h.getModelStatus())}")

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import itertools
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 
+from disasm.model.scene import Block, Scene
 from disasm.planning import paper_worst_case_calls, pile_dec, worst_case_calls
 from disasm.reasoning import ANALYZERS, QS, Elsewhere
 
@@ -113,8 +114,19 @@ def _shortest_from(pile, target, analyzer, blocks):
 PROP_1_HOLDS = ("qs", "qs-literal")
 
 
+def _warm_start_unknown() -> Scene:
+    """A pile on which lp-nominal's LP, warm from the intact basis, once ended in HiGHS's
+    status "Unknown" during PD for b1 (found by this test; reasoning/highs.run now re-solves)."""
+    blocks = [("b1", 0.1, 0.0, 0.45, 0.15, 1.5), ("b2", 0.0, 0.15, 0.45, 0.15, 3.5),
+              ("b3", 0.45, 0.15, 0.4, 0.1, 2.0), ("b4", 0.2, 0.3, 0.2, 0.25, 2.0),
+              ("b5", 0.2, 0.55, 0.3, 0.1, 2.5)]  # fmt: skip
+    return Scene(name="random", blocks=tuple(Block(*b, "#c8a064") for b in blocks), depth=0.3,
+                 px_per_m=1000.0, tolerance_px=3, friction=0.5)  # fmt: skip
+
+
 @settings(max_examples=examples(60), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(dropped_piles(2, 6))
+@example(_warm_start_unknown())
 def test_pd_sequences_are_safe_step_by_step_and_shortest(scene):
     pile = pile_of(scene)
     for name, analyzer in ANALYZERS.items():
