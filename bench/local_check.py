@@ -16,8 +16,6 @@ import argparse
 import time
 from multiprocessing import Pool
 
-import numpy as np
-
 from disasm.experiment.walls import bonded_wall
 from disasm.model.contacts import contacts_of
 from disasm.provenance import versions
@@ -34,24 +32,19 @@ def check(job: tuple[str, int, int]) -> tuple[str, list[str], int, float, float]
     con = contacts_of(wall)
     mu, delta = reading(con, kind, LP().friction_factor, LP().delta_m)
     local, whole = LocalKinematics(con, mu, 0.0, delta), Kinematics(con, mu, 0.0, delta)
-    near, out, t_local, t_whole = LocalKinematics._near, [], 0.0, 0.0
-    given_back = 0
+    out, t_local, t_whole = [], 0.0, 0.0
     for b in wall.names[part::parts]:
         alive = frozenset(wall.names) - {b}
         t = time.perf_counter()
-        present = [x in alive for x in local.blocks] + [True]
-        weight = sum(con.mass[x] for x in alive)
-        answered = near(local, np.array(present), weight)
-        mine = answered if answered is not None else whole.collapse(alive)
+        mine = local.collapse(alive)
         t_local += time.perf_counter() - t
-        given_back += answered is None
         t = time.perf_counter()
         theirs = whole.collapse(alive)
         t_whole += time.perf_counter() - t
         if mine.falls != theirs.falls or abs(mine.rate - theirs.rate) > 1e-8:
             out.append(f"{kind} {b}: near {sorted(mine.falls)} ({mine.rate:.3e}), whole "
                        f"{sorted(theirs.falls)} ({theirs.rate:.3e})")  # fmt: skip
-    return kind, out, given_back, t_local, t_whole
+    return kind, out, local.handed_back, t_local, t_whole
 
 
 def main() -> None:

@@ -25,6 +25,7 @@ each of its spans (shorter when delta < 0, never reversed).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -55,6 +56,15 @@ class Rows:
         index = {b: i for i, b in enumerate(self.blocks)}
         return np.array([[index.get(x, -1) for x in p] for p in self.pairs],
                         dtype=int).reshape(-1, 2)  # fmt: skip
+
+
+def energy(blocks: tuple[str, ...], dof: int, up: int, mass: Mapping[str, float],
+           total: float) -> np.ndarray:  # fmt: skip
+    """The mechanism LPs' objective c: each block's share of the weight `total` on its
+    vertical velocity (`up` of its `dof` components), so c.x is the rate the mass centre drops."""
+    c = np.zeros(dof * len(blocks))
+    c[up::dof] = [mass[b] / total for b in blocks]
+    return c
 
 
 def rows_of(rel: Relations | Contacts, blocks: tuple[str, ...], mu: float, side_mu: float,

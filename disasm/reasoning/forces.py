@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..model.contacts import Contacts
-from .admissible import rows_in_depth
+from .admissible import energy, rows_in_depth
 from .highs import general, run
 
 if TYPE_CHECKING:
@@ -56,8 +56,7 @@ class ForceKinematics:
         n, m = at.shape
         self._n, self._m = n, m
         self._total = sum(con.mass[b] for b in self.blocks)
-        c = np.zeros(n)
-        c[rows.up :: rows.dof] = [con.mass[b] / self._total for b in self.blocks]
+        c = energy(self.blocks, rows.dof, rows.up, con.mass, self._total)
         eye = sparse.eye_array(n, format="csc")
         zeros, ones, inf = np.zeros, np.ones, np.full
         # drop: columns lam (m), s+ (n), s- (n); rows A' lam - s+ + s- = -c
@@ -84,8 +83,7 @@ class ForceKinematics:
     def reweigh(self, mass: dict[str, float]) -> None:
         """`Kinematics.reweigh`: in this form the weights are the drop LP's right-hand side
         and the least LP's rate column."""
-        c = np.zeros(self._n)
-        c[self._up :: self._dof] = [mass[b] / self._total for b in self.blocks]
+        c = energy(self.blocks, self._dof, self._up, mass, self._total)
         rows = np.arange(self._n, dtype=np.int32)
         self._drop.changeRowsBounds(self._n, rows, -c, -c)
         for row in rows[self._up :: self._dof]:

@@ -43,16 +43,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..model.contacts import Contacts
-from .admissible import rows_in_depth
+from .admissible import energy, rows_in_depth
 from .highs import _CORE, general, model, run
-
-if TYPE_CHECKING:
-    from .mechanism import Kinematics, Mechanism
+from .mechanism import DROP_TOL, KEEP_RATE, STANDS, Kinematics, Mechanism, least_rows, motion
 
 GAP = 1e-7  # the two bounds of the first LP meet: relative to its optimum (HiGHS: 1e-7),
 ABS_GAP = 1e-13  # or absolutely (per the pile's weight; lp calls a rate above -1e-9 standing)
@@ -67,7 +65,6 @@ _INF = float("inf")
 class _Region:
     """W and the rows of its two LPs."""
 
-    blocks: np.ndarray  # W's block indices, sorted
     comps: np.ndarray  # their velocity components
     inner: Any  # rows among W and the ground (sparse, rows x comps)
     outer: Any  # rows between W and the rest
@@ -87,7 +84,7 @@ class LocalKinematics:
         self.rel, self._reading = con, (mu, side_mu, delta, blocks)
         chosen = tuple(b for b in con.names if blocks is None or b in blocks)
         rows = rows_in_depth(con, chosen, mu, side_mu, delta)
-        self.blocks, self.scale, self._dof = rows.blocks, rows.scale, rows.dof
+        self.blocks, self.scale, self._dof, self._up = rows.blocks, rows.scale, rows.dof, rows.up
         self._a = sparse.csr_array(rows.a)
         self._bodies = rows.bodies()
         self._total = sum(con.mass[b] for b in self.blocks)
@@ -102,6 +99,7 @@ class LocalKinematics:
                 self._neighbours[a].add(b)
                 self._neighbours[b].add(a)
         self._full: Kinematics | None = None
+        self.handed_back = 0  # queries the whole pile's LPs answered (bench/local_check.py)
         self._seconds = 0.0
         self.reweigh(dict(con.mass))
 
@@ -111,17 +109,18 @@ class LocalKinematics:
         return self._seconds + (self._full.solver_seconds if self._full else 0.0)
 
     def reweigh(self, mass: dict[str, float]) -> None:
-        """`Kinematics.reweigh`: new weights, and the intact pile's equilibrium under them."""
+        """`Kinematics.reweigh`: new weights; the intact pile's equilibrium under them is
+        solved when a query first needs it (lp-sampled reweighs every model it builds)."""
         self.mass = dict(mass)
-        self._cost = np.zeros(self._a.shape[1])
-        self._cost[2 :: self._dof] = [mass[b] / self._total for b in self.blocks]
-        self._equilibrium()
+        self._cost = energy(self.blocks, self._dof, self._up, mass, self._total)
+        self._weighed = False
         if self._full is not None:
             self._full.reweigh(mass)
 
     def _equilibrium(self) -> None:
         """lam0, and what it leaves unbalanced on each block; None when the intact pile has no
         equilibrium (every query then goes to the whole pile's LPs)."""
+        self._weighed = True
         m = self._a.shape[0]
         h = general(self._side, np.zeros(m), np.full(m, _INF), self._a.T.tocsc(),
                     -self._cost, -self._cost)  # fmt: skip
@@ -134,31 +133,32 @@ class LocalKinematics:
         if h.getModelStatus() != _CORE[0].HighsModelStatus.kOptimal:
             return
         forces = np.maximum(np.asarray(h.getSolution().col_value), 0.0)
-        unbalanced = self._cost + self._a.T @ forces
-        if np.abs(unbalanced).sum() > POLISH_ABOVE:  # the IPM's 1e-11: one least-squares step
+        residual = self._cost + self._a.T @ forces  # per component
+        if np.abs(residual).sum() > POLISH_ABOVE:  # the IPM's 1e-11: one least-squares step
             from scipy.sparse.linalg import lsqr
 
-            step = lsqr(self._a.T, -unbalanced, atol=1e-15, btol=1e-15, iter_lim=100)[0]
+            step = lsqr(self._a.T, -residual, atol=1e-15, btol=1e-15, iter_lim=100)[0]
             polished = np.maximum(forces + step, 0.0)
-            if np.abs(self._cost + self._a.T @ polished).sum() < np.abs(unbalanced).sum():
-                forces = polished
-        self._forces = forces
-        self._unbalanced = np.abs(self._cost + self._a.T @ forces)  # per component
+            left = self._cost + self._a.T @ polished
+            if np.abs(left).sum() < np.abs(residual).sum():
+                forces, residual = polished, left
+        self._forces, self._unbalanced = forces, np.abs(residual)
 
     def collapse(self, alive: frozenset[str]) -> Mechanism:
         """The collapse mechanism of the blocks `alive`, or STANDS (`Kinematics.collapse`)."""
-        from .mechanism import STANDS
-
         weight = sum(self.mass[b] for b in self.blocks if b in alive)
         if not weight:
             return STANDS
         present = np.array([b in alive for b in self.blocks] + [True])  # [-1]: the ground
+        if not self._weighed:
+            self._equilibrium()
         found = self._near(present, weight) if self._forces is not None else None
-        return found if found is not None else self._whole().collapse(alive)
+        if found is not None:
+            return found
+        self.handed_back += 1
+        return self._whole().collapse(alive)
 
     def _whole(self) -> Kinematics:
-        from .mechanism import Kinematics
-
         if self._full is None:
             self._full = Kinematics(self.rel, *self._reading)
             if self.mass != dict(self.rel.mass):
@@ -167,8 +167,6 @@ class LocalKinematics:
 
     def _near(self, present: np.ndarray, weight: float) -> Mechanism | None:
         """The answer proved on a neighbourhood of the pulled blocks, or None."""
-        from .mechanism import DROP_TOL, KEEP_RATE, STANDS
-
         removed = set(np.flatnonzero(~present[:-1]).tolist())
         per_weight = self._total / weight  # the LPs' optima are per the whole pile's weight
         if not removed:  # the intact pile: lam0 holds it
@@ -251,7 +249,7 @@ class LocalKinematics:
         cost = self._cost[comps]
         rest = present[:-1] & ~inside[:-1]
         residual = float(self._unbalanced.reshape(-1, self._dof)[rest].sum())
-        return _Region(blocks, comps, inner, outer, outer_rows, cost,
+        return _Region(comps, inner, outer, outer_rows, cost,
                        cost + outer.T @ self._forces[outer_rows], residual)  # fmt: skip
 
     def _leftover(self, region: _Region, present: np.ndarray, mu: float) -> float:
@@ -268,8 +266,6 @@ class LocalKinematics:
 
     def _least(self, a: Any, cost: np.ndarray, rho: float) -> tuple[float, np.ndarray, float]:
         """The second LP on W: its optimum, x, and its rate row's dual."""
-        from .mechanism import least_rows
-
         n, m = len(cost), a.shape[0]
         ones, zeros = np.ones(n), np.zeros(n)
         h = general(np.concatenate([zeros, ones]), np.concatenate([-ones, zeros]),
@@ -282,8 +278,6 @@ class LocalKinematics:
         return float(h.getInfo().objective_function_value), np.asarray(solution.col_value)[:n], mu
 
     def _mechanism(self, region: _Region, x: np.ndarray, rate: float) -> Mechanism:
-        from .mechanism import motion
-
         full = np.zeros(self._a.shape[1])
         full[region.comps] = x
         return motion(self.rel, self.blocks, self._dof, self.scale, full, rate)

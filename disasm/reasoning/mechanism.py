@@ -39,17 +39,19 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..model.contacts import Contacts
 from ..model.relations import Relations
-from .admissible import rows_of
+from .admissible import energy, rows_of
 from .forces import ForceKinematics
 from .highs import model, run
-from .local import LocalKinematics
 from .statics import MARGIN_M, memoised, reading
+
+if TYPE_CHECKING:
+    from .local import LocalKinematics
 
 MOVES_TOL = 1e-6  # a velocity component larger than this (bound 1) is a motion
 DROP_TOL = 1e-9  # an energy rate below -DROP_TOL (of the pile's weight x unit speed) is a collapse
@@ -101,8 +103,7 @@ class Kinematics:
         m, n = a.shape
         self._m, self.mass = m, dict(rel.mass)
         self._total = sum(rel.mass[b] for b in self.blocks)
-        c = np.zeros(n)
-        c[rows.up :: rows.dof] = [rel.mass[b] / self._total for b in self.blocks]
+        c = energy(self.blocks, rows.dof, rows.up, rel.mass, self._total)
         self._drop = model(c, np.ones(n), a)
         least = least_rows(a, c)
         self._least = model(np.concatenate([np.zeros(n), np.ones(n)]), np.ones(2 * n), least)
@@ -120,7 +121,7 @@ class Kinematics:
     def reweigh(self, mass: dict[str, float]) -> None:
         """Ask the next questions with these masses (kg per block; `lp-robust`'s witness):
         the costs and the rate row change, the rows and the starting bases do not."""
-        c = np.array([mass[b] / self._total for b in self.blocks])
+        c = energy(self.blocks, self._dof, self._up, mass, self._total)[self._up :: self._dof]
         cols = (self._up + self._dof * np.arange(len(self.blocks))).astype(np.int32)
         self._drop.changeColsCost(len(cols), cols, c)
         for col, value in zip(cols, c, strict=True):
@@ -222,6 +223,8 @@ def kinematics(rel: Relations | Contacts, mu: float, side_mu: float = 0.0, delta
     if isinstance(rel, Relations):
         return Kinematics(rel, mu, side_mu, delta, blocks)
     if len(rel.names) > FORCE_FORM_MAX_BLOCKS:
+        from .local import LocalKinematics
+
         return LocalKinematics(rel, mu, side_mu, delta, blocks)
     return ForceKinematics(rel, mu, side_mu, delta, blocks)
 

@@ -66,8 +66,8 @@ blocks:
     con = contacts_of(parse_scene(text, "leaning.yaml"))
     local = LocalKinematics(con, 0.6, 0.0, 0.0)
     whole = Kinematics(con, 0.6, 0.0, 0.0)
-    assert local._forces is None
     _same(local, whole, frozenset({"base", "over"}), "side")
+    assert local._forces is None  # solved for the first query: none
     assert local._full is not None
 
 
