@@ -78,6 +78,11 @@ class EnvironmentProblem(DisasmError):
     exit_code = EXIT_ENVIRONMENT
 
 
+class Deprecated(UserWarning):
+    """An old name still understood (`lp-robust-margin`, `--max-calls`): the CLI prints the
+    warning's one line on stderr, `disasm: warning: ...`."""
+
+
 def did_you_mean(word: str, choices: Iterable[str]) -> str:
     """' (did you mean 'x'?)' for the closest choice, or '' when nothing is close."""
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.5)  # 0.5: 'qz' -> 'qs'

@@ -99,11 +99,24 @@ def _terminate_like_interrupt() -> None:
     signal.signal(signal.SIGTERM, interrupt)
 
 
+def _warnings_as_lines() -> None:
+    """A library warning (an old name, `errors.Deprecated`) is one line on stderr, not
+    Python's two with a file and a line of source."""
+    import warnings
+
+    def show(message: Warning | str, category: type[Warning], *args: object, **kw: object
+             ) -> None:  # fmt: skip
+        typer.echo(f"disasm: warning: {message}", err=True)
+
+    warnings.showwarning = show  # type: ignore[assignment]
+
+
 def main() -> None:
     """Console entry point: `disasm`. A usage error is one line, like every other error."""
     # typer raises click's exceptions, or those of its own copy of click (typer 0.29)
     usage_error: Any = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
     _terminate_like_interrupt()
+    _warnings_as_lines()
     try:
         code = app_for(sys.argv[1:])(standalone_mode=False)
     except usage_error as exc:  # a bad or missing option or argument

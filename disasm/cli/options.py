@@ -27,7 +27,7 @@ ANALYZERS = (
     "lp",
     "lp-nominal",
     "lp-robust",
-    "lp-robust-margin",
+    "lp-robust-nominal",
     "lp-sampled",
     "lp-maxset",
     "lp-maxset-nominal",
@@ -75,7 +75,7 @@ def counted(low: int, high: int, what: str) -> Any:
     return check
 
 
-MAX_SEED = 2**32 - 1  # one rule for every seed: NumPy's generators take no negative one
+MAX_SEED = 2**32 - 1  # as model.scene.MAX_SEED (tested): one rule for every seed
 
 
 def seed_option(help: str) -> Any:
@@ -106,9 +106,9 @@ AnalyzerOpt = Annotated[
         help="Stability analyzer: qs (the paper), qs-literal, qs-front (QS on what the front "
         "view shows of a pile in depth), qs+ (QS with more rules), "
         "lp (rigid-block statics with a margin; what falls is the collapse mechanism), "
-        "lp-nominal (the same, no margin), lp-robust (lp for every mass in the ranges: see "
-        "--mass-range; lp-robust-margin: with lp's margin too), lp-sampled (lp for 5 random "
-        "draws of the masses in the ranges), "
+        "lp-nominal (the same, no margin), lp-robust and lp-robust-nominal (lp with and "
+        "without its margin, for every mass in the ranges: see --mass-range), lp-sampled (lp "
+        "for the told masses and 5 random draws in the ranges), "
         "lp-maxset and lp-maxset-nominal (the same "
         "statics; what falls is all but the largest set that can stand), sim (the pile as "
         "told, simulated in MuJoCo without the block: slow), none (no reasoning: "

@@ -18,6 +18,7 @@ the scene's own masses: nothing here is ever handed to the simulation.
 from __future__ import annotations
 
 import math
+import re
 import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
@@ -28,7 +29,7 @@ import numpy as np
 from ..errors import InputError, Problem
 from .contacts import Contacts
 from .relations import Relations
-from .scene import DEFAULT_DENSITY, RANGES, Scene
+from .scene import DEFAULT_DENSITY, MAX_SEED, RANGES, Scene
 
 KINDS = ("scene", "density", "jitter")
 MAX_JITTER_PCT = 95.0  # a guess off by 100 % either way would weigh nothing
@@ -83,9 +84,8 @@ class MassKnowledge:
 
     def masses(self, scene: Scene) -> dict[str, float]:
         """The masses the analyzers are told (kg), by block."""
-        if self.kind == "density":
-            return {b.name: max(self.density * b.w * b.h * scene.depth_of(b), RANGES["mass"][0])
-                    for b in scene.blocks}  # fmt: skip
+        if self.kind == "density":  # not floored: a common factor must change no verdict
+            return {b.name: self.density * b.w * b.h * scene.depth_of(b) for b in scene.blocks}
         if self.kind == "jitter":
             share = self.jitter_pct / 100
             return {b.name: b.mass * (1 + share * float(_stream(self.seed, scene, b.name)
@@ -179,7 +179,10 @@ def _number(text: str, part: str, parameter: str, low: float, high: float, unit:
 
 
 def _whole(text: str, part: str, parameter: str) -> int:
-    if not part.strip().isdigit():
+    """A seed as `--seed` takes it: ASCII digits (str.isdigit passes '²', which int() refuses),
+    0 to MAX_SEED."""
+    digits = part.strip()
+    if not re.fullmatch(r"[0-9]{1,20}", digits) or int(digits) > MAX_SEED:
         raise InputError([Problem(parameter, "", f"'{text}': the seed '{part}' is not a whole "
-                                  "number ≥ 0")])  # fmt: skip
-    return int(part)
+                                  f"number from 0 to {MAX_SEED:,}")])  # fmt: skip
+    return int(digits)

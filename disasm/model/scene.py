@@ -29,6 +29,7 @@ MAX_BITMAP_PIXELS = 40_000_000  # beyond this the bitmap would not fit comfortab
 MAX_FILE_BYTES = 5_000_000  # a scene of 10 000 blocks is 1 MB; more is not a pile but a mistake
 MAX_NAME_CHARS = 64  # names become folder names (runs/.../trials/c1/b3)
 MAX_BLOCKS = 2000  # the geometry checks compare every pair of blocks
+MAX_SEED = 2**32 - 1  # one rule for every seed: NumPy's generators take no negative one
 
 # Physical ranges, (low, high, unit): beyond them MuJoCo stalls (mass 1e308), fails (1e-300)
 # or the pile is no carton pile at all. The message quotes the range.

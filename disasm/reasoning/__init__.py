@@ -11,18 +11,19 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from ..errors import InputError, Problem, pick
+from ..errors import Deprecated, InputError, Problem, pick
 from ..model.relations import Pile, Relations, relations_of_front
 from ..model.scene import Scene
 from .blind import Blind
 from .mechanism import LP
 from .qs import LITERAL, PAPER, QSReading, qual_stab
 from .qs_plus import QSPlus
-from .robust import RobustLP, with_margin
+from .robust import RobustLP, nominal
 from .sampled import SampledLP
 from .statics import MaxSetLP
 
@@ -138,7 +139,7 @@ ANALYZERS: dict[str, Analyzer] = {
     "lp": LP(),
     "lp-nominal": LP(name="lp-nominal", robust=False),
     "lp-robust": RobustLP(),
-    "lp-robust-margin": with_margin(),
+    "lp-robust-nominal": nominal(),
     "lp-sampled": SampledLP(),
     "lp-maxset": MaxSetLP(),
     "lp-maxset-nominal": MaxSetLP(name="lp-maxset-nominal", robust=False),
@@ -149,12 +150,15 @@ ANALYZERS: dict[str, Analyzer] = {
 
 # what reasons on a pile several rows deep (issue 25); the others say so when asked
 IN_DEPTH = ("qs", "qs-literal", "qs-front", "qs+", "lp", "lp-nominal", "lp-robust",
-            "lp-robust-margin", "lp-sampled", "sim", "none")  # fmt: skip
+            "lp-robust-nominal", "lp-sampled", "sim", "none")  # fmt: skip
+# old names still understood, each with the line that says what it is now
+ALIASES = {"lp-robust-margin": ("lp-robust", "lp-robust-margin is lp-robust since issue 33 (the "
+                                "margin reading is its default); use lp-robust")}  # fmt: skip
 
 
 def check_in_depth(names: Sequence[str], parameter: str = "analyzer") -> None:
     """Refuse, in one line naming them, analyzers that reason on 2D piles only."""
-    flat = [n for n in names if n not in IN_DEPTH]
+    flat = [n for n in names if ALIASES.get(n, (n,))[0] not in IN_DEPTH]
     if flat:
         why = (f"{', '.join(flat)} reason{'s' if len(flat) == 1 else ''} on 2D piles only; for "
                f"piles several rows deep use {', '.join(IN_DEPTH)} (docs/depth.md)")  # fmt: skip
@@ -162,22 +166,28 @@ def check_in_depth(names: Sequence[str], parameter: str = "analyzer") -> None:
 
 
 def get_analyzer(name: str, parameter: str = "analyzer") -> Analyzer:
-    """The analyzer called `name`, or a clear error naming `parameter` and the known ones."""
+    """The analyzer called `name` (an old name warns with its new one: `errors.Deprecated`),
+    or a clear error naming `parameter` and the known ones."""
+    if name in ALIASES:
+        name, line = ALIASES[name]
+        warnings.warn(line, Deprecated, stacklevel=2)
     return pick(ANALYZERS, name, "analyzer", parameter)
 
 
 def get_analyzers(names: str | Sequence[str], parameter: str = "analyzer") -> tuple[Analyzer, ...]:
     """Several analyzers, each named once: `"qs,lp"` or `["qs", "lp"]`."""
     text = names if isinstance(names, str) else ",".join(names)
-    listed = [n.strip() for n in text.split(",")]
+    listed = [ALIASES.get(n.strip(), (n.strip(),))[0] for n in text.split(",")]
     for n in listed:
         if listed.count(n) > 1 or not n:
             raise InputError([Problem(parameter, "", f"'{text}': name each analyzer once")])
+    for n in {n.strip() for n in text.split(",")} & set(ALIASES):
+        warnings.warn(ALIASES[n][1], Deprecated, stacklevel=2)
     return tuple(get_analyzer(n, parameter) for n in listed)
 
 
 __all__ = [
-    "ANALYZERS", "IN_DEPTH", "LP", "QS", "Analyzer", "Blind", "Elsewhere", "MaxSetLP", "QSPlus",
+    "ALIASES", "ANALYZERS", "IN_DEPTH", "LP", "QS", "Analyzer", "Blind", "Elsewhere", "MaxSetLP", "QSPlus",
     "QSReading", "RobustLP", "SampledLP", "check_in_depth", "get_analyzer", "get_analyzers",
     "qual_stab",
 ]  # fmt: skip

@@ -25,25 +25,28 @@ of up to 10 blocks. Beyond NODES nodes the same question goes to a mixed-integer
 that HiGHS solves (`CornerMILP`: one binary per block), exact too but 200-600 ms on a 15-block
 pile where the LPs take a few milliseconds.
 
-Reading. Where the masses have ranges, the corners are searched in lp's exact reading (the
-scene's friction, the contacts as read), and the range is the margin: lp's own margin (0.6 of
-the friction, interfaces 1 mm shorter) was chosen for masses known exactly, and on top of a
-range it only adds verdicts the world does not confirm. Measured with density masses and the
-range 0.5-2: on the 200 benchmark piles, 0 dangerous verdicts either way, 291 over-cautious in
-the exact reading against 327 with the margin, and the witness drops something in MuJoCo for
-93 % of the first against 84 % of the second (36 of the margin's collapse only under the
-margin, and 4 of those drop something); on 100 held-out piles (seed 1) the same: 0 and 0
-dangerous, 137 against 157 over-cautious, 92 % against 82 %. `lp-robust-margin` is the
-margin reading, kept beside it. Where no block has a range, the masses are known and the
-question is lp's, with lp's margin. The threshold is lp's (DROP_TOL of the alive blocks'
-heaviest weight). Where the pile collapses in the margin reading, the witness is looked for in
-the exact reading first, and only where there is none is it the margin reading's. In either
-reading it starts as the told masses (if lp falls with them) or
-the found corner, and is made worse while that lowers the rate: the corner of its collapse's
-motion (heavy where it sinks, light where it rises, the witness's mass on the blocks that do
-not move vertically), at most IMPROVE times. What falls is lp's collapse mechanism for the
-witness masses. A block without a range weighs what it is told. A pile with no range anywhere
-is lp's question, and `lp` answers it.
+Reading (issue 33). The corners are searched in lp's margin reading (0.6 of the friction,
+interfaces 1 mm shorter at both ends): a mass range never removes lp's margin, so knowing the
+masses better never makes the verdict less safe. Until issue 33 the default searched them in
+the exact reading ("the range is its margin"): told the range 1-1, or 0.9-1.1 around C2's true
+masses, it called C2/b10 safe where lp (and MuJoCo) drop b6 and b7. That reading ships as
+`lp-robust-nominal`, beside lp-nominal and with the same caveat; `lp-robust-margin`, the
+margin reading's old name, is an alias of `lp-robust`. Three rules make lp-robust lp's
+superset by construction, each tested by a property test:
+- a block's box always holds its told mass (`bounds`), so lp's masses are a point of the box;
+- a box of zero width everywhere is known masses: the question is lp's, answered by lp;
+- where lp with the told masses finds a collapse, so does lp-robust (its mechanism, with the
+  told masses as the witness, if the corner search, solved from another basis, missed it).
+Measured with density masses and the range 0.5-2 on the 200 benchmark piles, before issue 33:
+0 dangerous verdicts in either reading, 291 over-cautious in the exact reading against 327 in
+the margin reading, the witness dropping something in MuJoCo for 93 % and 84 % of them. The
+threshold is lp's (DROP_TOL of the alive blocks' heaviest weight). The witness is looked for in
+the exact reading first (a collapse under the margin alone is a corner of a pile that stands),
+and only where there is none is it the margin reading's. In either reading it starts as the
+told masses (if lp falls with them) or the found corner, and is made worse while that lowers the
+rate: the corner of its collapse's motion (heavy where it sinks, light where it rises, the
+witness's mass on the blocks that do not move vertically), at most IMPROVE times. What falls is
+lp's collapse mechanism for the witness masses. A block without a range weighs what it is told.
 """
 
 from __future__ import annotations
@@ -249,9 +252,11 @@ class CornerMILP:
 
 
 def bounds(rel: Relations | Contacts, block: str) -> tuple[float, float]:
-    """What the block may weigh (kg): its range, or its told mass when it has none."""
-    lo, hi = rel.mass_range.get(block, (rel.mass[block], rel.mass[block]))
-    return (lo, hi)
+    """What the block may weigh (kg): its range widened to hold its told mass (so that lp's
+    masses are a point of the box), or its told mass when it has none."""
+    told = rel.mass[block]
+    lo, hi = rel.mass_range.get(block, (told, told))
+    return (min(lo, told), max(hi, told))
 
 
 def box(rel: Relations | Contacts, blocks: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
@@ -260,26 +265,34 @@ def box(rel: Relations | Contacts, blocks: tuple[str, ...]) -> tuple[np.ndarray,
     return pairs[:, 0], pairs[:, 1]
 
 
+def ranged(rel: Relations | Contacts) -> bool:
+    """Whether any block may weigh other than it is told: a box of zero width is known masses."""
+    return any(lo < hi for lo, hi in (bounds(rel, b) for b in rel.mass_range))
+
+
 @dataclass
 class RobustLP:
-    """`lp-robust` (module docstring): lp for every mass in the ranges."""
+    """`lp-robust` (module docstring): lp for every mass in the ranges, in lp's reading
+    (`robust`: its margin; `lp-robust-nominal`: the exact reading, as lp-nominal)."""
 
     name: str = "lp-robust"
-    # the reading the ranges are searched in: the exact one (module docstring, "Reading");
-    # `lp-robust-margin` searches them in lp's margin reading (0.6 of the friction, 1 mm)
-    friction_factor: float = 1.0
-    delta_m: float = 0.0
+    robust: bool = True
+    friction_factor: float = 0.6  # lp's margin (module docstring, "Reading")
+    delta_m: float = MARGIN_M
     side_mu: float = 0.0
     cache_size: int = 50_000
     _cache: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
     _models: OrderedDict = field(default_factory=OrderedDict, repr=False, compare=False)
     _lp: LP = field(default_factory=LP, repr=False, compare=False)
 
-    def worst(self, pile: Pile, block: str, kind: str = "robust") -> RobustMechanism:
-        """What pulling `block` sets off for the worst masses found, and the witness."""
+    def worst(self, pile: Pile, block: str, kind: str | None = None) -> RobustMechanism:
+        """What pulling `block` sets off for the worst masses found, and the witness; in the
+        analyzer's own reading or in `kind` ("robust", "exact", "longer": `statics.reading`)."""
         rel, alive = pile.relations, pile.present - {block}
-        if not rel.mass_range:  # masses known: lp's question, in lp's reading
-            return RobustMechanism(self._lp.mechanism(pile, block, kind), {})
+        kind = kind or ("robust" if self.robust else "exact")
+        told = self._lp.mechanism(pile, block, kind)  # lp, told the masses: never safer
+        if not ranged(rel):  # masses known: lp's question, in lp's reading
+            return RobustMechanism(told, {})
         mu, delta = reading(rel, kind, self.friction_factor, self.delta_m)
 
         def solve() -> RobustMechanism:
@@ -290,15 +303,20 @@ class RobustLP:
             mask = np.array([b in alive for b in lp.blocks])
             masses, nodes = self._collapsing(lp, mask, rel, mu, delta)
             if masses is None:
+                if told.falls:  # the corner search, from another basis, missed lp's collapse
+                    return RobustMechanism(told, {b: rel.mass[b] for b in alive}, nodes)
                 return RobustMechanism(STANDS, {}, nodes)
-            if (mu, delta) != reading(rel, "exact", 1.0, 0.0):  # a witness without the margin
+            if kind != "exact":  # a witness without the margin, where there is one
                 plain = self._plain_witness(rel, mask)
                 masses = masses if plain is None else plain
             witness = {b: float(m) for b, m in zip(lp.blocks, masses, strict=True) if b in alive}
             lp_of = memoised(self._models, 16, rel, ("kinematics", mu, delta),
                              lambda: kinematics(rel, mu, self.side_mu, delta))  # fmt: skip
             lp_of.reweigh({**rel.mass, **witness})  # lp's own LPs, for the witness masses
-            return RobustMechanism(lp_of.collapse(alive), witness, nodes)
+            found = lp_of.collapse(alive)
+            if not found.falls and told.falls:  # a witness at the tolerance's edge
+                return RobustMechanism(told, {b: rel.mass[b] for b in alive}, nodes)
+            return RobustMechanism(found, witness, nodes)
 
         return memoised(self._cache, self.cache_size, rel, (alive, mu, delta), solve)
 
@@ -354,7 +372,7 @@ class RobustLP:
         return others != {falls}
 
     def _how(self) -> str:
-        if self.friction_factor == 1.0 and self.delta_m == 0.0:
+        if not self.robust:
             return "the exact contacts and friction"
         return (f"interfaces {self.delta_m * 1000:g} mm shorter, {self.friction_factor:g} of the "
                 "friction")  # fmt: skip
@@ -377,6 +395,6 @@ class RobustLP:
         return lines + self._lp.explain(heavier, block)[1:]
 
 
-def with_margin() -> RobustLP:
-    """`lp-robust-margin`: the ranges searched in lp's margin reading (module docstring)."""
-    return RobustLP(name="lp-robust-margin", friction_factor=0.6, delta_m=MARGIN_M)
+def nominal() -> RobustLP:
+    """`lp-robust-nominal`: the ranges searched in the exact reading (module docstring)."""
+    return RobustLP(name="lp-robust-nominal", robust=False)

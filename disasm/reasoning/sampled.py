@@ -1,6 +1,8 @@
 """`lp-sampled`: the baseline lp-robust is measured against (issue 26). A pull is safe only if
-lp calls it safe for each of DRAWS random mass draws in the ranges, and what falls is what
-falls in any of them.
+lp calls it safe for the told masses and for each of DRAWS random mass draws in the ranges, and
+what falls is what falls in any of them (the told masses are one of them since issue 33: five
+draws alone could all miss a collapse lp finds with the told masses, and a range must never
+make a verdict less safe than lp's).
 
 Each draw gives every block a mass uniform in its range, from one stream per pile and draw
 (`SEED`, k), in the pile's block order: every question about a pile meets the same draws, so
@@ -46,7 +48,7 @@ class SampledLP:
         mu, delta = reading(rel, "robust", self.friction_factor, self.delta_m)
 
         def solve() -> frozenset[str]:
-            out: frozenset[str] = frozenset()
+            out = self._lp.falls(pile, block)  # the told masses: never safer than lp
             for k in range(self.draws):
                 model = memoised(self._models, 64, rel, (k, mu, delta),
                                  lambda k=k: self._drawn(rel, k, mu, delta))  # fmt: skip

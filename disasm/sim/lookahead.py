@@ -18,13 +18,15 @@ seconds, where lp takes milliseconds.
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 from ..model.contacts import Contacts
 from ..model.relations import Pile, Relations
-from ..model.scene import DEFAULT_DEPTH_M, Block, Scene
+from ..model.scene import DEFAULT_DEPTH_M, RANGES, Block, Scene
 from .params import DEFAULT, SimParams
 
 
@@ -41,6 +43,19 @@ def known_scene(rel: Relations | Contacts) -> Scene:
     return Scene(name="known", blocks=blocks, depth=DEFAULT_DEPTH_M, friction=rel.friction)
 
 
+def mujoco_scale(masses: Iterable[float]) -> float:
+    """A power of ten that brings the heaviest told mass within the scene's mass range (1 g to
+    10 t), or 1 where it is already in it. Told density x volume can weigh micrograms
+    (`--masses density:0.01`); a common factor changes no rigid body's motion under gravity,
+    so the verdict is the same and MuJoCo keeps masses its solver is made for (issue 33: the
+    told masses used to be floored at 1 g, which made every block of C2 weigh the same)."""
+    heaviest = max(masses, default=1.0)
+    low, high, _ = RANGES["mass"]
+    if heaviest <= 0 or low <= heaviest <= high:
+        return 1.0
+    return float(10.0 ** round(math.log10(1.0 / heaviest)))
+
+
 @dataclass
 class Lookahead:
     """`sim` (module docstring)."""
@@ -53,7 +68,8 @@ class Lookahead:
 
     def falls(self, pile: Pile, block: str) -> frozenset[str]:
         scene = known_scene(pile.relations)
-        scene = replace(scene, blocks=tuple(replace(b, mass=pile.relations.mass[b.name])
+        scale = mujoco_scale(pile.relations.mass.values())
+        scene = replace(scene, blocks=tuple(replace(b, mass=pile.relations.mass[b.name] * scale)
                                             for b in scene.blocks))  # fmt: skip
         key = (scene, pile.present, block)
         hit = self._cache.get(key)

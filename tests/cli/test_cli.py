@@ -175,7 +175,10 @@ def test_completions_offer_exactly_what_the_library_knows():
     from disasm.planning import PLANNERS
     from disasm.reasoning import ANALYZERS
 
+    from disasm.model.scene import MAX_SEED
+
     assert tuple(ANALYZERS) == options.ANALYZERS and tuple(PLANNERS) == options.PLANNERS
+    assert options.MAX_SEED == MAX_SEED
     assert (*STYLES, "mixed", WALL_STYLE) == options.STYLES
     assert options._completing(*options.ANALYZERS)("qs") == ["qs", "qs-literal", "qs-front", "qs+"]
     assert options._scene_names("c") == list(bundled_scene_names())

@@ -63,7 +63,11 @@ def test_a_hostile_range_in_the_file_is_one_line(top, b1, message):
         (["--masses", "density:-5"], "--masses: 'density:-5': '-5' is not a number from 0.001 to 100000 (kg/m^3)"),
         (["--masses", "density:nan"], "--masses: 'density:nan': 'nan' is not a number from 0.001 to 100000 (kg/m^3)"),
         (["--masses", "jitter:120"], "--masses: 'jitter:120': '120' is not a number from 0 to 95 (%)"),
-        (["--masses", "jitter:10:-1"], "--masses: 'jitter:10:-1': the seed '-1' is not a whole number ≥ 0"),
+        (["--masses", "jitter:10:-1"], "--masses: 'jitter:10:-1': the seed '-1' is not a whole number from 0 to 4,294,967,295"),
+        # issue 33: int() of a superscript was a traceback; 2^32 passed where --seed refuses it
+        (["--masses", "jitter:5:²"], "--masses: 'jitter:5:²': the seed '²' is not a whole number from 0 to 4,294,967,295"),
+        (["--masses", "jitter:5:4294967296"], "--masses: 'jitter:5:4294967296': the seed '4294967296' is not a whole number from 0 to 4,294,967,295"),
+        (["--masses", "jitter:5:٣"], "--masses: 'jitter:5:٣': the seed '٣' is not a whole number from 0 to 4,294,967,295"),
         (["--mass-range", "2,0.5"], "--mass-range: '2,0.5': LO is above HI"),
         (["--mass-range", "nan,2"], "--mass-range: 'nan,2': 'nan' is not a number from 0.001 to 1000 (times the mass)"),
         (["--mass-range", "-1,2"], "--mass-range: '-1,2': '-1' is not a number from 0.001 to 1000 (times the mass)"),
@@ -112,6 +116,29 @@ def test_plan_says_what_it_was_told_and_json_records_it():
     assert (doc["masses"], doc["density_kg_m3"], doc["mass_range_factor"]) == ("density", 110, None)
     plain = json.loads(runner.invoke(app, ["plan", "c2", "-t", "b1", "--json"]).stdout)
     assert "masses" not in plain  # a plain run's answer is what it always was
+
+
+def test_a_common_factor_on_the_told_masses_changes_no_verdict():
+    """Issue 33: density:0.01 floored every told mass at 1 g, so C2's blocks all weighed the
+    same and b4 was called safe (density:1 and sim say it drops six). Told densities five
+    orders apart, every analyzer's survey of C2 is the same."""
+    scene = load_scene("c2")
+    rel = geometric_relations(scene)
+    from disasm.model.relations import Pile
+    from disasm.reasoning import get_analyzer
+
+    tiny = told(rel, scene, parse_masses("density:0.01"))
+    assert tiny.mass["b1"] == pytest.approx(0.01 * scene.block("b1").w * scene.block("b1").h
+                                            * scene.depth)  # fmt: skip
+    for name in ("qs", "qs+", "lp", "lp-nominal", "lp-maxset", "lp-robust", "lp-sampled"):
+        analyzer = get_analyzer(name)
+        verdicts = []
+        for density in ("0.01", "1", "100000"):
+            rel_told = told(rel, scene, parse_masses(f"density:{density}", "0.5,2"))
+            verdicts.append([analyzer.falls(Pile.of(rel_told), b) for b in rel.names])
+        assert verdicts[0] == verdicts[1] == verdicts[2], name
+    lp = get_analyzer("lp")
+    assert lp.falls(Pile.of(tiny), "b4") == {"b9", "b11", "b12", "b13", "b14", "b15"}
 
 
 def test_help_names_both_options():

@@ -15,7 +15,8 @@ from disasm.model.geometry import geometric_relations
 from disasm.model.masses import parse_masses, told
 from disasm.model.relations import Pile
 from disasm.reasoning.mechanism import LP, collapse, kinematics
-from disasm.reasoning.robust import CornerMILP, RobustLP, with_margin
+from disasm.reasoning.robust import CornerMILP, RobustLP, nominal
+from disasm.reasoning.sampled import SampledLP
 from disasm.reasoning.statics import reading
 
 from ..conftest import CANTILEVER, dropped_piles, examples, pile_of
@@ -23,7 +24,7 @@ from ..conftest import CANTILEVER, dropped_piles, examples, pile_of
 
 def corners_fall(rel, alive, friction_factor=1.0, delta_m=0.0):
     """Whether lp, built afresh, calls the pile collapsing at any corner of the ranges, in
-    lp-robust's reading (the exact one; lp-robust-margin's: 0.6 and 1 mm)."""
+    the exact reading by default (lp-robust-nominal's; lp-robust's: 0.6 and 1 mm)."""
     mu, delta = reading(rel, "robust", friction_factor, delta_m)
     names = sorted(rel.mass_range)
     for pick in itertools.product((0, 1), repeat=len(names)):
@@ -45,9 +46,9 @@ def test_lp_robust_says_safe_exactly_when_no_corner_of_the_ranges_collapses(scen
     rel = replace(rel, mass_range=ranges)
     pulled = data.draw(st.sampled_from(scene.names))
     alive = frozenset(scene.names) - {pulled}
-    robust = RobustLP().worst(Pile.of(rel), pulled)
+    robust = nominal().worst(Pile.of(rel), pulled)
     assert bool(robust.mechanism.falls) == corners_fall(rel, alive), (pulled, ranges)
-    margin = with_margin().worst(Pile.of(rel), pulled)
+    margin = RobustLP().worst(Pile.of(rel), pulled)
     assert bool(margin.mechanism.falls) == corners_fall(rel, alive, 0.6, 1e-3), (pulled, ranges)
     if robust.mechanism.falls:  # the witness is in the box, and lp drops the same with it
         for b, kg in robust.witness.items():
@@ -67,8 +68,8 @@ def test_on_generated_piles_of_up_to_10_blocks_every_verdict_is_the_corners():
     for index in range(12):
         scene = draw_scene(5, index, Draw((8, 10)))
         rel = told(geometric_relations(scene), scene, knowledge)
-        pile, robust = Pile.of(rel), RobustLP()
-        mu, delta = reading(rel, "exact", 1.0, 0.0)  # lp-robust's reading
+        pile, robust = Pile.of(rel), nominal()
+        mu, delta = reading(rel, "exact", 1.0, 0.0)  # lp-robust-nominal's reading
         corners = kinematics(rel, mu, 0.0, delta)
         milp = CornerMILP(rel, mu, 0.0, delta)
         names = list(rel.names)
@@ -139,7 +140,7 @@ def test_in_depth_every_verdict_is_the_corners_too():
     for index in range(4):
         scene = draw_scene(7, index, Draw((6, 8), WALL_STYLE))
         rel = told(geometric_relations(scene), scene, knowledge)
-        pile, robust = Pile.of(rel), RobustLP()
+        pile, robust = Pile.of(rel), nominal()
         mu, delta = reading(rel, "exact", 1.0, 0.0)
         corners = kinematics(rel, mu, 0.0, delta)
         names = list(rel.names)
@@ -176,3 +177,61 @@ blocks:
     worst = RobustLP().worst(Pile.of(rel), "load")
     assert worst.mechanism.falls == {"beam", "weight"} and worst.witness["weight"] == 0.1
     assert corners_fall(rel, frozenset(scene.names) - {"load"})
+
+
+# Issue 33: a range never makes a verdict less safe than lp's with the same told masses.
+FACTORS = st.sampled_from([0.0, 0.5, 0.9, 1.0, 1.1, 2.0])
+
+
+@st.composite
+def told_ranges(draw, rel):
+    """Ranges around (or beside) the told masses: zero width, narrow, wide, not holding it."""
+    out = {}
+    for b in rel.names:
+        if draw(st.booleans()):
+            lo, hi = sorted((draw(FACTORS), draw(FACTORS)))
+            out[b] = (rel.mass[b] * max(lo, 1e-3), rel.mass[b] * max(hi, 1e-3))
+    return out
+
+
+@settings(max_examples=examples(60), deadline=None)
+@given(dropped_piles(min_blocks=2, max_blocks=7), st.data())
+def test_a_range_of_any_width_never_calls_safe_what_lp_drops(scene, data):
+    rel = pile_of(scene).relations
+    rel = replace(rel, mass_range=data.draw(told_ranges(rel)))
+    pulled = data.draw(st.sampled_from(scene.names))
+    pile = Pile.of(rel)
+    if LP().falls(pile, pulled):
+        for analyzer in (RobustLP(), SampledLP()):
+            assert analyzer.falls(pile, pulled), (analyzer.name, pulled, rel.mass_range)
+    if LP(robust=False).falls(pile, pulled):
+        assert nominal().falls(pile, pulled), (pulled, rel.mass_range)
+
+
+def test_a_zero_width_range_answers_exactly_as_lp_does():
+    """Issue 33's first example: told C2's masses as the range 1-1 (or 0.9-1.1, which holds
+    them), lp-robust called b10 safe, where lp (and MuJoCo: b6 and b7) drop blocks."""
+    from disasm.model.geometry import geometric_relations
+    from disasm.model.scene_file import load_scene
+
+    scene = load_scene("c2")
+    rel = geometric_relations(scene)
+    lp = LP().falls(Pile.of(rel), "b10")
+    assert {"b6", "b7"} <= lp
+    for factors in ("1,1", "0.9,1.1"):
+        ranged = told(rel, scene, parse_masses("scene", factors))
+        assert RobustLP().falls(Pile.of(ranged), "b10"), factors
+    exact = told(rel, scene, parse_masses("scene", "1,1"))
+    for b in rel.names:
+        assert RobustLP().falls(Pile.of(exact), b) == LP().falls(Pile.of(rel), b), b
+        assert nominal().falls(Pile.of(exact), b) == LP(robust=False).falls(Pile.of(rel), b), b
+
+
+def test_the_old_name_lp_robust_margin_is_lp_robust_with_a_warning():
+    from disasm.errors import Deprecated
+    from disasm.reasoning import get_analyzer, get_analyzers
+
+    with pytest.warns(Deprecated, match="use lp-robust"):
+        assert get_analyzer("lp-robust-margin").name == "lp-robust"
+    with pytest.warns(Deprecated):
+        assert [a.name for a in get_analyzers("lp,lp-robust-margin")] == ["lp", "lp-robust"]

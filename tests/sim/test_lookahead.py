@@ -46,3 +46,17 @@ def test_explain_says_what_it_simulated(bundled):
     (line,) = ANALYZERS["sim"].explain(pile, "b14")
     assert line.startswith("sim: the pile as known (its geometry, the masses told, friction "
                            "0.5) simulated without b14: ")  # fmt: skip
+
+
+def test_micrograms_told_are_simulated_as_the_same_pile_scaled(bundled):
+    """Issue 33: density:0.01 tells C2's blocks micrograms; a common factor changes no motion
+    under gravity, so sim scales them into MuJoCo's range and drops what density:1 drops."""
+    from disasm.sim.lookahead import mujoco_scale
+
+    assert mujoco_scale([2.0, 40.0]) == 1.0
+    assert mujoco_scale([1e-5, 3e-5]) == pytest.approx(1e5)
+    assert mujoco_scale([3e6]) == pytest.approx(1e-6)
+    sim = ANALYZERS["sim"]
+    drops = [sim.falls(api.pile_of(bundled["c2"], masses=parse_masses(f"density:{d}")), "b4")
+             for d in ("0.01", "1")]  # fmt: skip
+    assert drops[0] == drops[1] and {"b9", "b12"} <= drops[0]
