@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ..errors import unknown_block
+from ..errors import InputError, Problem, unknown_block
+from ..model.contacts import Contacts
 from ..model.relations import Pile, Relations
 from ..model.scene import Scene
 from ..planning import Plan, get_planner
@@ -74,6 +75,21 @@ def survey(pile: Pile, analyzer: str | Analyzer = "qs") -> dict[str, tuple[str, 
     return _survey(pile, analyzer_of(analyzer))
 
 
+def standing(scene: Scene, rel: Relations | Contacts) -> None:
+    """Refuse a scene whose pile cannot stand with nothing pulled (`reasoning.intact`), in one
+    line naming the file and the first block that falls."""
+    from ..reasoning.intact import intact_falls
+
+    falls = intact_falls(rel)
+    if falls:
+        names = [b for b in scene.names if b in falls]
+        why = (f"the pile cannot stand as given: with nothing pulled, {', '.join(names)} "
+               f"{'falls' if len(names) == 1 else 'fall'} (rigid-block statics with the scene's "
+               "friction on every contact), so no verdict on it would mean anything; fix the "
+               "geometry (docs/scene-format.md)")  # fmt: skip
+        raise InputError([Problem(scene.where(scene.block(names[0])), "", why)])
+
+
 def pile_of(scene: Scene, from_render: bool = False, params: SimParams | None = None,
             masses: MassKnowledge | None = None) -> Pile:  # fmt: skip
     """The pile the analyzers reason on: from the scene's geometry, or from what the front
@@ -81,14 +97,16 @@ def pile_of(scene: Scene, from_render: bool = False, params: SimParams | None = 
     masses (and ranges) they are told (`masses`; None: the scene's).
 
     Raises:
-        InputError: perception did not find the scene's blocks.
+        InputError: the scene cannot stand as given (no verdict means anything on it), or
+            perception did not find the scene's blocks.
     """
+    from ..model.geometry import geometric_relations
     from ..model.masses import SCENE, told
 
+    exact = geometric_relations(scene)
+    standing(scene, exact)
     if not from_render:
-        from ..model.geometry import geometric_relations
-
-        return Pile.of(told(geometric_relations(scene), scene, masses or SCENE))
+        return Pile.of(told(exact, scene, masses or SCENE))
     from ..perception.seen import relations_seen
     from ..sim.params import DEFAULT
 

@@ -108,7 +108,7 @@ def _warnings_as_lines() -> None:
              ) -> None:  # fmt: skip
         typer.echo(f"disasm: warning: {message}", err=True)
 
-    warnings.showwarning = show  # type: ignore[assignment]
+    warnings.showwarning = show
 
 
 def main() -> None:

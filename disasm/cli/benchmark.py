@@ -62,6 +62,7 @@ def benchmark(
             "--analyzer told --masses: the same simulated trials, no new ones; its piles, seed, "
             "blocks and style are the earlier run's.",
             show_default=False,
+            parser=o.in_path,
         ),
     ] = None,
     cluster: o.ClusterOpt = None,
@@ -133,6 +134,13 @@ def rescored(source: Path, analyzer: str, masses: str, mass_range: str | None, o
                              out_dir=folder, workers=workers,
                              command="disasm benchmark " + " ".join(sys.argv[2:]),
                              on_start=started, on_pile=lambda _: bar.update(1))  # fmt: skip
+    if result.torn:
+        say(f"warning: {source}'s last line was cut off (its run was killed while writing it); "
+            "that pile is left out")  # fmt: skip
+    differ = result.version_differences()
+    if differ:
+        say(f"warning: its trials were simulated with {', '.join(differ)}; the outcomes judged "
+            "are theirs (manifest.json: trials_simulated_with)")  # fmt: skip
     evaluation = result.evaluation
     if as_json:
         typer.echo(json.dumps(evaluation.summary(measured=False)))

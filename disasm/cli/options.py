@@ -146,6 +146,14 @@ def out_path(text: str) -> Path:
     return Path(text)
 
 
+def in_path(text: str) -> Path:
+    """A folder to read (`--from`): an empty one is refused instead of meaning the current
+    folder."""
+    if not text.strip():
+        raise typer.BadParameter("is empty (an unset variable?); name the folder to read")
+    return Path(text)
+
+
 SceneOutOpt = Annotated[
     Path | None,
     typer.Option(help="Output folder (default runs/<time>_<scene>/).", parser=out_path),

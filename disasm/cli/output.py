@@ -21,7 +21,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 # a library parameter -> the option that sets it, where the two are not spelt alike
 OPTION_OF = {"out_dir": "--out", "from_render": "--from-render", "mass_range": "--mass-range"}
 PARAMETERS = ("analyzer", "planner", "target", "mode", "resolution", "cluster", "nudge", "origin",
-              "masses")  # fmt: skip
+              "masses", "blocks")  # fmt: skip
 
 
 def option_of(where: str) -> str:

@@ -34,7 +34,7 @@ from ..model.scene_write import scene_yaml
 from ..outputs import claim, make_folder
 from ..provenance import SCHEMA_VERSION
 from .parallel import parallel_map
-from .walls import draw_wall, wall_features
+from .walls import MAX_CARTONS, draw_wall, wall_features
 
 # in depth, a pile is kept only if its at-rest check turns no box more than this (`leans`)
 LEAN_DEG = 0.1
@@ -50,6 +50,9 @@ DENSITY = 110.0  # kg/m3, a carton of goods
 # of overhangs, counterweights and of the piles the simulation rejects
 CARELESS = {"packed": 0.05, "shifted": 0.6, "irregular": 0.3}
 _MM = 1000.0
+# draws of one attempt that may miss the block counts asked for (a wall of 60+ cartons comes
+# in 2 % of draws, of 70+ in 0.05 %); beyond, the pile is given up, as --max-attempts does
+MAX_DRAWS = 2000
 
 
 @dataclass(frozen=True)
@@ -58,6 +61,13 @@ class Draw:
 
     blocks: tuple[int, int] = (8, 30)
     style: str = "mixed"  # one of STYLES, or "mixed": pile k takes STYLES[k % 3]
+
+    def __post_init__(self) -> None:
+        if self.style == WALL_STYLE and self.blocks[0] > MAX_CARTONS:
+            why = (f"{self.blocks[0]}..{self.blocks[1]}: a {WALL_STYLE} wall has at most "
+                   f"{MAX_CARTONS} cartons (one a cell of 6 columns, 3 rows and 5 layers), and "
+                   "more than 60 in 2 % of draws; ask for fewer")  # fmt: skip
+            raise InputError([Problem("blocks", "", why)])
 
     def style_of(self, index: int) -> str:
         return STYLES[index % len(STYLES)] if self.style == "mixed" else self.style
@@ -183,11 +193,11 @@ def draw_scene(seed: int, index: int, draw: Draw = Draw(), attempt: int = 0) -> 
     rng = np.random.default_rng([seed, index, attempt])
     lo, hi = draw.blocks
     description = f"random {style} pile {index} of seed {seed} (attempt {attempt})"
-    while style == WALL_STYLE:
+    for _ in range(MAX_DRAWS if style == WALL_STYLE else 0):
         wall = draw_wall(rng, pile_name(seed, index), description, draw.blocks)
         if wall is not None:
             return wall
-    while True:
+    for _ in range(0 if style == WALL_STYLE else MAX_DRAWS):
         n = int(rng.integers(lo, hi + 1))
         layout = _scatter(rng, n) if style == "irregular" else _rows(rng, n, style == "shifted")
         if len(layout) < lo:
@@ -202,6 +212,8 @@ def draw_scene(seed: int, index: int, draw: Draw = Draw(), attempt: int = 0) -> 
                       description=description)  # fmt: skip
         if not scene_problems(scene):
             return scene
+    raise NoPileAtRest(f"pile {index}: no {style} draw had {lo}..{hi} blocks in {MAX_DRAWS} "
+                       "tries")  # fmt: skip
 
 
 def features(scene: Scene, rel: Relations | None = None) -> dict[str, int]:

@@ -13,9 +13,10 @@ which lie in the ranges, make something fall.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -25,6 +26,7 @@ from ..model.geometry import geometric_relations
 from ..model.masses import MassKnowledge, told
 from ..model.relations import Pile
 from ..model.scene_file import parse_scene
+from ..outputs import claim
 from .parallel import parallel_map
 from .predict import time_calls
 from .results import Config, Evaluation, Trial
@@ -86,26 +88,90 @@ class Rescored:
     evaluation: Evaluation
     witnessed: dict[str, tuple[int, int]]  # summed over the piles
     wall_s: float
+    torn: bool = False  # the source's last line was cut off, and was left out
+    simulated_with: dict[str, Any] = field(default_factory=dict)  # the trials' versions
+
+    def version_differences(self) -> list[str]:
+        """'mujoco 4.0.0 (today 4.1.0)' for each package the trials were simulated with in
+        another version than this process has (the trials are that version's outcomes)."""
+        from ..provenance import versions
+
+        today = versions()
+        return [f"{k} {v} (today {today.get(k)})" for k, v in sorted(self.simulated_with.items())
+                if k in today and today[k] != v and k != "disasm"]  # fmt: skip
 
 
 def rescore(source: Path, analyzers: Sequence[str], knowledge: MassKnowledge, *,
             out_dir: Path | None = None, workers: int = 1, command: str = "",
             on_start: Callable[[int], None] | None = None,
             on_pile: Callable[[Any], None] | None = None) -> Rescored:  # fmt: skip
-    """The piles of the benchmark in `source` judged again by `analyzers`, told `knowledge`."""
-    if out_dir is not None and out_dir.resolve() == source.resolve():
-        why = (
-            f"'{out_dir}' would write over the benchmark it judges again ({source}: its "
-            "summary, report and pictures); give the new judgement a folder of its own"
-        )
-        raise InputError([Problem("out_dir", "", why)])
+    """The piles of the benchmark in `source` judged again by `analyzers`, told `knowledge`.
+    The source is read and checked, and the output folder claimed, before any pile is judged:
+    a second judgement into the same folder is refused at once, not at the end."""
+    if not str(source).strip():  # Path("") would be the current folder
+        raise InputError([Problem("from", "", "the folder is empty (an unset variable?); name "
+                                  "the benchmark's folder")])  # fmt: skip
+    source = Path(source)
+    if out_dir is not None:
+        _check_out(source, Path(out_dir))
     stream = read_stream(source / STREAM_FILE)
     if stream.header.get("mode") != "vanish":
         why = (f"{source}'s benchmark pulled in {stream.header.get('mode')} mode; its piles are "
                "judged again from vanish trials only")  # fmt: skip
         raise InputError([Problem("from", "", why)])
+    with contextlib.ExitStack() as stack:
+        if out_dir is not None:
+            stack.enter_context(claim(out_dir, RESCORE_FILES, command=command,
+                                      inputs=[source / STREAM_FILE]))  # fmt: skip
+        result = _judged(source, stream, tuple(analyzers), knowledge, workers, on_start, on_pile)
+        if out_dir is not None:
+            _write(result, source, Path(out_dir), command, workers, stream.header["params"])
+    return result
+
+
+def _check_out(source: Path, out_dir: Path) -> None:
+    """An --out that is neither the source nor another command's results (a benchmark's or an
+    evaluation's summary, report and manifest would be replaced)."""
+    if out_dir.resolve() == source.resolve():
+        why = (
+            f"'{out_dir}' would write over the benchmark it judges again ({source}: its "
+            "summary, report and pictures); give the new judgement a folder of its own"
+        )
+        raise InputError([Problem("out_dir", "", why)])
+    if (out_dir / STREAM_FILE).exists() or (out_dir / STREAM_FILE).is_symlink():
+        why = (
+            f"'{out_dir}' holds a benchmark ({STREAM_FILE}), whose summary, report and "
+            "manifest the judgement would replace; give it a folder of its own"
+        )
+        raise InputError([Problem("out_dir", "", why)])
+    made_by = _manifest_command(out_dir)
+    if made_by is not None and not made_by[1]:
+        why = (
+            f"'{out_dir}' holds the results of `{made_by[0]}`, which the judgement would "
+            "replace; give it a folder of its own"
+        )
+        raise InputError([Problem("out_dir", "", why)])
+
+
+def _manifest_command(folder: Path) -> tuple[str, bool] | None:
+    """The command that wrote the folder's manifest.json, and whether it was a judgement
+    (`benchmark --from`: its manifest names a source); None without a readable manifest."""
+    import json
+
+    try:
+        with open(folder / "manifest.json", "rb") as f:
+            doc = json.loads(f.read(1_000_000))
+    except (OSError, ValueError, RecursionError):
+        return None
+    if not isinstance(doc, dict):
+        return None
+    return str(doc.get("command", "another command"))[:80], "source" in doc
+
+
+def _judged(source: Path, stream: Any, names: tuple[str, ...], knowledge: MassKnowledge,
+            workers: int, on_start: Callable[[int], None] | None,
+            on_pile: Callable[[Any], None] | None) -> Rescored:  # fmt: skip
     piles = [stream.piles[k] for k in sorted(stream.piles)]
-    names = tuple(analyzers)
     if on_start:
         on_start(len(piles))
     start = time.perf_counter()
@@ -119,7 +185,7 @@ def rescore(source: Path, analyzers: Sequence[str], knowledge: MassKnowledge, *,
     us = {n: 1e6 * sum(j.seconds[n] for j in done) / max(calls[n], 1) for n in names}
     evaluation = Evaluation(
         suite=f"{source}: {len(piles)} piles judged again", mode="vanish", analyzer=names[0],
-        prediction="geometry", seed=int(stream.header.get("seed", 0)), moved_cm=100 * float(
+        prediction="geometry", seed=int(stream.header["seed"]), moved_cm=100 * float(
             stream.header["params"]["moved_m"]), configs=configs, pd=(), analyzers=names,
         us_per_call=us, masses=knowledge.to_json(),
     )  # fmt: skip
@@ -128,10 +194,8 @@ def rescore(source: Path, analyzers: Sequence[str], knowledge: MassKnowledge, *,
         for a, (n, k) in j.witnessed.items():
             seen = witnessed.get(a, (0, 0))
             witnessed[a] = (seen[0] + n, seen[1] + k)
-    result = Rescored(evaluation, witnessed, time.perf_counter() - start)
-    if out_dir is not None:
-        _write(result, source, out_dir, command, workers, stream.header["params"])
-    return result
+    return Rescored(evaluation, witnessed, time.perf_counter() - start, stream.torn,
+                    dict(stream.header.get("versions", {})))  # fmt: skip
 
 
 def _write(result: Rescored, source: Path, folder: Path, command: str, workers: int,
@@ -139,15 +203,14 @@ def _write(result: Rescored, source: Path, folder: Path, command: str, workers: 
     import json
 
     from ..atomic import write_text
-    from ..outputs import claim
     from ..provenance import SCHEMA_VERSION
     from .report import write_report
 
-    with claim(folder, RESCORE_FILES, command=command, inputs=[source / STREAM_FILE]):
-        witness = {a: {"over_cautious": n, "witness_falls": k}
-                   for a, (n, k) in result.witnessed.items()}  # fmt: skip
-        write_text(folder / "witness.json", json.dumps(
-            {"schema_version": SCHEMA_VERSION, "masses": result.evaluation.told,
-             "analyzers": witness}, indent=2) + "\n")  # fmt: skip
-        write_report(result.evaluation, folder, result.wall_s, 0, command, workers, params,
-                     extra={"source": str(source)})  # fmt: skip
+    witness = {a: {"over_cautious": n, "witness_falls": k}
+               for a, (n, k) in result.witnessed.items()}  # fmt: skip
+    write_text(folder / "witness.json", json.dumps(
+        {"schema_version": SCHEMA_VERSION, "masses": result.evaluation.told,
+         "analyzers": witness}, indent=2) + "\n")  # fmt: skip
+    write_report(result.evaluation, folder, result.wall_s, 0, command, workers, params,
+                 extra={"source": str(source), "trials_simulated_with": result.simulated_with,
+                        "source_torn_line_left_out": result.torn})  # fmt: skip

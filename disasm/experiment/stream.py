@@ -74,32 +74,116 @@ class Stream:
     torn: bool  # the last line was cut off (the run was killed while writing it)
 
 
+MAX_LINE_BYTES = 64_000_000  # a pile of 200 blocks with every PD run is under 1 MB
+MAX_STREAM_BYTES = 4_000_000_000  # 2000 such piles, twice over
+
+
 def read_stream(path: Path) -> Stream:
-    """What a benchmark's stream holds. A torn last line is dropped; a bad line elsewhere is an
-    error naming it."""
-    try:
-        if not path.is_file():
-            raise _bad(path, 0, "not a file")
-        lines = path.read_bytes().decode("utf-8").split("\n")
-    except UnicodeDecodeError as exc:
-        raise _bad(path, 0, f"not a benchmark stream: byte {exc.start} is not UTF-8 text") from None
-    except OSError as exc:
-        raise _bad(path, 0, f"cannot read it: {exc.strerror or exc}") from None
-    torn = bool(lines[-1])  # a finished line ends with a newline, so the last piece is empty
-    body = lines[:-1]
+    """What a benchmark's stream holds, every line checked (issue 33: a header without
+    `params`, a string seed, a pile given twice, a trial of a block its pile lacks, 5000 nested
+    arrays each ended in a traceback or a wrong count). A torn last line is dropped and said
+    (`Stream.torn`); a bad line elsewhere is an error naming it. Read with a bound, whatever
+    the file's size says."""
+    if not path.is_file():
+        raise _bad(path, 0, "not a file")
+    body, torn = _lines(path)
     if not body:
         raise _bad(path, 1, "it is empty: no header line")
-    header = _parse(path, 1, body[0])
-    if not isinstance(header.get("benchmark"), dict):
-        raise _bad(path, 1, "the first line is not a benchmark header")
-    piles = {}
+    header = _header(path, _parse(path, 1, body[0]))
+    piles: dict[int, PileResult] = {}
+    named: dict[str, int] = {}
     for k, line in enumerate(body[1:], 2):
-        try:
-            pile = PileResult.from_json(_parse(path, k, line))
-        except (KeyError, TypeError) as exc:
-            raise _bad(path, k, f"not a pile result ({exc})") from None
-        piles[pile.index] = pile
-    return Stream(header["benchmark"], piles, torn)
+        pile = _pile(path, k, _parse(path, k, line))
+        if pile.index in piles or pile.name in named:
+            first = named.get(pile.name) or named.get(piles[pile.index].name)
+            raise _bad(path, k, f"pile {pile.name} (index {pile.index}) is given twice (first "
+                       f"on line {first}); a benchmark has each pile once")  # fmt: skip
+        piles[pile.index], named[pile.name] = pile, k
+    return Stream(header, piles, torn)
+
+
+def _lines(path: Path) -> tuple[list[str], bool]:
+    """The stream's finished lines, and whether a torn one followed them."""
+    out: list[str] = []
+    total = 0
+    try:
+        with open(path, "rb") as f:
+            while line := f.readline(MAX_LINE_BYTES + 1):
+                total += len(line)
+                if len(line) > MAX_LINE_BYTES or total > MAX_STREAM_BYTES:
+                    limit = f"{MAX_LINE_BYTES:,} bytes a line and {MAX_STREAM_BYTES:,} in all"
+                    raise _bad(path, len(out) + 1, f"longer than a benchmark stream's {limit}")
+                try:
+                    out.append(line.decode("utf-8"))
+                except UnicodeDecodeError as exc:
+                    at = total - len(line) + exc.start
+                    why = f"not a benchmark stream: byte {at} is not UTF-8 text"
+                    raise _bad(path, 0, why) from None
+    except OSError as exc:
+        raise _bad(path, 0, f"cannot read it: {exc.strerror or exc}") from None
+    torn = bool(out) and not out[-1].endswith("\n")  # a finished line ends with a newline
+    return (out[:-1] if torn else out), torn
+
+
+# the header's fields and what each must be (`_header`)
+_HEADER = {"seed": int, "mode": str, "params": dict, "blocks": list, "style": str,
+           "analyzers": list}  # fmt: skip
+
+
+def _header(path: Path, doc: dict[str, Any]) -> dict[str, Any]:
+    header = doc.get("benchmark")
+    if not isinstance(header, dict):
+        raise _bad(path, 1, "the first line is not a benchmark header")
+    for key, kind in _HEADER.items():
+        value = header.get(key)
+        if not isinstance(value, kind) or isinstance(value, bool):
+            got = "missing" if key not in header else f"{type(value).__name__} {_short(value)}"
+            raise _bad(path, 1, f"benchmark.{key}: expected {_KIND[kind]}, got {got}")
+    moved = header["params"].get("moved_m")
+    if isinstance(moved, bool) or not isinstance(moved, int | float) or not 0 < moved < 100:
+        raise _bad(path, 1, f"benchmark.params.moved_m: expected a distance in metres, got "
+                   f"{_short(moved)}")  # fmt: skip
+    if not isinstance(header.get("versions", {}), dict):
+        raise _bad(path, 1, "benchmark.versions: expected a mapping of packages to versions")
+    return header
+
+
+_KIND = {int: "a whole number", str: "text", dict: "a mapping", list: "a list"}
+
+
+def _short(value: Any) -> str:
+    text = json.dumps(value)
+    return text if len(text) <= 40 else text[:40] + "…"
+
+
+def _pile(path: Path, line: int, doc: dict[str, Any]) -> PileResult:
+    """A pile line, its trials and PD runs about blocks its own scene has."""
+    from ..errors import SceneError
+    from ..model.scene_file import parse_scene
+
+    try:
+        pile = PileResult.from_json(doc)
+        if not isinstance(pile.index, int) or isinstance(pile.index, bool) or pile.index < 0:
+            raise TypeError(f"index {_short(pile.index)} is not a whole number")
+        if not isinstance(pile.name, str) or not isinstance(pile.scene_yaml, str):
+            raise TypeError("name and scene_yaml must be text")
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise _bad(path, line, f"not a pile result ({exc})") from None
+    try:
+        names = set(parse_scene(pile.scene_yaml, f"piles/{pile.name}.yaml").names)
+    except SceneError as exc:
+        raise _bad(path, line, f"pile {pile.name}'s scene: {exc.problems[0]}") from None
+    for t in pile.trials:
+        strays = sorted({t.block, *t.observed, *t.predicted} - names)
+        if strays:
+            raise _bad(path, line, f"pile {pile.name}: a trial names {', '.join(strays)}, which "
+                       "its scene does not have")  # fmt: skip
+    for r in pile.pd:
+        strays = sorted({r.target, *(r.sequence or ())} - names)
+        if strays:
+            raise _bad(path, line, f"pile {pile.name}: a PD run names {', '.join(strays)}, which "
+                       "its scene does not have")  # fmt: skip
+    return pile
 
 
 def _parse(path: Path, line: int, text: str) -> dict[str, Any]:
@@ -107,6 +191,8 @@ def _parse(path: Path, line: int, text: str) -> dict[str, Any]:
         value = json.loads(text)
     except json.JSONDecodeError as exc:
         raise _bad(path, line, f"not JSON ({exc.msg})") from None
+    except RecursionError:
+        raise _bad(path, line, "not a benchmark line: nested too deeply") from None
     if not isinstance(value, dict):
         raise _bad(path, line, "not a JSON object")
     return value

@@ -25,6 +25,7 @@ EMPTY_SHARE = 0.15  # of cells an upper layer leaves empty
 COURSE_SHARE = 0.5  # of layers whose cartons all have one height
 SLACK_M = 0.03  # a carton is up to this much smaller than its cells, and offset within that
 MASS_KG = (1.0, 15.0)
+MAX_CARTONS = COLUMNS[1] * ROWS[1] * LAYERS[1]  # one carton a cell: no wall has more
 
 
 def draw_wall(rng: np.random.Generator, name: str, description: str,

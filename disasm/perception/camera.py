@@ -25,7 +25,7 @@ import numpy as np
 import yaml
 
 from ..errors import InputError, Problem, SceneError
-from ..model.scene_file import YamlReader, compose_yaml
+from ..model.yaml_file import YamlReader, compose_yaml, read_text
 
 MAX_FILE_BYTES = 100_000
 MAX_RECTIFIED_PX = 50_000_000
@@ -75,18 +75,7 @@ class Rectified:
 def load_camera(path: Path) -> Camera:
     """A camera file, checked: every problem names the file, the line and the field."""
     label = str(path)
-    try:
-        if path.stat().st_size > MAX_FILE_BYTES:
-            raise SceneError([Problem(label, "", f"a camera file has at most {MAX_FILE_BYTES:,} "
-                                      "bytes")])  # fmt: skip
-        text = path.read_bytes().decode("utf-8")
-    except UnicodeDecodeError:
-        why = "is not a text file; a camera file is YAML"
-        raise SceneError([Problem(label, "", why)]) from None
-    except OSError as exc:
-        why = f"cannot read the camera file: {exc.strerror or exc}"
-        raise SceneError([Problem(label, "", why)]) from None
-    return parse_camera(text, label)
+    return parse_camera(read_text(path, label, MAX_FILE_BYTES, "camera file"), label)
 
 
 def parse_camera(text: str, source: str) -> Camera:

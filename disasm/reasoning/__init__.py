@@ -187,7 +187,7 @@ def get_analyzers(names: str | Sequence[str], parameter: str = "analyzer") -> tu
 
 
 __all__ = [
-    "ALIASES", "ANALYZERS", "IN_DEPTH", "LP", "QS", "Analyzer", "Blind", "Elsewhere", "MaxSetLP", "QSPlus",
-    "QSReading", "RobustLP", "SampledLP", "check_in_depth", "get_analyzer", "get_analyzers",
-    "qual_stab",
+    "ALIASES", "ANALYZERS", "IN_DEPTH", "LP", "QS", "Analyzer", "Blind", "Elsewhere", "MaxSetLP",
+    "QSPlus", "QSReading", "RobustLP", "SampledLP", "check_in_depth", "get_analyzer",
+    "get_analyzers", "qual_stab",
 ]  # fmt: skip

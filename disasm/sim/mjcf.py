@@ -225,11 +225,17 @@ _VISUAL = {"type": "box", "mass": "0", "contype": "0", "conaffinity": "0"}  # se
 def _coloured(world: ET.Element, scene: Scene) -> None:
     """The default look: each block in its colour, inset so that blocks that touch show a
     seam."""
-    inset = SEAM_M / 2
     for b in scene.blocks:
+        inset = _inset(b)
         ET.SubElement(_block(world, scene, b), "geom", name=VISUAL_PREFIX + b.name, type="box",
                       size=_f(b.w / 2 - inset, scene.depth_of(b) / 2, b.h / 2 - inset), mass="0",
                       contype="0", conaffinity="0", rgba=_rgba(b.color))  # fmt: skip
+
+
+def _inset(b: Block) -> float:
+    """How far a face is drawn inside its block's edges: half a seam, or a quarter of a block
+    under 8 mm (a 4 mm carton's face had size 0, and MuJoCo refused every scene with one)."""
+    return min(SEAM_M / 2, b.w / 4, b.h / 4)
 
 
 def y_span(scene: Scene, b: Block) -> tuple[float, float]:
@@ -247,21 +253,22 @@ def _cartons(world: ET.Element, scene: Scene) -> None:
     """Each block as a carton: its simulated box hidden as always, and for cameras a textured
     face a hair inside its edges over a dark backing (its seams), a strip of tape across the
     top and a white label, all massless and colliding with nothing."""
-    inset = SEAM_M / 2
     visual = _VISUAL
     for k, b in enumerate(scene.blocks):
         body = _block(world, scene, b)
         half_d = scene.depth_of(b) / 2
         front = -half_d  # its front face, in its body's frame
+        inset = _inset(b)
         ET.SubElement(body, "geom", visual, name=VISUAL_PREFIX + b.name, material="carton",
                       size=_f(b.w / 2 - inset, half_d, b.h / 2 - inset))  # fmt: skip
-        backing = _f(b.w / 2, half_d - 0.001, b.h / 2)  # just behind the face
+        behind = min(0.001, half_d / 2)  # just behind the face
+        backing = _f(b.w / 2, half_d - behind, b.h / 2)
         ET.SubElement(body, "geom", visual, name=f"seam/{b.name}", rgba=SEAM_RGBA,
-                      pos=_f(0, 0.001, 0), size=backing)  # fmt: skip
-        tape = max(b.h / 8, 0.01)
+                      pos=_f(0, behind, 0), size=backing)  # fmt: skip
+        tape = min(max(b.h / 8, 0.01), b.h / 4)
         ET.SubElement(body, "geom", visual, name=f"tape/{b.name}", rgba=TAPE_RGBA,
                       pos=_f(0, front - 0.0005, b.h / 2 - b.h / 10 - tape / 2),
-                      size=_f(b.w / 2 - 0.01, 0.0005, tape / 2))  # fmt: skip
+                      size=_f(max(b.w / 2 - 0.01, b.w / 4), 0.0005, tape / 2))  # fmt: skip
         if b.w > 0.1 and b.h > 0.1:
             lx = (0.1 + 0.4 * ((k * 37) % 10) / 10) * b.w - b.w / 2
             ET.SubElement(body, "geom", visual, name=f"label/{b.name}", rgba="0.93 0.93 0.94 1",

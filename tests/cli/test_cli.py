@@ -73,7 +73,7 @@ def test_no_safe_sequence_exits_1(tmp_path):
         "name: beam\nblocks:\n"
         "  - {name: a, x: 0.45, z: 0, w: 0.1, h: 0.2, mass: 2}\n"
         "  - {name: p, x: 0.15, z: 0.2, w: 0.9, h: 0.1, mass: 1}\n"
-        "  - {name: l, x: 0.15, z: 0.3, w: 0.2, h: 0.2, mass: 6}\n"
+        "  - {name: l, x: 0.15, z: 0.3, w: 0.2, h: 0.2, mass: 2}\n"
         "  - {name: r, x: 0.85, z: 0.3, w: 0.2, h: 0.2, mass: 1}\n"
     )
     result = run(str(scene), "-t", "a", "--json")
@@ -147,7 +147,8 @@ def test_plan_does_not_import_mujoco_or_opencv():
         "import sys\n"
         "from disasm.cli import app\n"
         "try:\n    app(['plan', 'c2', '-t', 'b2', '--json'])\nexcept SystemExit:\n    pass\n"
-        "heavy = sorted(m for m in ('mujoco', 'cv2', 'OpenGL', 'scipy') if m in sys.modules)\n"
+        "heavy = sorted(m for m in ('mujoco', 'cv2', 'OpenGL', 'scipy', 'highspy')\n"
+        "               if m in sys.modules)\n"
         "print('HEAVY', heavy)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -171,11 +172,10 @@ def test_no_cli_module_loads_anything_heavy_at_import():
 def test_completions_offer_exactly_what_the_library_knows():
     from disasm.cli import options
     from disasm.experiment.generate import STYLES, WALL_STYLE
+    from disasm.model.scene import MAX_SEED
     from disasm.model.scene_file import bundled_scene_names
     from disasm.planning import PLANNERS
     from disasm.reasoning import ANALYZERS
-
-    from disasm.model.scene import MAX_SEED
 
     assert tuple(ANALYZERS) == options.ANALYZERS and tuple(PLANNERS) == options.PLANNERS
     assert options.MAX_SEED == MAX_SEED

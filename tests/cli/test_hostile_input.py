@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -64,9 +65,28 @@ def test_a_scene_file_beyond_the_size_cap_is_refused_before_it_is_read(tmp_path)
     result, path = plan(tmp_path, "# " + "x" * MAX_FILE_BYTES + "\n")
     assert result.exit_code == 2
     assert result.stderr == (
-        f"{path}: the file is {MAX_FILE_BYTES + 3:,} bytes; a scene file may have "
+        f"{path}: the file has more than {MAX_FILE_BYTES:,} bytes; a scene file may have "
         f"{MAX_FILE_BYTES:,}\n"
     )
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/urandom"])
+def test_a_device_as_scene_or_camera_is_read_with_a_bound(device, tmp_path):
+    """Issue 33: `perceive PICTURE --camera /dev/zero` read until memory ran out (the size
+    check used stat, which says 0 for a device; e0f61da)."""
+    import resource
+
+    result = runner.invoke(app, ["plan", device])
+    assert result.exit_code == 2
+    assert result.stderr == (f"{device}: the file has more than {MAX_FILE_BYTES:,} bytes; a "
+                             f"scene file may have {MAX_FILE_BYTES:,}\n")  # fmt: skip
+    from disasm.errors import SceneError
+    from disasm.perception.camera import MAX_FILE_BYTES as CAMERA_BYTES
+    from disasm.perception.camera import load_camera
+
+    with pytest.raises(SceneError, match=f"more than {CAMERA_BYTES:,} bytes"):
+        load_camera(Path(device))
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss < 2_000_000  # KiB: under 2 GB
 
 
 def run_main(monkeypatch, capsys, *args: str) -> tuple[int, str]:

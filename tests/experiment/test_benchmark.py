@@ -88,10 +88,16 @@ def test_resume_refuses_another_benchmarks_folder(whole, tmp_path):
         f"{tmp_path / STREAM_FILE}: --resume: this folder holds another benchmark (its "
         "pd_budget differ); use another --out, or run without --resume to start over"
     )
-    (tmp_path / STREAM_FILE).write_text('{"benchmark": {}}\nnot json\n')
+    header = (whole / STREAM_FILE).read_text().splitlines(keepends=True)[0]
+    (tmp_path / STREAM_FILE).write_text(header + "not json\n")
     code, err = bench(tmp_path, "--resume")
     assert code == 2
     assert err.splitlines()[-1].startswith(f"{tmp_path / STREAM_FILE}:2: not JSON")
+    (tmp_path / STREAM_FILE).write_text('{"benchmark": {}}\n')
+    code, err = bench(tmp_path, "--resume")
+    assert code == 2
+    assert err.splitlines()[-1] == (f"{tmp_path / STREAM_FILE}:1: benchmark.seed: expected a "
+                                    "whole number, got missing")  # fmt: skip
 
 
 def test_resume_needs_the_folder():

@@ -155,3 +155,22 @@ def test_generate_wall3d_writes_walls_at_rest(tmp_path):
         "--analyzer: lp-maxset, lp-maxset-nominal reason on 2D piles only; for piles several "
         f"rows deep use {', '.join(IN_DEPTH)} (docs/depth.md)")  # fmt: skip
     assert "lp-robust" in IN_DEPTH and "sim" in IN_DEPTH
+
+
+def test_wall_counts_no_wall_can_have_are_refused_before_anything_runs(tmp_path):
+    """Issue 33: `--style wall3d --blocks 100..200 --max-attempts 1` ran for ever (e0f61da): a
+    wall has at most 90 cells, and the draw loop ignored --max-attempts."""
+    for command in (["generate", "--n", "1"], ["benchmark", "--piles", "1"]):
+        out = tmp_path / command[0]
+        result = runner.invoke(app, [*command, "--style", "wall3d", "--blocks", "100..200",
+                                     "--max-attempts", "1", "--out", str(out)])  # fmt: skip
+        assert result.exit_code == 2, result.output
+        assert result.stderr.startswith("--blocks: 100..200: a wall3d wall has at most 90 cartons")
+        assert not out.exists()
+
+
+def test_counts_a_style_rarely_draws_give_up_after_a_bounded_number_of_draws():
+    from disasm.experiment.generate import MAX_DRAWS, WALL_STYLE, NoPileAtRest
+
+    with pytest.raises(NoPileAtRest, match=f"no wall3d draw had 85..90 blocks in {MAX_DRAWS} "):
+        draw_scene(0, 0, Draw((85, 90), WALL_STYLE))

@@ -64,3 +64,36 @@ def test_a_vanish_run_s_scene_xml_opens_at_rest(tmp_path):
     assert result.exit_code == 0, result.output
     doc = probe(tmp_path / "scene.xml", "key")
     assert len(doc["moved"]) == 15 and max(doc["moved"].values()) < 1e-3
+
+
+@pytest.mark.parametrize("look", ["default", "cardboard"])
+@pytest.mark.parametrize(("w", "h", "d"), [(0.004, 0.004, 0.3), (0.003, 0.003, 0.003),
+                                           (0.4, 0.3, 0.003)])  # fmt: skip
+def test_the_smallest_cartons_a_scene_allows_compile_in_every_look(look, w, h, d):
+    """Issue 33: a 4 mm carton's face was inset by 2 mm to size 0, and every command that
+    builds MuJoCo ended in MuJoCo's ValueError (a traceback; e0f61da). The scene's own limits
+    (3 px of 1000 px/m) compile in both looks, and every face stays inside its block's front."""
+    from dataclasses import replace
+
+    import mujoco
+    import numpy as np
+
+    from disasm.model.scene_file import parse_scene
+    from disasm.sim.mjcf import block_body, build_tree, to_xml
+    from disasm.sim.params import DEFAULT
+
+    scene = parse_scene(
+        "name: tiny\ndepth: 0.3\nblocks:\n"
+        "  - {name: b1, x: 0.0, z: 0.0, w: 0.4, h: 0.3, mass: 4}\n"
+        f"  - {{name: b2, x: 0.1, y: 0.0, z: 0.3, w: {w}, h: {h}, d: {d}, mass: 0.01}}\n",
+        "tiny.yaml",
+    )
+    model = mujoco.MjModel.from_xml_string(to_xml(build_tree(scene, replace(DEFAULT, look=look),
+                                                             arm=False)))  # fmt: skip
+    body = model.body(block_body("b2")).id
+    faces = [model.geom(i) for i in range(model.ngeom) if model.geom(i).bodyid[0] == body]
+    assert len(faces) >= 2
+    for g in faces:
+        assert (g.size > 0).all(), g.name
+        reach = np.abs(g.pos[[0, 2]]) + g.size[[0, 2]]
+        assert (reach <= np.array([w, h]) / 2 + 1e-9).all(), (g.name, reach)
