@@ -24,6 +24,7 @@ from .draw import arrow, bgr, centred, text, write_png
 from .pile import ARROW_COLOR, BACKGROUND, GROUND_COLOR, _hatch, outline
 
 VIEW_PX = 420  # the taller extent of the pile (z, or y on top) drawn this many pixels
+MAX_VIEW_PX = 4 * VIEW_PX  # and its width at most this many
 MARGIN = 40
 CAPTION = 34
 # (image axis -> box axis: x0/x1 index into the box's (x0, x1, y0, y1, z0, z1)), the axis the
@@ -106,9 +107,11 @@ def _image(con: Contacts, scene: Scene, view: _View, title: str, target: str | N
 def panels(scene: Scene, con: Contacts, target: str | None = None,
            falls: Iterable[str] = ()) -> list[np.ndarray]:  # fmt: skip
     """The front, side and top views, each a BGR image with its title, at one scale."""
-    extent = max(max(con.box[n][k + 1] for n in con.names) - min(con.box[n][k] for n in con.names)
-                 for k in (2, 4))  # fmt: skip
-    px_per_m = VIEW_PX / max(extent, 1e-3)
+    extent = {k: max(con.box[n][k + 1] for n in con.names) - min(con.box[n][k] for n in con.names)
+              for k in (0, 2, 4)}  # fmt: skip
+    # the taller extent sets the scale, unless the pile is so wide that a view would pass
+    # MAX_VIEW_PX across (two cartons 999 m apart asked for 7 GB)
+    px_per_m = min(VIEW_PX / max(extent[2], extent[4], 1e-3), MAX_VIEW_PX / max(extent[0], 1e-3))
     fell = set(falls)
     return [_image(con, scene, _paint(con, axes, depth, sign, px_per_m), title, target, fell,
                    None if depth == 4 else axes)  # seen along z: the top

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scene import Scene
+from ..errors import InputError, Problem
+from .scene import MAX_BITMAP_PIXELS, Scene
 
 EMPTY_LABEL = 0
 GROUND_LABEL = -1
@@ -128,6 +129,11 @@ def _painted(scene: Scene, g: Grid, order: Iterable[int]) -> np.ndarray:
     """The ground below z = 0 and block k (label k + 1) in the pixels it covers, in `order`:
     a later block paints over an earlier one."""
     rows = g.rows
+    if rows * g.cols > MAX_BITMAP_PIXELS:  # checked before allocating (a pile in depth's front
+        # view at 100 000 px/m asked for 12 GiB); a 2D scene's own check says it first
+        why = (f"its bitmap would be {g.cols:,} × {rows:,} px; lower px_per_m (at most "
+               f"{MAX_BITMAP_PIXELS:,} pixels)")  # fmt: skip
+        raise InputError([Problem(scene.where(), "px_per_m", why)])
     labels = np.zeros((rows, g.cols), dtype=np.int32)
     labels[rows - g.ground_k :, :] = GROUND_LABEL
     for k in order:

@@ -28,7 +28,9 @@ from ..errors import InputError, Problem, SceneError
 from ..model.yaml_file import YamlReader, compose_yaml, read_text
 
 MAX_FILE_BYTES = 100_000
-MAX_RECTIFIED_PX = 50_000_000
+# measured (issue 33): rectified to 21 MP a picture is read in 23 s with 1.4 GB, to 42 MP in 53 s
+# with 2.8 GB; this many (as `picture.MAX_PIXELS`) hold within 100 s and 2 GB on two cores
+MAX_RECTIFIED_PX = 25_000_000
 _KEYS = {"fx": True, "fy": True, "cx": True, "cy": True, "distortion": False, "rvec": True,
          "tvec": True, "size": False, "px_per_m": False}  # fmt: skip
 _PIXELS = (1e-3, 1e6, "pixels")
@@ -142,8 +144,10 @@ def rectify(rgb: np.ndarray, camera: Camera, source: str = "picture") -> Rectifi
     cols = math.floor((x_right - x_left) * ppm + 1e-6)
     rows = math.floor((z_top - z_bottom) * ppm + 1e-6)
     if cols * rows > MAX_RECTIFIED_PX or cols < 1 or rows < 1:
+        fix = "lower its px_per_m" if camera.px_per_m else "give the camera file a px_per_m"
         raise _bad(source, f"rectified at {ppm:g} px/m the picture would be {cols:,} x {rows:,} "
-                   "px; give the camera file a px_per_m")  # fmt: skip
+                   f"px, and disasm rectifies to at most {MAX_RECTIFIED_PX / 1e6:.0f} MP; "
+                   f"{fix}")  # fmt: skip
     to_world = np.array([[1 / ppm, 0, x_left + 0.5 / ppm], [0, -1 / ppm, z_top - 0.5 / ppm],
                          [0, 0, 1]])  # fmt: skip
     warped = cv2.warpPerspective(flat, to_image @ to_world, (cols, rows),

@@ -38,7 +38,9 @@ ALIGNED_PX = 1.5  # edges this close line up
 ALIKE_LEVELS = 12  # median colours this close (per channel) look alike
 UNSURE_PX = 2.0  # a corner this close to another block's edge may or may not rest on it
 FRAME_SHARE = 0.5  # a segment over this share of the frame is the background, not a box
-MAX_PIXELS = 50_000_000  # about 8200 x 6100: 150 MB of RGB, a few GB while it is segmented
+# about 5800 x 4300; measured (issue 33): a 19.7 MP picture is read in 22 s with 1.3 GB, so this
+# many hold within 100 s and 2 GB on a 2-core machine
+MAX_PIXELS = 25_000_000
 MAX_BYTES = 200_000_000
 
 
@@ -142,14 +144,15 @@ def scene_through_camera(path: Path, camera: Camera,
                          settings: SceneSettings | None = None) -> Picture:  # fmt: skip
     """The scene a picture by `camera` shows: rectified onto the front plane, then read."""
     flat = rectify(read_rgb(path), camera, str(path))
-    return scene_from_rgb(flat.rgb, flat.px_per_m, flat.origin, settings, path)
+    return scene_from_rgb(flat.rgb, flat.px_per_m, flat.origin, settings, path, placed="camera")
 
 
 def scene_from_rgb(
     rgb: np.ndarray, px_per_m: float, origin: tuple[float, float] | None = None,
-    settings: SceneSettings | None = None, path: Path = Path("picture"),
+    settings: SceneSettings | None = None, path: Path = Path("picture"), placed: str = "origin",
 ) -> Picture:  # fmt: skip
-    """As `scene_from_picture`, from pixels already read (`path` names them in messages)."""
+    """As `scene_from_picture`, from pixels already read (`path` names them in messages);
+    `placed` says what gave the origin: the user's `--origin`, or a camera file's pose."""
     cal = Calibration(px_per_m, *(origin or (0.0, 0.0)))
     _, seen = see(rgb, cal)
     if not seen:
@@ -164,9 +167,13 @@ def scene_from_rgb(
     seen = by_position(snapped(seen, px_per_m, faces.seam_px(px_per_m)), px_per_m)
     names = [f"b{i + 1}" for i in range(len(seen))]
     if origin is not None and seen[0].z < 0:
-        raise InputError([Problem("origin", "", f"it puts {names[0]}'s bottom at z = "
-                                  f"{seen[0].z:.3f} m, below the ground: the origin is the world "
-                                  "X,Z of the picture's top-left corner")])  # fmt: skip
+        below = f"{names[0]}'s bottom at z = {seen[0].z:.3f} m, below the ground"
+        if placed == "camera":  # the pose placed the picture: its pitch or height is off
+            raise _bad(path, f"the camera file's pose puts {below}: check its rvec (a camera "
+                       "pitched down or up) and tvec (its height)")  # fmt: skip
+        raise InputError([Problem("origin", "", f"it puts {below}: the origin is the world X,Z "
+                                  "of the picture's top-left corner")])  # fmt: skip
+    _check_scale(path, seen, px_per_m)
     low, high, _ = RANGES["px_per_m"]
     own = replace(settings or SceneSettings(), px_per_m=min(max(px_per_m, low), high))
     scene = replace(as_scene(seen, names, own), source=str(path))
@@ -187,8 +194,19 @@ def _check_frame(path: Path, seen: list[SeenBlock], edges: dict[int, list[str]],
         share = s.area_px / frame_px
         if share > FRAME_SHARE or len(edges[s.label]) >= 3:
             raise _bad(path, f"one segment fills {share:.0%} of the frame, edge to edge: no box "
-                       "stands out from a background here (the segmenter wants box faces on a "
-                       "darker background, seen from the front)")  # fmt: skip
+                       "stands out from a background here (the wall and floor around a pile, "
+                       "seen from the front)")  # fmt: skip
+
+
+def _check_scale(path: Path, seen: list[SeenBlock], px_per_m: float) -> None:
+    """Boxes no scene may have (under 1 mm, over 100 m) are a scale that is off, not a pile."""
+    low, high, _ = RANGES["size"]
+    sizes = [v for s in seen for v in (s.right - s.x, s.top - s.z)]
+    if min(sizes) < low or max(sizes) > high:
+        raise _bad(path, f"at {px_per_m:g} px/m its boxes would be {min(sizes):.3g} to "
+                   f"{max(sizes):.3g} m across: is the scale right? (--px-per-m, or the camera "
+                   "file's px_per_m: a picture of cartons 0.2-0.6 m across a few hundred pixels "
+                   "each is some 400-2000 px/m)")  # fmt: skip
 
 
 def _cut_by(s: SeenBlock, cal: Calibration, width: int, height: int) -> list[str]:
@@ -204,7 +222,7 @@ def _not_a_pile(path: Path, messages: list[str]) -> InputError:
     first = re.sub(r" \(blocks\[\d+\]\)", "", messages[0])
     more = f" (and {len(messages) - 1} more problems)" if len(messages) > 1 else ""
     return _bad(path, f"the segments are not a pile of resting boxes: {first}{more}; is this a "
-                "front picture of boxes on a darker background?")  # fmt: skip
+                "front picture of a pile of boxes, and is its scale right?")  # fmt: skip
 
 
 def _shifted(seen: list[SeenBlock], dz: float) -> list[SeenBlock]:

@@ -313,7 +313,7 @@ def test_a_huge_picture_is_refused_from_its_header_quoting_the_limit(tmp_path, w
     assert result.exit_code == 2
     assert result.stderr == (f"{pic}: the picture is {width:,} x {height:,} px "
                              f"({width * height / 1e6:.0f} MP); disasm reads pictures of up to "
-                             "50 MP: scale it down (and --px-per-m with it)\n")  # fmt: skip
+                             "25 MP: scale it down (and --px-per-m with it)\n")  # fmt: skip
 
 
 @pytest.mark.parametrize(

@@ -386,3 +386,45 @@ def test_after_sigkill_a_rerun_of_simulate_into_the_same_folder_is_a_clean_run(t
         return doc
 
     assert same(again.stdout) == same(clean.stdout)
+
+
+FAR = """name: far
+depth: 0.4
+blocks:
+  - {name: b1, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.4, h: 0.3, mass: 5}
+  - {name: b2, x: 999.0, y: 0.0, z: 0.0, w: 0.4, d: 0.3, h: 0.3, mass: 5}
+"""
+FINE = """name: fine
+px_per_m: 100000
+depth: 0.4
+blocks:
+  - {name: b1, x: 0.0, y: 0.0, z: 0.0, w: 0.4, d: 0.4, h: 0.3, mass: 5}
+  - {name: b2, x: 0.0, y: 0.1, z: 0.3, w: 0.4, d: 0.3, h: 0.3, mass: 5}
+"""
+
+
+def test_pictures_and_rasters_of_a_pile_in_depth_have_a_pixel_budget(tmp_path):
+    """Issue 33 (e0f61da): `plan` of two cartons 999 m apart with --png took 52 s and 7 GB,
+    then printed libpng's errors; qs-front at 100 000 px/m asked for a 12 GiB array."""
+    import subprocess
+    import sys
+
+    import cv2
+
+    far, fine = tmp_path / "far.yaml", tmp_path / "fine.yaml"
+    far.write_text(FAR)
+    fine.write_text(FINE)
+    code = ("import resource, sys\nfrom disasm.cli.app import main\ntry:\n    main()\n"
+            "except SystemExit as e:\n    print('EXIT', e.code, "
+            "resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")  # fmt: skip
+    picture = tmp_path / "far.png"
+    out = subprocess.run([sys.executable, "-c", code, "plan", str(far), "--png", str(picture)],
+                         capture_output=True, text=True, timeout=60, check=True)  # fmt: skip
+    exit_code, kib = out.stdout.split("EXIT")[1].split()
+    assert exit_code == "0" and int(kib) < 500_000 and out.stderr == f"wrote {picture}\n"
+    height, width = cv2.imread(str(picture)).shape[:2]
+    assert width * height < 10_000_000
+    result = runner.invoke(app, ["plan", str(fine), "--analyzer", "qs-front"])
+    assert result.exit_code == 2 and result.stderr == (
+        f"{fine} px_per_m: its bitmap would be 40,010 × 60,010 px; lower px_per_m (at most "
+        "40,000,000 pixels)\n")  # fmt: skip

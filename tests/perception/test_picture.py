@@ -151,3 +151,65 @@ def test_the_eye_imports_one_way():
         imported = {n.module.rsplit(".", 1)[-1] for n in ast.walk(tree)
                     if isinstance(n, ast.ImportFrom) and n.level == 1 and n.module}  # fmt: skip
         assert not imported & set(chain[k:]), (name, imported & set(chain[k:]))
+
+
+@pytest.mark.slow
+def test_a_picture_at_the_quoted_limits_is_read_within_100_s_and_2_gb(tmp_path):
+    """Issue 33: a camera file with px_per_m 4000, under the limit then quoted (50 MP), took
+    373 s and 2.9 GB (e0f61da). Rectified to just under today's limit (25 MP), C3's angled
+    cardboard picture is read within 100 s and 2 GB, and just over it is refused at once."""
+    import re
+    import subprocess
+    import sys
+
+    from disasm.perception.camera import MAX_RECTIFIED_PX
+
+    assert runner.invoke(app, ["perceive", "c3", "--look", "cardboard",
+                               "--out", str(tmp_path / "look")]).exit_code == 0  # fmt: skip
+    original = (tmp_path / "look" / "angled_camera.yaml").read_text()
+    picture = tmp_path / "look" / "angled.png"
+    # C3's picture covers about 2.77 x 1.92 m of the front plane: px_per_m for the limit
+    for ppm, refused in ((2160, False), (2200, True)):
+        camera = tmp_path / f"camera{ppm}.yaml"
+        camera.write_text(re.sub(r"px_per_m: \d+", f"px_per_m: {ppm}", original))
+        code = ("import resource, sys, time\nfrom disasm.cli.app import main\n"
+                "start = time.perf_counter()\ntry:\n    main()\nexcept SystemExit as e:\n"
+                "    code = e.code\nprint('RESULT', code, time.perf_counter() - start,\n"
+                "      resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")  # fmt: skip
+        out = subprocess.run([sys.executable, "-c", code, "perceive", str(picture), "--camera",
+                              str(camera), "--out", str(tmp_path / f"seen{ppm}.yaml")],
+                             capture_output=True, text=True, check=True)  # fmt: skip
+        exit_code, seconds, kib = out.stdout.split("RESULT")[1].split()
+        assert float(seconds) < 100 and int(kib) < 2_000_000, (ppm, seconds, kib)
+        if refused:
+            assert exit_code == "2" and f"at most {MAX_RECTIFIED_PX / 1e6:.0f} MP" in out.stderr
+            assert float(seconds) < 5
+        else:
+            assert exit_code in ("0", "None"), out.stderr
+
+
+def test_a_pose_or_a_scale_that_is_off_is_named_as_such(tmp_path):
+    """Issue 33 (e0f61da): a pitched camera pose was blamed on --origin, which was never given,
+    and --px-per-m 1 was told to lower px_per_m and asked whether the background is darker
+    (the segmenter no longer assumes that)."""
+    import re
+
+    assert runner.invoke(app, ["perceive", "c3", "--look", "cardboard",
+                               "--out", str(tmp_path / "look")]).exit_code == 0  # fmt: skip
+    picture = tmp_path / "look" / "angled.png"
+    text = (tmp_path / "look" / "angled_camera.yaml").read_text()
+    pitched = tmp_path / "pitched.yaml"
+    pitched.write_text(re.sub(r"rvec: \[0, ", "rvec: [-0.3, ", text))
+    result = runner.invoke(app, ["perceive", str(picture), "--camera", str(pitched),
+                                 "--out", str(tmp_path / "seen.yaml")])  # fmt: skip
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"{picture}: the camera file's pose puts b1's bottom at z = ")
+    assert "check its rvec (a camera pitched down or up) and tvec" in result.stderr
+    assert "--origin" not in result.stderr
+    for ppm in ("1", "10"):
+        result = runner.invoke(app, ["perceive", str(picture), "--px-per-m", ppm,
+                                     "--out", str(tmp_path / "seen.yaml")])  # fmt: skip
+        assert result.exit_code == 2, result.stderr
+        assert re.search(r"is (its|the) scale right", result.stderr), result.stderr
+        assert "darker" not in result.stderr and "lower px_per_m" not in result.stderr
+    assert not (tmp_path / "seen.yaml").exists()
