@@ -16,7 +16,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from ..errors import SimulationError
+from ..atomic import os_error_reason
+from ..errors import EnvironmentProblem, SimulationError
 from ..model.masses import SCENE, MassKnowledge
 from ..model.relations import Pile
 from ..model.scene import DEFAULT_DENSITY, Block, Scene, check_front_view
@@ -184,9 +185,13 @@ def unload(scene: Scene, settings: Settings,
         looks.append(seen)
     except KeyboardInterrupt:  # Ctrl-C or SIGTERM: the log is closed whole, saying so
         if log:
-            log.finish(_episode(scene, s, steps, looks, seen, "interrupted", {}, world, start,
-                                eye, decider).to_json())  # fmt: skip
+            _finish(log, _episode(scene, s, steps, looks, seen, "interrupted", {}, world, start,
+                                  eye, decider))  # fmt: skip
         raise
+    except OSError as exc:  # the log could not be written (a full disk): exit 3, said so
+        if log:
+            log.abandon()
+        raise EnvironmentProblem(_write_failure(s.log, exc)) from None
     except BaseException:
         if log:
             log.abandon()  # cut off: `disasm log` says so, nothing passes for a finished log
@@ -197,8 +202,23 @@ def unload(scene: Scene, settings: Settings,
     for why in episode.unapplied:
         say(f"note: {why}")
     if log:
-        log.finish(episode.to_json())
+        _finish(log, episode)
     return episode
+
+
+def _finish(log: EpisodeLog, episode: Episode) -> None:
+    """Close the log whole; where it cannot be written, leave it cut off (which `disasm log`
+    reports) and say so: exit 3, as a full disk is."""
+    try:
+        log.finish(episode.to_json())
+    except OSError as exc:
+        log.abandon()
+        raise EnvironmentProblem(_write_failure(log.path, exc)) from None
+
+
+def _write_failure(path: Path | None, exc: OSError) -> str:
+    return (f"{path}: cannot write the episode's log: {os_error_reason(exc)}; it is cut off and "
+            "no episode.json claims the episode finished")  # fmt: skip
 
 
 def _episode(scene: Scene, s: Settings, steps: list[Step], looks: list[Look], seen: Look | None,

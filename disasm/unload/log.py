@@ -26,6 +26,7 @@ LABEL_BACK = {"r": 0.0, "g": 0.0, "b": 0.0, "a": 0.6}
 class EpisodeLog:
     def __init__(self, path: Path, manifest: dict[str, Any], world: World, cal: Calibration):
         self.world, self.cal = world, cal
+        self.path = path
         self.mcap = McapLog(path, manifest, episode=True)
         # no video: the frames that matter are the decisions'; the 3D scene shows the drive
         self.recorder = Recorder(world, self.mcap, images=False)

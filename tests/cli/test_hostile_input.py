@@ -334,6 +334,22 @@ def test_a_full_disk_is_one_line_and_leaves_nothing_that_looks_finished(full_dis
     assert sorted(p.name for p in full_disk.iterdir()) == ["run"]
 
 
+@pytest.mark.sim
+def test_unload_on_a_full_disk_is_one_line_and_exit_3(full_disk):
+    """Issue 33 (e0f61da): mcap's finish raised, the command ended in a traceback with exit 1
+    (the README gives 3 for a full disk), and a torn episode.mcap was left unsaid."""
+    out = full_disk / "u"
+    result = runner.invoke(app, ["unload", "c2", "--target", "b2", "--out", str(out)])
+    assert result.exit_code == 3, result.output
+    assert result.stderr.splitlines()[-1] == (
+        f"{out / 'episode.mcap'}: cannot write the episode's log: the disk is full; it is cut "
+        "off and no episode.json claims the episode finished"
+    )
+    assert not (out / "episode.json").exists()
+    shown = runner.invoke(app, ["log", str(out / "episode.mcap")])
+    assert shown.exit_code == 2 and "the file is cut off after" in shown.stderr
+
+
 def test_a_long_scene_name_is_the_scene_s_fault_not_out_s(tmp_path):
     result, path = plan(tmp_path, "name: " + "s" * 300 + "\nblocks:\n  - " + GOOD + "\n")
     assert result.exit_code == 2
