@@ -90,13 +90,13 @@ def app_for(argv: list[str]) -> typer.Typer:
 
 def _terminate_like_interrupt() -> None:
     """SIGTERM (what `kill` and schedulers send) ends a command as Ctrl-C does: logs closed,
-    outcome written as interrupted, exit 130."""
+    outcome written as interrupted, exit 130; inside a solver too (`disasm.interrupts`)."""
     import signal
 
-    def interrupt(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt
+    from .. import interrupts
 
-    signal.signal(signal.SIGTERM, interrupt)
+    signal.signal(signal.SIGTERM, interrupts.handler)
+    signal.signal(signal.SIGINT, interrupts.handler)
 
 
 def _warnings_as_lines() -> None:

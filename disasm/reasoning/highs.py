@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from .. import interrupts
+
 _INF = float("inf")
 _CORE: list[Any] = []  # highspy's core module, once imported quietly
 
@@ -39,7 +41,18 @@ def highs() -> Any:
     # are serial anyway, and lp-robust's mixed-integer program stays deterministic
     h.setOptionValue("threads", 1)
     h.setOptionValue("presolve", "off")  # a few hundred rows: presolve costs more than it saves
+    # a signal during a long solve stops it (`interrupts`): HiGHS asks at these callbacks
+    h.setCallback(_interrupt_callback, None)
+    kinds = core.cb.HighsCallbackType
+    for kind in (kinds.kCallbackSimplexInterrupt, kinds.kCallbackIpmInterrupt,
+                 kinds.kCallbackMipInterrupt):  # fmt: skip
+        h.startCallback(kind)
     return h
+
+
+def _interrupt_callback(kind: Any, message: str, data_out: Any, data_in: Any, user: Any) -> None:
+    if data_in is not None and interrupts.pending():
+        data_in.user_interrupt = True
 
 
 def model(cost: np.ndarray, upper: np.ndarray, a: Any) -> Any:
@@ -74,12 +87,14 @@ def run(h: Any, what: str) -> float:
     RuntimeError naming `what` when it found no optimum (the zero motion, or no force beyond
     the weights, is always feasible, so that is a bug)."""
     start = time.perf_counter()
-    h.run()
+    with interrupts.deferred():  # Ctrl-C or SIGTERM stops the solve, then is raised
+        h.run()
     if h.getModelStatus() != _CORE[0].HighsModelStatus.kOptimal:
         # a warm start can end in HiGHS's status "Unknown" (seen from the intact pile's basis
         # on a 2D pile, tests/planning/test_pd.py's example): the same LP, solved afresh
         h.clearSolver()
-        h.run()
+        with interrupts.deferred():
+            h.run()
     seconds = time.perf_counter() - start
     if h.getModelStatus() != _CORE[0].HighsModelStatus.kOptimal:
         raise RuntimeError(f"{what} failed: {h.modelStatusToString(h.getModelStatus())}")

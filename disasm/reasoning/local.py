@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import interrupts
 from ..model.contacts import Contacts
 from .admissible import energy, rows_in_depth
 from .highs import _CORE, general, model, run
@@ -127,7 +128,8 @@ class LocalKinematics:
         h.setOptionValue("solver", "ipm")
         h.setOptionValue("run_crossover", "off")
         start = time.perf_counter()
-        h.run()
+        with interrupts.deferred():  # Ctrl-C or SIGTERM stops the solve, then is raised
+            h.run()
         self._seconds += time.perf_counter() - start
         self._forces: np.ndarray | None = None
         if h.getModelStatus() != _CORE[0].HighsModelStatus.kOptimal:

@@ -11,7 +11,7 @@ from disasm.cli import app
 from disasm.experiment.generate import Draw, draw_scene
 from disasm.model.geometry import geometric_relations
 from disasm.model.scene_file import load_scene
-from disasm.reasoning.intact import held_up, intact_falls
+from disasm.reasoning.intact import carried_down, held_up, intact_falls
 from disasm.reasoning.mechanism import collapse
 
 from ..conftest import dropped_piles, examples
@@ -39,6 +39,25 @@ def test_the_papers_piles_are_proved_standing_in_numpy():
     for name in ("c1", "c2", "c3"):
         rel = geometric_relations(load_scene(name))
         assert held_up(rel) and intact_falls(rel) == frozenset(), name
+
+
+def test_walls_in_depth_are_proved_carton_by_carton_and_never_wrongly():
+    """Drawn walls before the at-rest check: every one lp's statics keeps standing is proved by
+    handing each carton's load down (linear in the wall's size), and none it drops; so are the
+    bench's bonded walls, 240 and 1000 cartons, whose end cartons stand half on their support
+    (a load beyond the footing's middle third)."""
+    from disasm.experiment.generate import WALL_STYLE
+    from disasm.experiment.walls import bonded_wall
+
+    standing = 0
+    for index in range(40):
+        rel = geometric_relations(draw_scene(3, index, Draw((6, 40), WALL_STYLE)))
+        holds = stands(rel)
+        assert carried_down(rel) == holds, index
+        standing += holds
+    assert standing >= 8
+    for size in ((10, 8, 3), (20, 10, 5)):
+        assert carried_down(geometric_relations(bonded_wall(*size))), size
 
 
 @settings(max_examples=examples(80), deadline=None)
