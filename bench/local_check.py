@@ -1,5 +1,5 @@
-"""lp asked near the pull against the whole pile's LPs, on every pull of the 240-carton wall
-of `make bench` (issue 25; reasoning/local.py).
+"""lp asked near the pull against the whole pile's LPs, on every pull of a 240-carton wall of
+`make bench` (issue 25; reasoning/local.py): the bonded one, or (issue 33) the straight one.
 
 For each reading (lp's margin, and the exact one of lp-nominal) and each of the wall's 240
 cartons, the pull is answered by `LocalKinematics` and by `Kinematics` (the whole pile's two
@@ -7,7 +7,8 @@ LPs, about 5 s a pull). This prints every pull where the two differ in the verdi
 set, or the rate (beyond 1e-8), the pulls the local one gave back to the whole pile, and the
 times. It takes about 40 minutes.
 
-    .venv/bin/python bench/local_check.py [--readings robust,exact] [--workers 2]
+    .venv/bin/python bench/local_check.py [--wall bonded|straight] [--readings robust,exact]
+                                          [--workers 2]
 """
 
 from __future__ import annotations
@@ -16,19 +17,21 @@ import argparse
 import time
 from multiprocessing import Pool
 
-from disasm.experiment.walls import bonded_wall
+from disasm.experiment.walls import bonded_wall, straight_wall
 from disasm.model.contacts import contacts_of
 from disasm.provenance import versions
 from disasm.reasoning.local import LocalKinematics
 from disasm.reasoning.mechanism import LP, Kinematics
 from disasm.reasoning.statics import reading
 
+WALLS = {"bonded": bonded_wall, "straight": straight_wall}
 
-def check(job: tuple[str, int, int]) -> tuple[str, list[str], int, float, float]:
+
+def check(job: tuple[str, str, int, int]) -> tuple[str, list[str], int, float, float]:
     """One worker's share of a reading's pulls: (reading, differences, pulls the local LPs
     gave back, seconds local, seconds whole)."""
-    kind, part, parts = job
-    wall = bonded_wall()
+    which, kind, part, parts = job
+    wall = WALLS[which]()
     con = contacts_of(wall)
     mu, delta = reading(con, kind, LP().friction_factor, LP().delta_m)
     local, whole = LocalKinematics(con, mu, 0.0, delta), Kinematics(con, mu, 0.0, delta)
@@ -49,11 +52,12 @@ def check(job: tuple[str, int, int]) -> tuple[str, list[str], int, float, float]
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--wall", choices=tuple(WALLS), default="bonded")
     parser.add_argument("--readings", default="robust,exact")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     kinds = args.readings.split(",")
-    jobs = [(k, part, args.workers) for k in kinds for part in range(args.workers)]
+    jobs = [(args.wall, k, part, args.workers) for k in kinds for part in range(args.workers)]
     with Pool(args.workers) as pool:
         results = pool.map(check, jobs)
     for kind in kinds:

@@ -74,6 +74,20 @@ def bonded_wall(columns: int = 10, layers: int = 8, rows: int = 3) -> Scene:
     return Scene(name="bonded_wall", blocks=tuple(out), depth=rows * d)
 
 
+def straight_wall(columns: int = 10, layers: int = 8, rows: int = 3, size: float = 0.3) -> Scene:
+    """A wall of `size` m cubes of 5 kg stacked straight, column on column, `rows` deep (issue
+    33's 240-carton wall is the default): no carton bonds two below it, so a pull drops the
+    column above it, and lp's near-the-pull LPs meet a fall on most pulls."""
+    out: list[Block] = []
+    for layer in range(layers):
+        for row in range(rows):
+            for i in range(columns):
+                x, y, z = (round(k * size, 3) for k in (i, row, layer))
+                out.append(Block(f"b{len(out) + 1}", x, z, size, size, 5.0, PALETTE[0], y=y,
+                                 d=size))  # fmt: skip
+    return Scene(name="straight_wall", blocks=tuple(out), depth=rows * size)
+
+
 def _cells(rng: np.random.Generator, count: tuple[int, int]) -> list[float]:
     """The edges of 2-6 (or 2-3) cells side by side, from 0."""
     n = int(rng.integers(count[0], count[1] + 1))

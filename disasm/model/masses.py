@@ -167,11 +167,12 @@ def parse_range(text: str, parameter: str = "mass_range") -> tuple[float, float]
     return (lo, hi)
 
 
+_NUMBER = re.compile(r"[-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?", re.ASCII)
+
+
 def _number(text: str, part: str, parameter: str, low: float, high: float, unit: str) -> float:
-    try:
-        value = float(part)
-    except ValueError:
-        value = math.nan
+    """A number as the scene files write them (float() also takes '1_000' and '٣')."""
+    value = float(part) if _NUMBER.fullmatch(part.strip()) else math.nan
     if not low <= value <= high:  # NaN fails this too
         why = f"'{text}': '{part.strip()}' is not a number from {low:g} to {high:g} ({unit})"
         raise InputError([Problem(parameter, "", why)])

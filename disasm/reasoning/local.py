@@ -50,14 +50,15 @@ import numpy as np
 from .. import interrupts
 from ..model.contacts import Contacts
 from .admissible import energy, rows_in_depth
-from .highs import _CORE, general, model, run
-from .mechanism import DROP_TOL, KEEP_RATE, STANDS, Kinematics, Mechanism, least_rows, motion
+from .highs import _CORE, general, run
+from .mechanism import DROP_TOL, KEEP_RATE, STANDS, Kinematics, Mechanism, motion
 
 GAP = 1e-7  # the two bounds of the first LP meet: relative to its optimum (HiGHS: 1e-7),
 ABS_GAP = 1e-13  # or absolutely (per the pile's weight; lp calls a rate above -1e-9 standing)
 POLISH_ABOVE = 1e-13  # lam0 leaving more unbalanced (per the pile's weight) is polished
 LEAST_GAP = 1e-7  # the second LP's (a sum of speeds, order 1; HiGHS's own tolerance is 1e-7)
 ROUNDS = 6  # growths of W before the whole pile's LPs decide
+OVER_MAX = 16  # what rests on the pulled blocks joins W from the start up to this many blocks
 LEAK_TOL = 1e-9  # a row the lower LP's motion violates by more leaks
 _INF = float("inf")
 
@@ -94,6 +95,7 @@ class LocalKinematics:
         self._side = np.array([(b, a) not in con.patch for a, b in rows.pairs], dtype=float)
         index = {b: i for i, b in enumerate(self.blocks)}
         self._below = [[index[x] for x in con.lies_on[b] if x in index] for b in self.blocks]
+        self._above = [[index[x] for x in con.lies_under[b] if x in index] for b in self.blocks]
         self._neighbours: list[set[int]] = [set() for _ in self.blocks]
         for a, b in self._bodies:
             if a >= 0 and b >= 0:
@@ -175,7 +177,7 @@ class LocalKinematics:
             return STANDS if self._unbalanced.sum() * per_weight <= DROP_TOL else None
         on = present[self._bodies].all(axis=1)  # the rows still there
         w: set[int] | None = self._start(removed)
-        first = region = None
+        region = upper_region = None
         upper = 0.0
         for _ in range(ROUNDS):
             if w is None:
@@ -184,22 +186,22 @@ class LocalKinematics:
             low, x = self._drop(region.inner, region.priced)
             if (low - region.residual) * per_weight >= -DROP_TOL:
                 return STANDS
-            if first is None:
-                first = region
+            if upper_region is None:  # held still outside W: the bound from above
+                upper_region = region
                 upper, _ = self._drop(_stacked(region), region.cost)
             if upper - (low - region.residual) <= max(GAP * -upper, ABS_GAP):
                 break
             w = self._grow(w, region, x, removed)
         else:
             return None
-        assert first is not None and region is not None
+        assert upper_region is not None and region is not None
         rho = upper * KEEP_RATE
-        least, motion_x, _ = self._least(_stacked(first), first.cost, rho)
+        least, motion_x, _ = self._least(_stacked(upper_region), upper_region.cost, rho)
         for _ in range(ROUNDS):
             low, x, mu = self._least(region.inner, region.priced, rho)
             low -= self._leftover(region, present, mu)
             if least - low <= LEAST_GAP * least:
-                return self._mechanism(first, motion_x, upper * per_weight)
+                return self._mechanism(upper_region, motion_x, upper * per_weight)
             w = self._grow(w, region, x, removed)
             if w is None:
                 return None
@@ -207,17 +209,18 @@ class LocalKinematics:
         return None
 
     def _start(self, removed: set[int]) -> set[int] | None:
-        """W's first blocks: the pulled blocks' neighbours and theirs, and what is under them."""
+        """W's first blocks: the pulled blocks' neighbours and theirs, what is under them and
+        what rests on them (what falls is mostly above a pull: a straight wall's column)."""
         near: set[int] = set()
         for b in removed:
             near |= self._neighbours[b]
         for b in list(near):
             near |= self._neighbours[b]
-        under, frontier = set(removed), set(removed)
-        while frontier:
-            frontier = {x for b in frontier for x in self._below[b]} - under
-            under |= frontier
-        return self._bounded((near | under) - removed)
+        under = _closure(removed, self._below)
+        over = _closure(removed, self._above)
+        if len(over) > OVER_MAX:  # a bonded wall's pyramid: grown to instead, as needed
+            over = set()
+        return self._bounded((near | under | over) - removed)
 
     def _bounded(self, w: set[int]) -> set[int] | None:
         return w if 0 < len(w) <= len(self.blocks) // 2 else None
@@ -262,27 +265,72 @@ class LocalKinematics:
         return float(np.maximum(mu * self._unbalanced[rest] - 1.0, 0.0).sum())
 
     def _drop(self, a: Any, cost: np.ndarray) -> tuple[float, np.ndarray]:
-        h = model(cost, np.ones(len(cost)), a)
+        """min c.x over a x <= 0, |x| <= 1: its optimum and x, solved as its dual (forces.py:
+        a basis of a row per velocity component, not per admissibility row; 3-4x faster here)."""
+        at, n, m = _columns(a)
+        h = general(np.concatenate([np.zeros(m), np.ones(2 * n)]), np.zeros(m + 2 * n),
+                    np.full(m + 2 * n, _INF), _balance(at, n), -cost, -cost)  # fmt: skip
+        _steady(h)
         self._seconds += run(h, "local mechanism LP")
-        return float(h.getInfo().objective_function_value), np.asarray(h.getSolution().col_value)
+        return -float(h.getInfo().objective_function_value), np.asarray(h.getSolution().row_dual)
 
     def _least(self, a: Any, cost: np.ndarray, rho: float) -> tuple[float, np.ndarray, float]:
-        """The second LP on W: its optimum, x, and its rate row's dual."""
+        """The second LP on W: its optimum, x, and its rate row's dual. x = p - q with p, q in
+        [0, 1] (twice the columns, none of the 2n rows |x| <= u takes: twice as fast here)."""
+        from scipy import sparse
+
         n, m = len(cost), a.shape[0]
-        ones, zeros = np.ones(n), np.zeros(n)
-        h = general(np.concatenate([zeros, ones]), np.concatenate([-ones, zeros]),
-                    np.concatenate([ones, ones]), least_rows(a, cost),
-                    np.full(m + 1 + 2 * n, -_INF),
-                    np.concatenate([np.zeros(m), [rho], np.zeros(2 * n)]))  # fmt: skip
+        rows = sparse.vstack(
+            [sparse.hstack([a, -a]), sparse.csr_array(np.concatenate([cost, -cost])[None, :])]
+        ).tocsr()
+        h = general(np.ones(2 * n), np.zeros(2 * n), np.ones(2 * n), rows,
+                    np.full(m + 1, -_INF), np.concatenate([np.zeros(m), [rho]]))  # fmt: skip
         self._seconds += run(h, "local least-motion LP")
         solution = h.getSolution()
+        x = np.asarray(solution.col_value)
         mu = -float(solution.row_dual[m])  # HiGHS: <= 0 on an active upper bound of a minimum
-        return float(h.getInfo().objective_function_value), np.asarray(solution.col_value)[:n], mu
+        return float(h.getInfo().objective_function_value), x[:n] - x[n:], mu
 
     def _mechanism(self, region: _Region, x: np.ndarray, rate: float) -> Mechanism:
         full = np.zeros(self._a.shape[1])
         full[region.comps] = x
         return motion(self.rel, self.blocks, self._dof, self.scale, full, rate)
+
+
+def _columns(a: Any) -> tuple[Any, int, int]:
+    """a' (components x rows, by columns) and its shape."""
+    from scipy import sparse
+
+    at = sparse.csc_array(a).T.tocsc()
+    return at, at.shape[0], at.shape[1]
+
+
+def _eye(n: int) -> Any:
+    from scipy import sparse
+
+    return sparse.eye_array(n, format="csc")
+
+
+def _balance(at: Any, n: int) -> Any:
+    """[a' | -I | I]: each component's balance, a' lam - s+ + s-."""
+    from scipy import sparse
+
+    return sparse.hstack([at, -_eye(n), _eye(n)]).tocsc()
+
+
+def _steady(h: Any) -> None:
+    """Devex pricing: with HiGHS's default (its choice among them) one of the bench wall's
+    local LPs took 4 631 dual simplex iterations where these take 450."""
+    h.setOptionValue("simplex_dual_edge_weight_strategy", 1)
+
+
+def _closure(start: set[int], step: list[list[int]]) -> set[int]:
+    """`start` and every block reached from it by `step` (what each lies on, or under)."""
+    reached, frontier = set(start), set(start)
+    while frontier:
+        frontier = {x for b in frontier for x in step[b]} - reached
+        reached |= frontier
+    return reached
 
 
 def _stacked(region: _Region) -> Any:

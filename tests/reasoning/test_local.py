@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from disasm.experiment.generate import WALL_STYLE, Draw, draw_scene
-from disasm.experiment.walls import bonded_wall
+from disasm.experiment.walls import bonded_wall, straight_wall
 from disasm.model.contacts import contacts_of
 from disasm.reasoning.local import LocalKinematics
 from disasm.reasoning.mechanism import FORCE_FORM_MAX_BLOCKS, LP, Kinematics, kinematics
@@ -50,6 +50,21 @@ def test_on_a_bonded_wall_every_pull_is_answered_near_it():
     assert not local.collapse(frozenset(con.names)).falls  # the intact wall: lam0 holds it
     assert local._full is None  # every answer was proved near the pull
     assert {"b13", "b19"} <= dropped  # the half cartons of the second course's front row
+
+
+def test_on_a_straight_wall_a_pull_drops_its_column_proved_near_it():
+    """Issue 33: on a wall stacked straight every pull drops the column above it, and the
+    near-the-pull LPs rarely closed (7 s a pull on 240 cartons, handed back to the whole pile;
+    e0f61da). W now starts with what rests on the pulled carton: every pull of a 6 x 2 x 5
+    straight wall is the whole pile's answer, proved near it."""
+    con = contacts_of(straight_wall(columns=6, layers=5, rows=2))
+    mu, delta = reading(con, "robust", 0.6, 1e-3)
+    local, whole = LocalKinematics(con, mu, 0.0, delta), Kinematics(con, mu, 0.0, delta)
+    for pulled in con.names:
+        alive = frozenset(con.names) - {pulled}
+        _same(local, whole, alive, pulled)
+    assert local.collapse(frozenset(con.names) - {"b1"}).falls == {"b13", "b25", "b37", "b49"}
+    assert local._full is None
 
 
 def test_a_pile_that_does_not_stand_intact_asks_the_whole_pile():
