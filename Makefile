@@ -72,7 +72,7 @@ benchmark: setup  ## all six analyzers against simulation on 200 random piles
 # The 200 piles of `make benchmark` (run first if absent) judged again by analyzers that do not
 # know the masses (issue 26): told the scene's, told density x volume (the generator's 110
 # kg/m^3), and told that with the range 0.5-2x; the same simulated trials, no new ones.
-MASSES_BY := qs,qs+,lp,lp-robust,lp-robust-margin,lp-sampled,sim
+MASSES_BY := qs,qs+,lp,lp-robust,lp-robust-nominal,lp-sampled,sim
 benchmark-masses: setup  ## the 200 benchmark piles judged again by analyzers told density masses and ranges
 	test -f $(BENCHMARK)/piles.jsonl || $(MAKE) benchmark
 	$(BIN)/disasm benchmark --from $(BENCHMARK) --analyzer $(MASSES_BY) --masses scene \

@@ -211,6 +211,37 @@ def run_entry(args: list[str]) -> tuple[int, str]:
     return code, err.getvalue()
 
 
+_MEASURED = (
+    "import atexit, sys\n"
+    "def _peak():\n"
+    "    for line in open('/proc/self/status'):\n"
+    "        if line.startswith('VmHWM:'):\n"
+    "            sys.__stderr__.write('\\nPEAK ' + line.split()[1] + '\\n')\n"
+    "atexit.register(_peak)\n"
+    "from disasm.cli.app import main\n"
+    "sys.argv = ['disasm', *sys.argv[1:]]\n"
+    "main()\n"
+)
+
+
+def run_measured(args: list[str], timeout: float = 120.0) -> tuple[int, str, int, float]:
+    """`disasm ARGS` in a process of its own: its exit code, its stderr, its peak memory (KiB)
+    and its seconds. The peak is VmHWM, which starts afresh at exec; ru_maxrss keeps the
+    forking parent's (a pytest worker with MuJoCo loaded: 600 MB before the command runs)."""
+    import subprocess
+    import sys
+    import time
+
+    start = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", _MEASURED, *map(str, args)],
+                         capture_output=True, text=True, timeout=timeout)  # fmt: skip
+    seconds = time.perf_counter() - start
+    lines = out.stderr.splitlines()
+    peaks = [int(line.split()[1]) for line in lines if line.startswith("PEAK ")]
+    err = "\n".join(line for line in lines if not line.startswith("PEAK ")).strip()
+    return out.returncode, err + "\n" if err else "", peaks[-1] if peaks else 0, seconds
+
+
 def mounted_tmpfs(folder: Path, options: str):
     """A tmpfs mounted on `folder` with `options` (needs root, as here and in CI), for a fixture
     to yield; the test is skipped where mounting is not allowed."""

@@ -13,7 +13,7 @@ from disasm.cli import app
 from disasm.model.scene import MAX_FILE_BYTES
 from disasm.model.scene_file import parse_scene
 
-from ..conftest import mounted_tmpfs
+from ..conftest import mounted_tmpfs, run_measured
 
 runner = CliRunner()
 GOOD = "{name: b1, x: 0, z: 0, w: 0.2, h: 0.2, mass: 1}"
@@ -74,19 +74,16 @@ def test_a_scene_file_beyond_the_size_cap_is_refused_before_it_is_read(tmp_path)
 def test_a_device_as_scene_or_camera_is_read_with_a_bound(device, tmp_path):
     """Issue 33: `perceive PICTURE --camera /dev/zero` read until memory ran out (the size
     check used stat, which says 0 for a device; e0f61da)."""
-    import resource
-
-    result = runner.invoke(app, ["plan", device])
-    assert result.exit_code == 2
-    assert result.stderr == (f"{device}: the file has more than {MAX_FILE_BYTES:,} bytes; a "
-                             f"scene file may have {MAX_FILE_BYTES:,}\n")  # fmt: skip
+    code, err, kib, seconds = run_measured(["plan", device])
+    assert code == 2 and kib < 500_000 and seconds < 20
+    assert err == (f"{device}: the file has more than {MAX_FILE_BYTES:,} bytes; a scene file may "
+                   f"have {MAX_FILE_BYTES:,}\n")  # fmt: skip
     from disasm.errors import SceneError
     from disasm.perception.camera import MAX_FILE_BYTES as CAMERA_BYTES
     from disasm.perception.camera import load_camera
 
     with pytest.raises(SceneError, match=f"more than {CAMERA_BYTES:,} bytes"):
         load_camera(Path(device))
-    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss < 2_000_000  # KiB: under 2 GB
 
 
 def run_main(monkeypatch, capsys, *args: str) -> tuple[int, str]:
@@ -422,22 +419,14 @@ blocks:
 def test_pictures_and_rasters_of_a_pile_in_depth_have_a_pixel_budget(tmp_path):
     """Issue 33 (e0f61da): `plan` of two cartons 999 m apart with --png took 52 s and 7 GB,
     then printed libpng's errors; qs-front at 100 000 px/m asked for a 12 GiB array."""
-    import subprocess
-    import sys
-
     import cv2
 
     far, fine = tmp_path / "far.yaml", tmp_path / "fine.yaml"
     far.write_text(FAR)
     fine.write_text(FINE)
-    code = ("import resource, sys\nfrom disasm.cli.app import main\ntry:\n    main()\n"
-            "except SystemExit as e:\n    print('EXIT', e.code, "
-            "resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")  # fmt: skip
     picture = tmp_path / "far.png"
-    out = subprocess.run([sys.executable, "-c", code, "plan", str(far), "--png", str(picture)],
-                         capture_output=True, text=True, timeout=60, check=True)  # fmt: skip
-    exit_code, kib = out.stdout.split("EXIT")[1].split()
-    assert exit_code == "0" and int(kib) < 500_000 and out.stderr == f"wrote {picture}\n"
+    code, err, kib, seconds = run_measured(["plan", far, "--png", picture], timeout=60)
+    assert code == 0 and kib < 500_000 and seconds < 20 and err == f"wrote {picture}\n", err
     height, width = cv2.imread(str(picture)).shape[:2]
     assert width * height < 10_000_000
     result = runner.invoke(app, ["plan", str(fine), "--analyzer", "qs-front"])

@@ -159,10 +159,10 @@ def test_a_picture_at_the_quoted_limits_is_read_within_100_s_and_2_gb(tmp_path):
     373 s and 2.9 GB (e0f61da). Rectified to just under today's limit (25 MP), C3's angled
     cardboard picture is read within 100 s and 2 GB, and just over it is refused at once."""
     import re
-    import subprocess
-    import sys
 
     from disasm.perception.camera import MAX_RECTIFIED_PX
+
+    from ..conftest import run_measured
 
     assert runner.invoke(app, ["perceive", "c3", "--look", "cardboard",
                                "--out", str(tmp_path / "look")]).exit_code == 0  # fmt: skip
@@ -172,20 +172,14 @@ def test_a_picture_at_the_quoted_limits_is_read_within_100_s_and_2_gb(tmp_path):
     for ppm, refused in ((2160, False), (2200, True)):
         camera = tmp_path / f"camera{ppm}.yaml"
         camera.write_text(re.sub(r"px_per_m: \d+", f"px_per_m: {ppm}", original))
-        code = ("import resource, sys, time\nfrom disasm.cli.app import main\n"
-                "start = time.perf_counter()\ntry:\n    main()\nexcept SystemExit as e:\n"
-                "    code = e.code\nprint('RESULT', code, time.perf_counter() - start,\n"
-                "      resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")  # fmt: skip
-        out = subprocess.run([sys.executable, "-c", code, "perceive", str(picture), "--camera",
-                              str(camera), "--out", str(tmp_path / f"seen{ppm}.yaml")],
-                             capture_output=True, text=True, check=True)  # fmt: skip
-        exit_code, seconds, kib = out.stdout.split("RESULT")[1].split()
-        assert float(seconds) < 100 and int(kib) < 2_000_000, (ppm, seconds, kib)
+        code, err, kib, seconds = run_measured(["perceive", picture, "--camera", camera,
+                                                "--out", tmp_path / f"seen{ppm}.yaml"])  # fmt: skip
+        assert seconds < 100 and kib < 2_000_000, (ppm, seconds, kib)
         if refused:
-            assert exit_code == "2" and f"at most {MAX_RECTIFIED_PX / 1e6:.0f} MP" in out.stderr
-            assert float(seconds) < 5
+            assert code == 2 and f"at most {MAX_RECTIFIED_PX / 1e6:.0f} MP" in err, err
+            assert seconds < 5
         else:
-            assert exit_code in ("0", "None"), out.stderr
+            assert code == 0, err
 
 
 def test_a_pose_or_a_scale_that_is_off_is_named_as_such(tmp_path):
