@@ -143,11 +143,16 @@ def rectify(rgb: np.ndarray, camera: Camera, source: str = "picture") -> Rectifi
     ppm = camera.px_per_m or own_scale(camera, width, height)
     cols = math.floor((x_right - x_left) * ppm + 1e-6)
     rows = math.floor((z_top - z_bottom) * ppm + 1e-6)
-    if cols * rows > MAX_RECTIFIED_PX or cols < 1 or rows < 1:
+    if cols < 1 or rows < 1:  # a pose too close, or a scale too coarse, for one pixel
+        raise _bad(source, f"the picture covers {x_right - x_left:.3g} x {z_top - z_bottom:.3g} "
+                   f"m of the front plane, under a pixel at {ppm:g} px/m: check the pose (tvec's "
+                   "third number is the camera's distance) or raise px_per_m")  # fmt: skip
+    if cols * rows > MAX_RECTIFIED_PX:
         fix = "lower its px_per_m" if camera.px_per_m else "give the camera file a px_per_m"
         raise _bad(source, f"rectified at {ppm:g} px/m the picture would be {cols:,} x {rows:,} "
-                   f"px, and disasm rectifies to at most {MAX_RECTIFIED_PX / 1e6:.0f} MP; "
-                   f"{fix}")  # fmt: skip
+                   f"px (it covers {x_right - x_left:.3g} x {z_top - z_bottom:.3g} m of the "
+                   f"front plane), and disasm rectifies to at most {MAX_RECTIFIED_PX / 1e6:.0f} "
+                   f"MP; {fix}, or check fx, fy and the pose")  # fmt: skip
     to_world = np.array([[1 / ppm, 0, x_left + 0.5 / ppm], [0, -1 / ppm, z_top - 0.5 / ppm],
                          [0, 0, 1]])  # fmt: skip
     warped = cv2.warpPerspective(flat, to_image @ to_world, (cols, rows),

@@ -207,3 +207,32 @@ def test_a_pose_or_a_scale_that_is_off_is_named_as_such(tmp_path):
         assert re.search(r"is (its|the) scale right", result.stderr), result.stderr
         assert "darker" not in result.stderr and "lower px_per_m" not in result.stderr
     assert not (tmp_path / "seen.yaml").exists()
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ("tvec: [-0.133, 0.1, 0.0001]", "under a pixel at 600 px/m: check the pose (tvec's third "
+     "number is the camera's distance) or raise px_per_m"),
+    ("px_per_m: 1", "under a pixel at 1 px/m"),
+    ("fx: 0.001", "px (it covers 1.6e+05 x 0.2 m of the front plane), and disasm rectifies to "
+     "at most 25 MP; lower its px_per_m, or check fx, fy and the pose"),
+])  # fmt: skip
+def test_a_camera_file_whose_rectified_picture_cannot_be_made_says_why(tmp_path, change,
+                                                                      message):  # fmt: skip
+    """Found attacking --camera after issue 33's list: a picture covering under a pixel was
+    told to lower px_per_m (its size read 0 x 0), and a wrong focal length was blamed on
+    px_per_m alone."""
+    import numpy as np
+
+    img = np.full((120, 160, 3), 30, np.uint8)
+    img[40:100, 50:110] = (60, 120, 200)
+    cv2.imwrite(str(tmp_path / "pic.png"), img)
+    camera = {"fx": "600", "fy": "600", "cx": "79.5", "cy": "59.5", "rvec": "[0, 0, 0]",
+              "tvec": "[-0.133, 0.1, 1.0]", "size": "[160, 120]", "px_per_m": "600"}  # fmt: skip
+    key, value = change.split(": ", 1)
+    camera[key] = value
+    (tmp_path / "camera.yaml").write_text("".join(f"{k}: {v}\n" for k, v in camera.items()))
+    args = ["perceive", tmp_path / "pic.png", "--camera", tmp_path / "camera.yaml", "--out",
+            tmp_path / "s.yaml"]  # fmt: skip
+    result = runner.invoke(app, [str(a) for a in args])
+    assert result.exit_code == 2 and message in result.stderr, result.stderr
+    assert "lower" not in result.stderr or "fx" in change
