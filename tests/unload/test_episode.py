@@ -74,6 +74,17 @@ def test_lp_cannot_empty_c2_and_names_the_step_that_blocks_it():
     assert set(episode.blocked_by) == set(episode.remaining) and all(episode.blocked_by.values())
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("mass_range", ["1,1", "0.9,1.1"])
+def test_lp_robust_told_the_true_masses_as_a_range_drops_nothing_from_c2(mass_range):
+    """Issue 33 (e0f61da): with the range 1-1 (or 0.9-1.1, which holds C2's true masses)
+    lp-robust searched the corners without lp's margin, called b10 safe, and pulling it
+    dropped b6 and b7 in MuJoCo. Now it answers as lp: every pull it makes moves nothing."""
+    episode = api.unload(load_scene("c2"), analyzer="lp-robust", mass_range=mass_range,
+                         log=False)  # fmt: skip
+    assert all(s.moved == () for s in episode.steps), [(s.block, s.moved) for s in episode.steps]
+
+
 def test_the_same_episode_twice_is_the_same_episode():
     a, b = (api.unload(load_scene("c3"), "b11", analyzer="qs").to_json() for _ in range(2))
     a.pop("wall_s"), b.pop("wall_s")
