@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from ..conftest import examples, run_entry
@@ -200,6 +200,8 @@ ANALYZERS = st.sampled_from(["qs", "qs-front", "qs+", "lp", "lp-nominal", "lp-ro
 @fuzz(60)
 @given(masses=MASSES, mass_range=RANGES, analyzer=ANALYZERS, target=st.sampled_from([None,
        "b2", "b10"]))  # fmt: skip
+@example(masses="jitter:5:²", mass_range=None, analyzer="lp", target=None)  # a traceback once
+@example(masses="jitter:5:4294967296", mass_range="1,1", analyzer="lp-robust", target="b10")
 def test_random_masses_and_ranges_never_break_plan(masses, mass_range, analyzer, target):
     with folder_with_user_files() as folder:
         args = ["plan", "c2", "--masses", masses, "--analyzer", analyzer]
