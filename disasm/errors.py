@@ -79,8 +79,8 @@ class EnvironmentProblem(DisasmError):
 
 
 class Deprecated(UserWarning):
-    """An old name still understood (`lp-robust-margin`, `--max-calls`): the CLI prints the
-    warning's one line on stderr, `disasm: warning: ...`."""
+    """An old name still understood (`lp-robust-margin`): the CLI prints the warning's one
+    line on stderr, `disasm: warning: ...`."""
 
 
 def did_you_mean(word: str, choices: Iterable[str]) -> str:
