@@ -56,7 +56,8 @@ def simulate(
     ] = True,
     images: Annotated[bool, typer.Option(help="Put front-camera frames into the log.")] = True,
 ) -> None:
-    """Take blocks off a pile in MuJoCo and report which others moved (exit code 1 if any did)."""
+    """Take blocks off a pile in MuJoCo and report which others moved (exit code 1 if any did,
+    or if the arm dropped a block or could not pull one)."""
     from .. import api
     from ..model.scene import check_block_names
     from ..model.scene_file import load_scene
@@ -76,20 +77,31 @@ def simulate(
         command="disasm simulate " + " ".join(sys.argv[2:]), progress=say,
     )  # fmt: skip
     typer.echo(json.dumps(result.to_json()) if as_json else "\n".join(run_lines(result)))
-    if result.collapsed:
+    if result.collapsed or result.lost or result.failed:
         raise typer.Exit(EXIT_NO)
 
 
 def run_lines(result: RunOutcome) -> list[str]:
     lines = [f"{result.scene}: {result.mode} removal of {', '.join(result.sequence)}"]
     for s in result.steps:
+        if s.failed:
+            lines.append(f"  {s.block}: NOT PULLED: {s.failed}")
+            continue
         worst = max(s.displacement_m.values(), default=0.0)
         lines.append(f"  {s.block}: moved {', '.join(s.moved) or 'nothing'} "
                      f"(largest displacement {worst * 100:.1f} cm)")  # fmt: skip
+        if s.lost and s.grip is not None:
+            lines.append(f"    DROPPED: the pad let go during the {s.grip.phase} ({s.grip.why}); "
+                         f"{s.block} is {s.ended}")  # fmt: skip
         if s.arm_contacts:
             lines.append(f"    warning: the arm touched {', '.join(s.arm_contacts)}")
-    if result.collapsed and len(result.steps) < len(result.sequence):
-        lines.append(f"stopped after {result.steps[-1].block}: blocks moved (--keep-going goes on)")
+    if len(result.steps) < len(result.sequence) and result.steps:
+        last = result.steps[-1]
+        why = "it was not pulled" if last.failed else "the pad dropped it" if last.lost else (
+            "blocks moved")  # fmt: skip
+        lines.append(f"stopped after {last.block}: {why} (--keep-going goes on)")
+    if result.mode == "arm":
+        lines.append(_tally(result))
     lines.append(f"{result.sim_seconds:.1f} s simulated in {result.wall_seconds:.1f} s; "
                  f"folder {result.out_dir}")  # fmt: skip
     if result.mcap:
@@ -98,3 +110,12 @@ def run_lines(result: RunOutcome) -> list[str]:
         xml = result.out_dir / "scene.xml"
         lines.append(f"scene: {xml} (at its start state: python -m mujoco.viewer --mjcf={xml})")
     return lines
+
+
+def _tally(result: RunOutcome) -> str:
+    """The arm's run in one line: pulled, dropped, not pulled, what else moved."""
+    pulled = [s for s in result.steps if not s.failed]
+    whole = result.clean and len(result.steps) == len(result.sequence)
+    return (f"pulled {len(pulled)} of {len(result.sequence)}: {len(result.lost)} dropped, "
+            f"{len(result.failed)} not pulled, {len(result.moved)} others moved"
+            + ("; clean" if whole else ""))  # fmt: skip

@@ -19,18 +19,25 @@ from .plan import Plan
 
 def in_front_of(scene: Scene, block: str, present: Collection[str]) -> tuple[str, ...]:
     """The blocks still in the pile (`present`) that stand in front of `block`: their x-z
-    extent overlaps its own over an area and their front face is nearer the camera. In scene
-    order."""
+    extent overlaps its own over an area and they lie nearer the camera. In scene order."""
     b = scene.block(block)
     return tuple(o.name for o in scene.blocks
-                 if o.name != block and o.name in present and _blocks(o, b))  # fmt: skip
+                 if o.name != block and o.name in present and _blocks(scene, o, b))  # fmt: skip
 
 
-def _blocks(front: Block, back: Block) -> bool:
-    """Whether `front` stands in the way of pulling `back` towards the camera."""
+BESIDE_M = 0.01  # blocks whose depths overlap by more than this stand beside each other
+
+
+def _blocks(scene: Scene, front: Block, back: Block) -> bool:
+    """Whether `front` stands in the way of pulling `back` towards the camera: it lies in
+    front of it, its back face no deeper than `back`'s front face (to BESIDE_M). In a pile as
+    given the two overlap in x and z only if they lie one behind the other; in the pile as it
+    stands in the world (`World.scene_now`), a neighbour pushed a centimetre aside overlaps in x
+    and stands beside, not in front."""
     overlap_x = min(front.right, back.right) - max(front.x, back.x)
     overlap_z = min(front.top, back.top) - max(front.z, back.z)
-    return overlap_x > CONTACT_EPS_M and overlap_z > CONTACT_EPS_M and front.y < back.y
+    ahead = front.y + scene.depth_of(front) <= back.y + BESIDE_M
+    return overlap_x > CONTACT_EPS_M and overlap_z > CONTACT_EPS_M and ahead
 
 
 def blocked_pulls(scene: Scene, sequence: Sequence[str]) -> list[tuple[str, tuple[str, ...]]]:

@@ -1,31 +1,35 @@
 """The arm: placement in front of a block, inverse kinematics, trajectories, the suction weld.
 
 Everything a pull needs is planned before anything moves, on a kinematic copy of the world, so
-a block the arm cannot reach is reported before the pile is touched. The plan is a list of
-timed joint waypoints that position actuators follow.
+a block the arm cannot reach, or one its pad cannot hold, is reported before the pile is
+touched. The plan is a list of timed joint waypoints that position actuators follow.
 
-Suction is a weld equality between the cup and the block: "on" freezes their relative pose at
-that instant (no snap), and only when the cup face is on the block's front face; the weld lets
-go when it would have to pull harder than a real 60 mm cup at -80 kPa can (HOLD_FORCE_N).
+The gripper is a vacuum pad of several cups (`gripper.py`), placed on the front face where the
+most of its cups seal. The pull is an unloader's (issue 34): the platform's conveyor nose is set
+flush under the carton, in front of its face, and the arm draws the carton straight out onto it,
+so the nose, not the pad, takes its weight; the conveyor then takes it away. Suction is a weld
+equality between the cup and the block: "on" freezes their relative pose at that instant (no
+snap), and only when the cup face is on the block's front face; the weld lets go when its
+wrench is more than the sealed cups hold (`pull.py`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 
 from ..errors import SimulationError
 from ..model.scene import Block, Scene
-from .mjcf import SUCTION_PREFIX, block_body, y_span
-from .timing import Waypoint, free_move, line_time, platform_move, timed_line
+from .gripper import DEFAULT_PAD, Pad
+from .mjcf import NOSE_THICKNESS_M, SUCTION_PREFIX, block_body, y_span
+from .timing import Waypoint, line_time, platform_move, timed_line
 
 JOINTS = tuple(f"arm/joint{i}" for i in range(1, 8))
 PLATFORM = tuple(f"arm/platform_{axis}" for axis in "xyz")  # slide joints, 0 where it parks
-CUP_SITE = "arm/cup_face"
-CUP_RADIUS_M = 0.03
+CUP_SITE = "arm/cup_face"  # the pad's centre, on its face
 WRIST_TO_FACE_M = 0.166  # joint 6 axis to the cup face along the flange axis
 SHOULDER_HEIGHT_M = 0.36  # base to joint 2
 PLATFORM_LIFT_M = 1.5  # the platform raises the base at most this high
@@ -35,22 +39,22 @@ APPROACH_GAP_M = 0.08  # the cup pauses this far in front of the face before the
 CONTACT_GAP_M = 0.001  # the cup stops this close to the face (a seal needs no pressure)
 SUCTION_TOLERANCE_M = 0.005  # suction engages only within this distance of the front face
 PULL_MARGIN_M = 0.10  # pull out by the depth plus this
-# in a pile in depth the arm's straight pull goes this far at most (its reach along a line, as
-# for a 2D pile's 0.3 m cartons); the platform backing away with the block (the carry) pulls
-# the rest out along the same line
-ARM_PULL_M = 0.40
+# the arm's straight pull goes this far at most, enough to draw the carton onto the nose; the
+# platform backing away with it (the carry) pulls the rest out along the same line. A longer
+# arm pull folds the arm, and a tall carton's top edge came into the elbow (issue 34)
+ARM_PULL_M = 0.15
 PULL_SPEED_MPS = 0.08  # mean speed of the straight-line pull
 MOVE_SPEED_RADPS = 1.0  # mean joint speed of free moves
-DROP_SWING_DEG = 75.0  # the carry swings joint 1 by this much, away from the pile's middle
-HOLD_FORCE_N = 226.0  # 80 kPa over a 60 mm cup: beyond it the vacuum lets go
+NOSE_GAP_M = 0.003  # the nose's back edge this far in front of the face (or of what is under it)
+NOSE_DROP_M = 0.004  # its top this far below the carton's bottom: the carton's edge, sunk a
+# fraction of a millimetre into its support, slides over the nose's edge instead of into it
+NOSE_BEYOND_M = 0.05  # it reaches this much further towards the robot than the carton is pulled
+G = 9.81
 IK_TOL_M, IK_TOL_RAD, IK_DAMPING, IK_ITERS = 1e-4, 1e-3, 0.02, 300
 # Stowed: nearly upright over the base, clear of the pile; the platform only moves like this.
 STOW_Q = np.radians([90.0, -10.0, 0.0, 20.0, 0.0, 80.0, 0.0])
 
 ARM_CLEARANCE_M = 0.005  # no arm part but the cup may come closer than this to any block
-CARRY_CLEARANCE_M = 0.02  # the held block keeps this far from the pile while swung aside
-CARRY_BACK_M = (0.8, 1.2)  # the platform backs away this far with the block before the swing
-CARRY_BACK_S = 2.0  # ... taking this long
 IK_STEP_RAD = 0.2  # at most this much joint motion per iteration (large errors, wild steps)
 
 # The cup's orientation for every pull: its axis (site z) along +y. The cup is round, so its
@@ -58,11 +62,34 @@ IK_STEP_RAD = 0.2  # at most this much joint motion per iteration (large errors,
 CUP_R = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])
 
 
-def cup_room(block: Block) -> tuple[float, float]:
-    """How far (x, z) the cup's centre may be from the front face's centre with the whole cup on
-    the face. One rule for the planner, which needs the arm's tolerance of room, and for the
-    suction check, which needs the cup inside it: a board the planner accepts can be held."""
-    return block.w / 2 - CUP_RADIUS_M, block.h / 2 - CUP_RADIUS_M
+@dataclass(frozen=True)
+class Nose:
+    """Where the conveyor nose stands for a pull (world metres, when the platform is at the
+    plan's base): its top flush with the carton's bottom, its back edge in front of the face."""
+
+    x: float  # centre across
+    back_y: float  # its edge towards the pile
+    top_z: float
+    width: float
+    length: float  # towards the robot
+
+    def centre(self, thickness: float) -> np.ndarray:
+        return np.array([self.x, self.back_y - self.length / 2, self.top_z - thickness / 2])
+
+    def holds(self, pos: np.ndarray, bottom: float) -> bool:
+        """Whether a carton whose mass centre is at `pos`, bottom at `bottom`, rests on it."""
+        return (abs(pos[0] - self.x) <= self.width / 2
+                and self.back_y - self.length <= pos[1] <= self.back_y
+                and abs(bottom - self.top_z) <= 0.02)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where the pad goes on a face: its centre's offset from the face's centre, and the cups
+    that seal there (pad frame: across, up)."""
+
+    offset: tuple[float, float]
+    cups: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -71,18 +98,51 @@ class PullPlan:
     base: np.ndarray  # where the platform puts the arm's base
     waypoints: tuple[Waypoint, ...]
     suction_on_at: float  # plan time at which suction engages
-    release_at: float
+    release_at: float  # ... and lets go, the carton on the nose
+    placement: Placement | None = None
+    nose: Nose | None = None
 
     @property
     def duration(self) -> float:
         return self.waypoints[-1].t
 
 
+def placement(pad: Pad, block: Block) -> Placement:
+    """Where on the front face the most cups seal (the centre first, then half a pitch off it
+    either way), wherever within SUCTION_TOLERANCE_M of that point the pad lands: a small
+    carton takes the cups that fit, and a face the planner accepts is one the pad holds."""
+    steps = (0.0, -pad.pitch_m / 2, pad.pitch_m / 2)
+    width, height = block.w - 2 * SUCTION_TOLERANCE_M, block.h - 2 * SUCTION_TOLERANCE_M
+    best = None
+    for du in steps:
+        for dv in steps:
+            cups = pad.cups_on(width, height, (du, dv))
+            if best is None or len(cups) > len(best.cups):
+                best = Placement((du, dv), cups)
+    assert best is not None
+    return best
+
+
+def hold_needed(scene: Scene, block: Block, nose: Nose) -> np.ndarray:
+    """The worst wrench the pad must exert during the pull, in its frame (`Pad.lets_go`): with
+    the nose flush and close enough that the carton's mass centre is always over a support,
+    only the pull's own acceleration; with a wider gap, the carton crosses it cantilevered,
+    and the pad holds its weight at arm's length (its mass centre half its depth behind)."""
+    mass = block.mass_range[1] if block.mass_range else block.mass
+    depth = scene.depth_of(block)
+    face = y_span(scene, block)[0]
+    # a minimum-jerk line of length L at mean speed v peaks at 5.77 v^2 / L
+    tension = mass * 5.77 * PULL_SPEED_MPS**2 / max(_arm_pull_m(scene, block), 0.05)
+    if face - nose.back_y <= depth / 2 - 0.02:
+        return np.array([tension, 0.0, 0.0, 0.0, 0.0])
+    return np.array([tension, 0.0, mass * G, mass * G * depth / 2, 0.0])
+
+
 class Arm:
     """Indices into the model for the arm, and the kinematic planner."""
 
-    def __init__(self, model: mujoco.MjModel):
-        self.model = model
+    def __init__(self, model: mujoco.MjModel, pad: Pad = DEFAULT_PAD):
+        self.model, self.pad = model, pad
         joint_ids = [model.joint(j).id for j in JOINTS]
         self.qadr = np.array([model.jnt_qposadr[j] for j in joint_ids])
         self.dadr = np.array([model.jnt_dofadr[j] for j in joint_ids])
@@ -166,24 +226,38 @@ class Arm:
     # ----------------------------------------------------------------------------- planning
 
     def plan_pull(self, scene: Scene, block: Block) -> PullPlan:
-        """The whole pull of `block`, or a SimulationError naming it when it is out of reach."""
-        if min(cup_room(block)) < SUCTION_TOLERANCE_M:
+        """The whole pull of `block` in `scene` (the pile as it stands now), or a
+        SimulationError naming it when the pad cannot grip or hold it or the arm cannot reach
+        it."""
+        where = f"{scene.where(block)} block"
+        grip = placement(self.pad, block)
+        if len(grip.cups) == 0:
             raise SimulationError(
-                f"{scene.where(block)} block '{block.name}' cannot be gripped: its front face "
-                f"({block.w * 100:.1f} x {block.h * 100:.1f} cm) must hold the suction cup "
-                f"({2 * CUP_RADIUS_M * 100:.0f} cm) wherever within "
-                f"{SUCTION_TOLERANCE_M * 1000:.0f} mm of its centre the cup lands, so at least "
-                f"{2 * (CUP_RADIUS_M + SUCTION_TOLERANCE_M) * 100:.0f} cm each way"
+                f"{where} '{block.name}' cannot be gripped: no cup of {self.pad.name} "
+                f"({self.pad.cup_diameter_m * 1000:.0f} mm) lies wholly on its "
+                f"{block.w * 100:.1f} x {block.h * 100:.1f} cm front face wherever within "
+                f"{SUCTION_TOLERANCE_M * 1000:.0f} mm of its aim the pad lands"
             )
-        face = np.array([block.cx, y_span(scene, block)[0], block.z + block.h / 2])
+        nose = nose_for(scene, block)
+        need = hold_needed(scene, block, nose)
+        why = self.pad.lets_go(grip.cups, need, self.pad.safety)
+        if why is not None:
+            mass = block.mass_range[1] if block.mass_range else block.mass
+            raise SimulationError(
+                f"{where} '{block.name}' ({mass:g} kg) cannot be held: pulled across the "
+                f"{(y_span(scene, block)[0] - nose.back_y) * 100:.0f} cm between its face and "
+                f"the conveyor nose, {why}, with the safety factor {self.pad.safety:g}"
+            )
+        face = np.array([block.cx + grip.offset[0], y_span(scene, block)[0],
+                         block.z + block.h / 2 + grip.offset[1]])  # fmt: skip
         for base in _base_candidates(face):
             plan = self._try_plan(scene, block, face, base)
             if plan is not None:
-                return plan
+                return replace(plan, placement=grip, nose=nose)
         raise SimulationError(
-            f"{scene.where(block)} block '{block.name}' cannot be reached: no platform position "
+            f"{where} '{block.name}' cannot be reached: no platform position "
             f"(lift 0 to {PLATFORM_LIFT_M:.1f} m) "
-            f"lets the arm put its cup on the front face at x = {face[0]:.2f} m, "
+            f"lets the arm put its pad on the front face at x = {face[0]:.2f} m, "
             f"z = {face[2]:.2f} m "
             f"and pull it {_pull_m(scene, block):.2f} m straight out"
         )
@@ -191,13 +265,13 @@ class Arm:
     def _try_plan(
         self, scene: Scene, block: Block, face: np.ndarray, base: np.ndarray
     ) -> PullPlan | None:
-        """Straight lines in front of the face plane, so nothing but the cup nears the pile.
+        """Straight lines in front of the face plane, so nothing but the pad nears the pile.
 
-        The working pose is the end of the pull ("out", in front of the face at its height); the
-        platform brings the arm there already posed. out -> approach -> contact -> pull back to
-        out; a swing of joint 1 then carries the block aside and swings back. A swing rotates the
-        arm (and the block) rigidly about the base axis away from where they reach furthest
-        towards the pile, so a clear start means a clear swing.
+        The working pose is the end of the arm's pull ("out", in front of the face at its
+        height); the platform brings the arm there already posed. out -> approach -> contact ->
+        pull back to out, the carton sliding onto the nose; the platform backs away with it
+        for what the arm's reach leaves of the pull; the pad lets go, the conveyor takes the
+        carton, and the platform comes back.
         """
         pre = face - np.array([0.0, APPROACH_GAP_M, 0.0])
         contact = face - np.array([0.0, CONTACT_GAP_M, 0.0])
@@ -217,29 +291,31 @@ class Arm:
             q = path[-1]
         forward, approach, pull = paths
         boxes = _boxes(scene)
-        if any(
-            self.clearance(q, base, boxes) < ARM_CLEARANCE_M for q in (*forward, *approach, *pull)
-        ):
+        if any(self.clearance(q, base, boxes) < ARM_CLEARANCE_M for q in (*forward, *approach)):
             return None
+        # the carton comes towards the arm as it is pulled: a tall one's edge met the forearm
+        # (issue 34: the hold broke on 60 % of the 0.5-0.6 m cartons)
+        k = scene.names.index(block.name)
+        for i, q in enumerate(pull):
+            moving = boxes.copy()
+            moving[k] = boxes[k] + (out - contact) * i / (len(pull) - 1)
+            if self.clearance(q, base, moving) < ARM_CLEARANCE_M:
+                return None
         still_in = _pull_m(scene, block) - by_arm  # what the arm leaves to the platform
-        carry = self._plan_carry(scene, block, pull[-1], base, boxes, still_in)
-        if carry is None:
-            return None
-        back, q_drop = carry
         wps: list[Waypoint] = [Waypoint(0.0, q_out, "approach", base)]
         t = timed_line(wps, 0.0, forward, line_time(out, pre), "approach")
         t = timed_line(wps, t, approach, APPROACH_GAP_M / 0.05, "contact")
         suction_on = t + 0.3
         wps.append(Waypoint(suction_on, approach[-1], "contact"))
         t = timed_line(wps, suction_on, pull, by_arm / PULL_SPEED_MPS, "pull")
-        # the platform pulls what the arm left at the pull's speed
-        t = platform_move(wps, t, pull[-1], base, back, CARRY_BACK_S + still_in / PULL_SPEED_MPS,
-                          "carry")  # fmt: skip
-        t = free_move(wps, t, pull[-1], q_drop, MOVE_SPEED_RADPS, "carry")
+        back = base - np.array([0.0, still_in, 0.0])
+        if still_in > 0:  # the platform pulls what the arm left at the pull's speed
+            t = platform_move(wps, t, pull[-1], base, back, still_in / PULL_SPEED_MPS, "carry")
         release = t + 0.2
-        wps.append(Waypoint(release, q_drop, "release"))
-        wps.append(Waypoint(release + 0.5, q_drop, "release"))
-        free_move(wps, release + 0.5, q_drop, pull[-1], MOVE_SPEED_RADPS, "home")
+        wps.append(Waypoint(release, pull[-1], "release", back))
+        wps.append(Waypoint(release + 0.3, pull[-1], "release", back))  # the conveyor takes it
+        if still_in > 0:
+            platform_move(wps, release + 0.3, pull[-1], back, base, still_in / 0.5, "home")
         return PullPlan(block.name, base, tuple(wps), suction_on, release)
 
     def _solve_from(self, pos: np.ndarray, rot: np.ndarray, base: np.ndarray) -> np.ndarray | None:
@@ -263,39 +339,6 @@ class Arm:
             qs.append(q)
         return qs
 
-    def _plan_carry(
-        self, scene: Scene, block: Block, q_out: np.ndarray, base: np.ndarray, boxes: np.ndarray,
-        still_in: float = 0.0,
-    ) -> tuple[np.ndarray, np.ndarray] | None:  # fmt: skip
-        """Where the platform backs away to, and the swing of joint 1 there, keeping the held
-        block and the arm clear of the pile: a wide block's rear corner would swing into the
-        pile if the arm turned right in front of it. `still_in`: how much of the pull the arm
-        left to the platform (a deep block's), which it backs at least that much further."""
-        pile = np.array([i for i, b in enumerate(scene.blocks) if b.name != block.name], dtype=int)
-        others = boxes[pile]
-        corners = _held_block_points(scene, block)
-        centre_side = 1.0 if block.cx < np.mean([b.cx for b in scene.blocks]) else -1.0
-        for distance in (d + still_in for d in CARRY_BACK_M):
-            back = base - np.array([0.0, distance, 0.0])
-            for side in (centre_side, -centre_side):
-                q_drop = q_out.copy()
-                q_drop[0] = q_out[0] + side * math.radians(DROP_SWING_DEG)
-                if not self.range[0, 0] <= q_drop[0] <= self.range[0, 1]:
-                    continue
-                swing = [q_out + s * (q_drop - q_out) for s in np.linspace(0, 1, 16)]
-                if all(self._carry_clear(q, back, corners, others) for q in swing):
-                    return back, q_drop
-        return None
-
-    def _carry_clear(
-        self, q: np.ndarray, base: np.ndarray, corners: np.ndarray, others: np.ndarray
-    ) -> bool:
-        if self.clearance(q, base, others) < ARM_CLEARANCE_M:
-            return False
-        p, r = self.site_pose(self._kin)  # clearance() left the kinematics at q
-        points = p + corners @ r.T
-        return _distance_to_boxes(points, others) >= CARRY_CLEARANCE_M
-
     def clearance(self, q: np.ndarray, base: np.ndarray, boxes: np.ndarray) -> float:
         """Smallest distance between an arm capsule (not the cup) and a block, at pose q."""
         self._fk(q, base)
@@ -317,13 +360,14 @@ class Arm:
     def weld_id(self, block: str) -> int:
         return self.model.equality(SUCTION_PREFIX + block).id
 
-    def cup_on_face(self, data: mujoco.MjData, scene: Scene, block: Block) -> bool:
-        """Is the cup face on the block's front face, within the suction tolerance?"""
+    def cups_on_face(self, data: mujoco.MjData, scene: Scene, block: Block) -> np.ndarray:
+        """The pad's cups that seal on the block's front face where the pad is now (pad frame:
+        across, up); none when the pad is not on the face, within the suction tolerance."""
         i = self.model.body(block_body(block.name)).id
         local = data.xmat[i].reshape(3, 3).T @ (data.site_xpos[self.site] - data.xpos[i])
-        on_plane = abs(local[1] + scene.depth_of(block) / 2) <= SUCTION_TOLERANCE_M
-        room_x, room_z = cup_room(block)
-        return bool(on_plane and abs(local[0]) <= room_x and abs(local[2]) <= room_z)
+        if abs(local[1] + scene.depth_of(block) / 2) > SUCTION_TOLERANCE_M:
+            return np.zeros((0, 2))
+        return self.pad.cups_on(block.w, block.h, (float(local[0]), float(local[2])))
 
     def suction_on(self, data: mujoco.MjData, block: str) -> None:
         """Activate the block's weld, freezing the present cup-block pose (no snap)."""
@@ -376,34 +420,35 @@ def _rotation_error(target: np.ndarray, current: np.ndarray) -> np.ndarray:
     return vel
 
 
-def _held_block_points(scene: Scene, block: Block) -> np.ndarray:
-    """Points on the edges of the block held by the cup, in the cup-face frame (cup z = +y)."""
-    # cup frame (CUP_R): x_cup = -z world, y_cup = -x world, z_cup = +y world (into the block)
-    xs = np.linspace(-block.h / 2, block.h / 2, 3)
-    ys = np.linspace(-block.w / 2, block.w / 2, 5)
-    zs = np.linspace(0.0, scene.depth_of(block), 3)
-    grid = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1).reshape(-1, 3)
-    return grid[
-        (np.abs(grid[:, 0]) == xs[-1]) | (np.abs(grid[:, 1]) == ys[-1]) | (grid[:, 2] == zs[-1])
-    ]
-
-
-def _distance_to_boxes(points: np.ndarray, boxes: np.ndarray) -> float:
-    gap = np.maximum(boxes[None, :, 0] - points[:, None], 0.0) + np.maximum(
-        points[:, None] - boxes[None, :, 1], 0.0
-    )
-    return float(np.linalg.norm(gap, axis=2).min()) if len(boxes) else np.inf
-
-
 def _pull_m(scene: Scene, block: Block) -> float:
     """How far the arm pulls a block: until its back is out past the pile's front plane."""
     return block.y + scene.depth_of(block) + PULL_MARGIN_M
 
 
 def _arm_pull_m(scene: Scene, block: Block) -> float:
-    """How much of the pull the arm makes: all of a 2D pile's, at most ARM_PULL_M in depth."""
-    pull = _pull_m(scene, block)
-    return min(pull, ARM_PULL_M) if scene.in_depth else pull
+    """How much of the pull the arm makes: at most ARM_PULL_M; the platform backs away with the
+    carton for the rest, the carton sliding along the nose."""
+    return min(_pull_m(scene, block), ARM_PULL_M)
+
+
+def nose_for(scene: Scene, block: Block) -> Nose:
+    """Where the nose stands for `block`'s pull: top flush with its bottom, as wide as it,
+    reaching in up to its face unless a block stands in that slab (then up to that block's
+    face: a back-row carton whose front neighbour below is still there slides over it)."""
+    face = y_span(scene, block)[0]
+    back = face - NOSE_GAP_M
+    bottom = block.z
+    for other in scene.blocks:
+        if other.name == block.name:
+            continue
+        y0 = y_span(scene, other)[0]
+        across = min(other.right, block.right) > max(other.x, block.x) + 1e-9
+        slab = other.top > bottom - NOSE_THICKNESS_M + 1e-9 and other.z < bottom - 1e-9
+        if across and slab and y0 < back:
+            back = min(back, y0 - NOSE_GAP_M)
+    # it stays where it is while the carton is drawn along it by the whole pull
+    length = (face - back) + _pull_m(scene, block) + NOSE_BEYOND_M
+    return Nose(block.cx, back, bottom - NOSE_DROP_M, block.w, length)
 
 
 def _boxes(scene: Scene) -> np.ndarray:

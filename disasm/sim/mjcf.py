@@ -27,6 +27,12 @@ COLLISION_GROUP = (
     3  # the true boxes: simulated, hidden from cameras (the segmentation oracle shows them)
 )
 SUCTION_PREFIX = "suction/"
+NOSE = "arm/nose"  # the platform's conveyor nose, a mocap plate the cartons are pulled onto
+NOSE_PARK = (0.0, 0.0, -60.0)  # where it waits between pulls, out of every view
+NOSE_THICKNESS_M = 0.02
+# with the arm, blocks collide with the nose too (contype 4, which nothing else has): the floor
+# and the arm do not, so a nose at floor level lies in it unseen and untouched
+BLOCK_AFFINITY_WITH_NOSE = 1 | 4
 ARM_FILE = "iiwa14.xml"
 WELD_SOLREF = (0.01, 1.0)  # stiff enough to carry 8 kg with millimetre sag
 FRONT_CAMERA = "front"
@@ -291,6 +297,14 @@ def _add_arm(root: ET.Element, scene: Scene, park: tuple[float, float, float]) -
     _child(root, "default").extend(_child(arm, "default"))
     _child(root, "worldbody").extend(_child(arm, "worldbody"))
     root.append(_child(arm, "actuator"))
+    world = _child(root, "worldbody")
+    nose = ET.SubElement(world, "body", name=NOSE, mocap="true", pos=_f(*NOSE_PARK))
+    ET.SubElement(nose, "geom", name=NOSE, type="box", size=_f(0.3, 0.3, NOSE_THICKNESS_M / 2),
+                  contype="4", conaffinity="0", rgba="0.3 0.3 0.32 1",
+                  friction="0.3 0.005 0.0001")  # fmt: skip
+    for geom in world.iter("geom"):
+        if geom.get("name", "").startswith(BLOCK_PREFIX):
+            geom.set("conaffinity", str(BLOCK_AFFINITY_WITH_NOSE))
     equality = ET.SubElement(root, "equality")
     for b in scene.blocks:
         weld = {"name": SUCTION_PREFIX + b.name, "body1": "arm/cup", "body2": block_body(b.name)}

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import mujoco
+import numpy as np
 
 from ..atomic import os_error_reason, write_text
 from ..errors import DisasmError, EnvironmentProblem, SimulationError
@@ -22,9 +23,11 @@ from ..model.scene import Scene
 from ..outputs import make_folder
 from ..provenance import SCHEMA_VERSION, manifest
 from .arm import PullPlan
+from .gripper import DEFAULT_PAD, Pad
 from .log import McapLog
 from .mjcf import add_start_keyframe, build_tree, to_xml
 from .params import DEFAULT, SimParams
+from .pull import Grip
 from .recorder import Recorder
 from .settled import Checkpoint, Settled, Shelf
 from .world import World
@@ -40,6 +43,18 @@ class StepOutcome:
     rotation_deg: dict[str, float]
     sim_seconds: float
     arm_contacts: tuple[str, ...] = ()  # blocks touched by an arm part other than the cup
+    grip: Grip | None = None  # arm mode: how the pad did (lost: the carton was dropped)
+    ended: str = ""  # where a dropped carton came to rest (`resting_place`)
+    failed: str = ""  # why the pull could not be made (refused before anything moved)
+
+    @property
+    def lost(self) -> bool:
+        return self.grip is not None and self.grip.lost
+
+    @property
+    def clean(self) -> bool:
+        """The carton came out and nothing else moved."""
+        return not (self.moved or self.lost or self.failed)
 
 
 @dataclass(frozen=True)
@@ -64,6 +79,21 @@ class RunOutcome:
             seen += [b for b in s.moved if b not in seen]
         return tuple(seen)
 
+    @property
+    def lost(self) -> tuple[str, ...]:
+        """The cartons the pad dropped."""
+        return tuple(s.block for s in self.steps if s.lost)
+
+    @property
+    def failed(self) -> tuple[str, ...]:
+        """The pulls that could not be made."""
+        return tuple(s.block for s in self.steps if s.failed)
+
+    @property
+    def clean(self) -> bool:
+        """Every pull made, nothing dropped, nothing else moved."""
+        return bool(self.steps) and all(s.clean for s in self.steps) and self.error is None
+
     def to_json(self) -> dict[str, Any]:
         return {
             "schema_version": SCHEMA_VERSION,
@@ -71,6 +101,11 @@ class RunOutcome:
             "mode": self.mode,
             "steps": [_step_json(s) for s in self.steps],
             "moved": list(self.moved),
+            **(
+                {"lost": list(self.lost), "failed": list(self.failed), "clean": self.clean}
+                if self.mode == "arm"
+                else {}
+            ),  # vanish mode drops nothing, fails nothing
             "collapsed": self.collapsed,
             "interrupted": self.interrupted,
             "completed": self.error is None and not self.interrupted,
@@ -84,13 +119,18 @@ class RunOutcome:
 
 
 def _step_json(s: StepOutcome) -> dict[str, Any]:
-    return {
+    out = {
         "block": s.block,
         "moved": list(s.moved),
         "displacement": {k: round(v, 6) for k, v in s.displacement_m.items()},
         "rotation_deg": {k: round(v, 3) for k, v in s.rotation_deg.items()},
         "arm_contacts": list(s.arm_contacts),
     }
+    if s.grip is not None:
+        out["grip"] = {**s.grip.to_json(), **({"ended": s.ended} if s.lost else {})}
+    if s.failed:
+        out["failed"] = s.failed
+    return out
 
 
 def default_out_dir(scene: Scene, root: Path = Path("runs")) -> Path:
@@ -112,6 +152,7 @@ def simulate(
     progress: Callable[[str], None] | None = None,
     start: Settled | Checkpoint | None = None,
     shelf: Shelf | None = None,
+    pad: Pad = DEFAULT_PAD,
 ) -> RunOutcome:
     """Take `sequence` off `scene` in order and report which blocks moved at each step.
 
@@ -138,17 +179,13 @@ def simulate(
             raise ValueError("runs share checkpoints only from a settled start")
         world, xml = start_world(scene, params, arm=mode == "arm")
     # what made the run, for its folder (the versions' lookup costs a run in memory 2 ms)
-    about = _manifest(scene, sequence, mode, params, seed, command, pull_friction) if out else {}
+    about = (_manifest(scene, sequence, mode, params, seed, command, pull_friction, pad)
+             if out else {})  # fmt: skip
     if out is not None:
         write_text(out / "scene.xml", xml)
         write_text(out / "manifest.json", json.dumps(about, indent=2) + "\n")
-    plans = {}
-    if mode == "arm":
-        _check_access(scene, sequence)
-        # every pull is planned before anything moves: a block out of reach fails at once
-        # (plans read only the scene's geometry, and removals only free space: `_planned_in`)
-        plans = {b: world.arm.plan_pull(_planned_in(scene, sequence, b), scene.block(b))
-                 for b in sequence}  # fmt: skip
+    if mode == "arm":  # every pull is planned when its turn comes, in the pile as it is then
+        world.arm.pad = pad
     mcap = out / "run.mcap" if log and out is not None else None
     try:
         writer = McapLog(mcap, about) if mcap else None
@@ -180,22 +217,18 @@ def simulate(
                 progress(
                     f"[{i}/{len(sequence)}] {block}: {'pulling' if mode == 'arm' else 'removing'}"
                 )
-            step = remove(world, block, mode, pull_friction, plans.get(block))
+            step = remove(world, block, mode, pull_friction)
             steps.append(step)
-            world.note(f"after {block}: moved {', '.join(step.moved) or 'nothing'}",
-                       "warning" if step.moved else "info")  # fmt: skip
+            world.note(_after(step), "info" if step.clean else "warning")
             if progress:
-                progress(
-                    f"[{i}/{len(sequence)}] {block}: moved {', '.join(step.moved) or 'nothing'}"
-                )
+                progress(f"[{i}/{len(sequence)}] {block}: {_after(step)}")
             if shelf and shelf.wants(tuple(sequence[:i])) and (keep_going or not step.moved):
                 assert settled is not None  # checked: a shelf comes with a settled start
                 shelf.keep(_checkpoint(settled, world, steps, writer, recorder,
                                        tuple(sequence[:i])))  # fmt: skip
-            if step.moved:
-                collapsed = True
-                if not keep_going:
-                    break
+            collapsed = collapsed or bool(step.moved)
+            if not step.clean and not keep_going:
+                break
     except KeyboardInterrupt:
         interrupted = True
         world.note("interrupted", "error")
@@ -302,28 +335,92 @@ def write_start_scene(scene: Scene, out_dir: Path) -> tuple[World, Path]:
 
 
 def remove(
-    world: World, block: str, mode: Mode, pull_friction: float, plan: PullPlan | None
+    world: World, block: str, mode: Mode, pull_friction: float, plan: PullPlan | None = None
 ) -> StepOutcome:
+    """Take `block` off (vanish, or the arm's pull, planned in the pile as it stands now
+    unless `plan` is given) and let the world settle: what moved, and how the pull went. A
+    pull the arm cannot make is refused before anything moves (`failed`), and the run goes
+    on."""
     before = world.poses()
     t0 = world.time
     contacts_before = len(world.arm_contacts)
+    grip, failed = None, ""
     if mode == "vanish":
         world.vanish(block)
     else:
-        world.pull(block, pull_friction, plan)
+        try:
+            plan = plan or _plan_now(world, block)
+            grip = world.pull(block, pull_friction, plan)
+        except SimulationError as exc:
+            failed = str(exc)
+            world.note(f"the pull of {block} failed: {failed}", "error")
     world.settle(world.params.settle_max_s, world.params.settle_min_s)
     motion = world.motion_since(before)
     touched = tuple(sorted({b for _, _, b in world.arm_contacts[contacts_before:]}))
+    ended = resting_place(world, block) if grip is not None and grip.lost else ""
     return StepOutcome(block, motion.moved, motion.displacement_m, motion.rotation_deg,
-                       world.time - t0, touched)  # fmt: skip
+                       world.time - t0, touched, grip, ended, failed)  # fmt: skip
 
+
+def _after(step: StepOutcome) -> str:
+    """A step in words, for the log and the progress line."""
+    if step.failed:
+        return f"not pulled: {step.failed}"
+    said = f"moved {', '.join(step.moved) or 'nothing'}"
+    if step.lost and step.grip is not None:
+        said = f"DROPPED {step.block} ({step.grip.why}; it is {step.ended}); {said}"
+    return f"after {step.block}: {said}"
+
+
+def _plan_now(world: World, block: str) -> PullPlan:
+    """The pull of `block` planned in the pile as it stands now: refused, naming them, when
+    blocks stand in front of it (a pile in depth: the arm pulls straight towards the camera)."""
+    from ..planning.access import in_front_of
+
+    turned = world.turned_deg(block)
+    if turned > UPRIGHT_DEG:
+        raise SimulationError(
+            f"block '{block}' cannot be pulled: it lies turned {turned:.0f}° from upright (it "
+            "moved in an earlier step), and the pad needs its front face where the file puts it"
+        )
+    now = world.scene_now()
+    ahead = in_front_of(now, block, [b for b in now.names if b != block])
+    if ahead:
+        them = ",".join(ahead)
+        raise SimulationError(
+            f"{now.where(now.block(block))} block '{block}' cannot be pulled: {', '.join(ahead)} "
+            f"{'stands' if len(ahead) == 1 else 'stand'} in front of it now; take "
+            f"{'it' if len(ahead) == 1 else 'them'} out first (--sequence {them},{block}), or "
+            "use --mode vanish"
+        )
+    return world.arm.plan_pull(now, now.block(block))
+
+
+def resting_place(world: World, block: str) -> str:
+    """Where a dropped carton came to rest, in words: on the floor (tipped over, if it turned
+    past 30 degrees), half out of the pile (still partly in its footprint), or on the pile."""
+    spec = world.scene.block(block)
+    i = world.body_id(block)
+    pos = world.data.xpos[i]
+    up = world.data.xmat[i].reshape(3, 3)[:, 2]
+    tilt = float(np.degrees(np.arccos(np.clip(abs(up[2]), -1.0, 1.0))))
+    bottom = pos[2] - abs(up[2]) * spec.h / 2
+    front = -world.scene.depth / 2
+    inside = pos[1] + world.scene.depth_of(spec) / 2 > front
+    if bottom < 0.02 + (1 - abs(up[2])) * max(spec.w, spec.h):
+        where = "on the floor" if tilt < 30 else f"on the floor, tipped over {tilt:.0f}°"
+        return where + (", half out of the pile" if inside else "")
+    return "half out of the pile" if inside else "on the pile"
+
+
+UPRIGHT_DEG = 10.0  # a carton turned further than this from its file's pose is not pulled
 
 RUN_FILES = ("outcome.json", "manifest.json", "run.mcap", "scene.xml")  # what a run writes
 
 
 def _manifest(
     scene: Scene, sequence: Sequence[str], mode: Mode, params: SimParams, seed: int, command: str,
-    pull_friction: float,
+    pull_friction: float, pad: Pad,
 ) -> dict[str, Any]:  # fmt: skip
     return manifest(
         command or " ".join(sys.argv),
@@ -334,6 +431,7 @@ def _manifest(
         sequence=list(sequence),
         pull_friction=pull_friction,
         params=params.manifest(),
+        **({"gripper": pad.to_json()} if mode == "arm" else {}),
     )
 
 
@@ -351,30 +449,3 @@ def with_thresholds(
 def rest_problem(scene: Scene, params: SimParams = DEFAULT) -> str | None:
     """Why the intact pile does not stay at rest in simulation, or None when it does."""
     return Settled.of(scene, params).problem
-
-
-def _planned_in(scene: Scene, sequence: Sequence[str], block: str) -> Scene:
-    """The pile the pull of `block` is planned in. A 2D pile: whole (removals only free space,
-    so a plan in the whole pile holds). A pile in depth: without the blocks pulled before it,
-    since the arm reaches in through where those in front of it stood."""
-    if not scene.in_depth:
-        return scene
-    gone = set(sequence[: list(sequence).index(block)])
-    return replace(scene, blocks=tuple(b for b in scene.blocks if b.name not in gone))
-
-
-def _check_access(scene: Scene, sequence: Sequence[str]) -> None:
-    """The arm pulls straight towards the camera: a block with others still in front of it
-    is refused before anything moves, naming them."""
-    from ..planning.access import blocked_pulls
-
-    blocked = blocked_pulls(scene, sequence)
-    if blocked:
-        block, ahead = blocked[0]
-        them = ", ".join(ahead)
-        raise SimulationError(
-            f"{scene.where(scene.block(block))} block '{block}' cannot be pulled: {them} "
-            f"{'stands' if len(ahead) == 1 else 'stand'} in front of it; take "
-            f"{'it' if len(ahead) == 1 else 'them'} out first (--sequence {them},{block}), or "
-            "use --mode vanish"
-        )

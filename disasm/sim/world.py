@@ -8,24 +8,28 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
 from ..errors import SimulationError
-from ..model.scene import Block, Scene
-from .arm import HOLD_FORCE_N, STOW_Q, SUCTION_TOLERANCE_M, Arm, PullPlan
-from .mjcf import arm_park_position, block_body
+from ..model.scene import Scene
+from .arm import STOW_Q, Arm, PullPlan
+from .mjcf import BLOCK_AFFINITY_WITH_NOSE, arm_park_position, block_body
 from .params import DEFAULT, SimParams
+
+if TYPE_CHECKING:
+    from .pull import Grip
 
 PARK_Z_M = -50.0  # where removed blocks wait, far below the floor, out of every camera's view
 # MuJoCo's warnings for a state that went NaN, infinite or huge (it then resets the state)
 _DIVERGED = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
              mujoco.mjtWarning.mjWARN_BADQACC)  # fmt: skip
+SNAP_M = 1e-3  # a block this close to its file's place is planned at that place (`scene_now`)
 RUNAWAY = 1000.0  # m/s or rad/s: no carton falling a few metres gets near it
 RUNAWAY_EVERY = 50  # steps between checks (a check costs about a tenth of a step)
-PULL_PRIORITY = 1  # the pulled block's contact parameters win over its neighbours' (geom priority)
 
 
 @dataclass(frozen=True)
@@ -61,6 +65,7 @@ class World:
     data: mujoco.MjData
     params: SimParams = DEFAULT
     removed: list[str] = field(default_factory=list)
+    lost: list[str] = field(default_factory=list)  # dropped by the pad: where they fell
     on_step: Callable[[World], None] | None = None  # called after every physics step (logging)
     events: list[Event] = field(default_factory=list)
     arm_contacts: list[tuple[float, str, str]] = field(default_factory=list)  # (t, arm geom, block)
@@ -91,7 +96,8 @@ class World:
         return self.model.body(block_body(block)).id
 
     def present(self) -> list[str]:
-        return [n for n in self.scene.names if n not in self.removed]
+        """The blocks still in the pile: not taken away, not dropped."""
+        return [n for n in self.scene.names if n not in self.removed and n not in self.lost]
 
     def poses(self) -> dict[str, Pose]:
         out = {}
@@ -240,99 +246,59 @@ class World:
         self.data.ctrl[self.arm.actuators] = STOW_Q
         mujoco.mj_forward(self.model, self.data)
 
-    def pull(self, block: str, pull_friction: float = 0.0, plan: PullPlan | None = None) -> None:
-        """The arm pulls `block` out along -y, carries it aside, releases it and goes home."""
-        arm = self.arm
-        spec = self.scene.block(block)
-        plan = plan or arm.plan_pull(self.scene, spec)
-        # the platform brings the arm, already in its working pose, in front of the block
-        arm.place(self.data, plan.base)
-        self.data.qpos[arm.qadr] = plan.waypoints[0].q
-        self.data.qvel[arm.dadr] = 0.0
-        self.data.ctrl[arm.actuators] = plan.waypoints[0].q
-        mujoco.mj_forward(self.model, self.data)
-        self.note(
-            f"platform in front of {block} at x = {plan.base[0]:.2f} m, height {plan.base[2]:.2f} m"
-        )
-        times = np.array([w.t for w in plan.waypoints])
-        qs = np.array([w.q for w in plan.waypoints])
-        bases = np.array(_fill_bases(plan))
-        start = self.time
-        held = released = False
-        # the pile is every block still in it but the one being pulled (once gripped, it is the
-        # arm's; a tall one may lean on the wrist after release, far from the pile)
-        block_geoms = {
-            self.model.body_geomadr[self.body_id(n)]: n for n in self.present() if n != block
-        }
-        is_arm = np.zeros(self.model.ngeom, bool)
-        is_arm[list(arm.arm_geoms)] = True
-        while self.time - start < plan.duration:
-            t = self.time - start
-            q_ref, base_ref = _interpolate(times, qs, t), _interpolate(times, bases, t)
-            arm.steer(self.data, base_ref)
-            self.data.ctrl[arm.actuators] = q_ref
-            if not held and not released and t >= plan.suction_on_at:
-                self._grip(spec, pull_friction)
-                held = True
-            elif held and t >= plan.release_at:
-                arm.suction_off(self.data, block)
-                self.note(f"suction off: {block} released in the drop zone")
-                held, released = False, True
-            self.step()
-            if held and arm.weld_force(self.data, block) > HOLD_FORCE_N:
-                arm.suction_off(self.data, block)
-                self.note(
-                    f"suction lost {block}: the hold needed more than the cup's limit", "warning"
-                )
-                held, released = False, True
-            self._watch_arm_contacts(is_arm, block_geoms)
-        self.vanish(block)  # collected from the drop zone
-        self.note(f"{block} collected from the drop zone")
+    def pull(self, block: str, pull_friction: float = 0.0, plan: PullPlan | None = None
+             ) -> Grip:  # fmt: skip
+        """The arm pulls `block` out onto the conveyor nose (`pull.pull`), planned in the pile
+        as it stands now unless `plan` is given; how the grip went."""
+        from .pull import pull
 
-    def _grip(self, spec: Block, pull_friction: float) -> None:
-        arm = self.arm
-        if not arm.cup_on_face(self.data, self.scene, spec):
-            raise SimulationError(
-                f"suction failed: the cup is not on {spec.name}'s front face "
-                f"(within {1000 * SUCTION_TOLERANCE_M:.0f} mm); the arm did not reach it"
-            )
-        g = self.model.body_geomadr[self.body_id(spec.name)]
-        self.model.geom_friction[g, 0] = pull_friction  # the paper: no friction while pulling
-        self.model.geom_priority[g] = PULL_PRIORITY
-        arm.suction_on(self.data, spec.name)
-        self.note(f"suction on: {spec.name}")
+        if plan is None:
+            now = self.scene_now()
+            plan = self.arm.plan_pull(now, now.block(block))
+        return pull(self, block, pull_friction, plan)
 
-    def _watch_arm_contacts(self, is_arm: np.ndarray, pile_geoms: dict[int, str]) -> None:
-        # vectorised: this runs every step, and a Python loop over ~90 contacts cost more than
-        # the physics step itself
-        pairs = self.data.contact.geom[: self.data.ncon]
-        hits = is_arm[pairs[:, 0]] | is_arm[pairs[:, 1]]
-        for g1, g2 in pairs[hits]:
-            for a, b in ((g1, g2), (g2, g1)):
-                if is_arm[a] and b in pile_geoms:
-                    self.arm_contacts.append((self.time, self.model.geom(a).name, pile_geoms[b]))
+    def scene_now(self) -> Scene:
+        """The pile as it stands now: every block still in the world (the pile's, and those
+        the pad dropped, which are in the way as much), as the box its present pose fills (a
+        turned carton: the box around it). What moved less than SNAP_M keeps the file's
+        place and size, so that a plan in a pile at rest is the plan in its file."""
+        blocks = []
+        for b in self.scene.blocks:
+            if b.name in self.removed:
+                continue
+            i = self.body_id(b.name)
+            centre, turn = self.data.xpos[i], self.data.xmat[i].reshape(3, 3)
+            w, d, h = np.abs(turn) @ np.array([b.w, self.scene.depth_of(b), b.h])
+            front = -self.scene.depth / 2  # the world y of the front plane
+            x, y, z = centre[0] - w / 2, centre[1] - d / 2 - front, centre[2] - h / 2
+            d_was = self.scene.depth_of(b)
+            blocks.append(replace(
+                b, x=_snap(x, b.x), y=_snap(y, b.y), z=_snap(z, b.z), w=_snap(w, b.w),
+                h=_snap(h, b.h), d=None if _snap(d, d_was) == self.scene.depth else _snap(d, d_was),
+            ))  # fmt: skip
+        return replace(self.scene, blocks=tuple(blocks))
+
+    def turned_deg(self, block: str) -> float:
+        """How far the block has turned from the pose its file gives it (degrees)."""
+        quat = self.data.xquat[self.body_id(block)]
+        return float(np.degrees(2 * np.arccos(min(1.0, abs(float(quat[0]))))))
+
+    def lose(self, block: str) -> None:
+        """The pad dropped `block`: out of the pile, but still in the world where it fell."""
+        self.lost.append(block)
 
     def set_contacts(self, block: str, on: bool) -> None:
         g = self.model.body_geomadr[self.body_id(block)]
         self.model.geom_contype[g] = 1 if on else 0
-        self.model.geom_conaffinity[g] = 1 if on else 0
+        self.model.geom_conaffinity[g] = self._affinity if on else 0
+
+    @property
+    def _affinity(self) -> int:
+        """A block's collision affinity: with the arm's nose in the world, that too."""
+        with_nose = self.model.nmocap > 0
+        return BLOCK_AFFINITY_WITH_NOSE if with_nose else 1
 
 
-def _interpolate(times: np.ndarray, values: np.ndarray, t: float) -> np.ndarray:
-    """Piecewise-linear value at time t of a sampled trajectory (held at both ends)."""
-    k = int(np.searchsorted(times, t))
-    if k == 0:
-        return values[0]
-    if k >= len(times):
-        return values[-1]
-    s = (t - times[k - 1]) / (times[k] - times[k - 1])
-    return values[k - 1] + s * (values[k] - values[k - 1])
-
-
-def _fill_bases(plan: PullPlan) -> list[np.ndarray]:
-    """The platform position at every waypoint (a waypoint without one keeps the last)."""
-    out, last = [], plan.base
-    for w in plan.waypoints:
-        last = w.base if w.base is not None else last
-        out.append(last)
-    return out
+def _snap(now: float, then: float) -> float:
+    """`then` if `now` is within SNAP_M of it, else `now` to the tenth of a millimetre."""
+    return then if abs(now - then) < SNAP_M else round(now, 4)

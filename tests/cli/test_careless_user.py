@@ -498,18 +498,18 @@ GRIPPED = "name: board\nblocks:\n  - {{name: b1, x: 0, z: 0, w: {w}, h: 0.3, mas
 @pytest.mark.sim
 def test_a_face_the_cup_cannot_hold_is_refused_before_the_arm_moves(tmp_path):
     board = tmp_path / "board.yaml"
-    board.write_text(GRIPPED.format(w=0.065))  # wider than the cup, but not by its tolerance
+    board.write_text(GRIPPED.format(w=0.085))  # wider than a cup, but not by its tolerance
     result = run("simulate", board, "-b", "b1", "--out", tmp_path / "run")
-    assert result.exit_code == 2
-    assert ("must hold the suction cup (6 cm) wherever within 5 mm of its centre the cup lands, so "
-            "at least 7 cm each way") in result.stderr  # fmt: skip
+    assert result.exit_code == 1  # a pull not made (issue 34), reported with the run
+    assert ("cannot be gripped: no cup of pad-3x2 (80 mm) lies wholly on its 8.5 x 30.0 cm front "
+            "face wherever within 5 mm of its aim the pad lands") in result.stdout  # fmt: skip
 
 
 @pytest.mark.sim
 @pytest.mark.slow
 def test_a_board_the_planner_accepts_the_cup_holds(tmp_path):
     board = tmp_path / "board.yaml"
-    board.write_text(GRIPPED.format(w=0.07))
+    board.write_text(GRIPPED.format(w=0.09))
     result = run("simulate", board, "-b", "b1", "--out", tmp_path / "run", "--no-log")
     assert result.exit_code == 0, result.output
 

@@ -50,18 +50,16 @@ def test_the_box_on_the_back_row_stays_when_the_front_one_goes_and_falls_with_it
 def test_the_arm_is_refused_a_block_with_another_in_front_of_it_before_anything_moves(
     row, tmp_path
 ):
+    """Refused where the pile stands when its turn comes (issue 34: from the world, not the
+    file), reported as a pull not made: exit 1, never 2, which is for bad input."""
     result = runner.invoke(app, ["simulate", str(row), "--block", "b2", "--out",
                                  str(tmp_path / "run")])  # fmt: skip
-    assert result.exit_code != 0
-    assert (
-        result.stderr.strip()
-        .splitlines()[-1]
-        .endswith(
-            "row.yaml:5 block 'b2' cannot be pulled: b1 stands in front of it; take it out first "
-            "(--sequence b1,b2), or use --mode vanish"
-        )
-    )
-    assert not (tmp_path / "run" / "run.mcap").exists()
+    assert result.exit_code == 1, result.output
+    assert ("  b2: NOT PULLED: " + str(row) + ":5 block 'b2' cannot be pulled: b1 stands in front "
+            "of it now; take it out first (--sequence b1,b2), or use --mode vanish"
+            ) in result.stdout.splitlines()  # fmt: skip
+    outcome = json.loads((tmp_path / "run" / "outcome.json").read_text())
+    assert outcome["failed"] == ["b2"] and outcome["moved"] == [] and not outcome["clean"]
 
 
 @pytest.mark.parametrize(
@@ -92,9 +90,9 @@ def test_hand_made_piles_in_depth_in_mujoco(tmp_path, text, pulled, moved):
 
 @pytest.mark.slow
 def test_the_platform_finishes_a_pull_longer_than_the_arms_reach(row, tmp_path):
-    """b3 is 0.6 m deep from 0.1 m behind the front plane: a 0.8 m pull. The arm pulls it 0.4 m
-    (`arm.ARM_PULL_M`), and the platform backs away with it for the rest; b1, in front of b2,
-    comes out first, and the arm reaches b3 through where b1 stood."""
+    """b3 is 0.6 m deep from 0.1 m behind the front plane: a 0.8 m pull. The arm pulls it 0.15 m
+    (`arm.ARM_PULL_M`) onto the conveyor nose, and the platform backs away with it for the rest;
+    b1, in front of b2, comes out first, and the arm reaches b3 through where b1 stood."""
     from mcap.reader import make_reader
 
     out = tmp_path / "run"
@@ -107,8 +105,11 @@ def test_the_platform_finishes_a_pull_longer_than_the_arms_reach(row, tmp_path):
         events = [json.loads(m.data)["message"]
                   for _, _, m in make_reader(f).iter_messages(topics=["/events"])]  # fmt: skip
     suction = [e for e in events if e.startswith("suction")]
-    assert suction == ["suction on: b1", "suction off: b1 released in the drop zone",
-                       "suction on: b3", "suction off: b3 released in the drop zone"]  # fmt: skip
+    assert suction == ["suction on: b1 (6 of pad-3x2's cups)",
+                       "suction off: b1 released on the conveyor nose",
+                       "suction on: b3 (6 of pad-3x2's cups)",
+                       "suction off: b3 released on the conveyor nose"]  # fmt: skip
+    assert "b3 taken away by the conveyor" in events
 
 
 @pytest.mark.slow

@@ -67,10 +67,11 @@ def test_the_scene_draws_every_arm_link_and_every_block(arm_run):
     entities = {e["id"]: e for e in first["entities"]}
     arm = [i for i in entities if i.startswith("arm/")]
     links = ["arm/base", "arm/cup", *(f"arm/link{k}" for k in range(1, 8))]
-    assert sorted(arm) == sorted([*links, "arm/platform"])
+    assert sorted(arm) == sorted([*links, "arm/platform", "arm/nose"])
     for name in links:
         assert entities[name]["cylinders"], f"{name} has nothing to draw"
     assert entities["arm/platform"]["cubes"]  # the mobile platform under the base
+    assert entities["arm/nose"]["cubes"]  # its conveyor nose, where the cartons are pulled
     for k in range(1, 16):
         (cube,) = entities[f"block/b{k}"]["cubes"]
         assert min(cube["size"].values()) > 0.05

@@ -53,7 +53,8 @@ def test_the_arm_scene_opens_at_rest(arm_scene_xml, start):
     assert doc["nkey"] == 1 and doc["key"] == "start"
     blocks = {n: v for n, v in doc["moved"].items() if n.startswith("block/")}
     arm = {n: v for n, v in doc["moved"].items() if n.startswith("arm/")}
-    assert len(blocks) == 15 and len(arm) == 10  # the platform, the base, 7 links, the cup
+    # the platform, the base, 7 links, the cup and the conveyor nose (parked below the floor)
+    assert len(blocks) == 15 and len(arm) == 11
     worst = max(doc["moved"], key=doc["moved"].get)
     assert doc["moved"][worst] < 1e-3, f"{worst} moved {doc['moved'][worst] * 1000:.1f} mm"
 

@@ -136,7 +136,7 @@ def test_suction_freezes_the_present_pose_without_a_snap():
     w = world_of(scene)
     _cup_at_face(w, "a")
     w.run(0.3)
-    assert w.arm.cup_on_face(w.data, scene, scene.block("a"))
+    assert len(w.arm.cups_on_face(w.data, scene, scene.block("a"))) == 6  # the whole pad seals
     before = w.poses()["a"].pos
     w.arm.suction_on(w.data, "a")
     w.run(0.5)
@@ -150,7 +150,7 @@ def test_suction_refuses_when_the_cup_is_off_the_face():
     _cup_at_face(w, "a")
     w.arm.place(w.data, w.arm.base(w.data) - (0.0, 0.02, 0.0))  # 2 cm back: beyond 5 mm
     mujoco.mj_forward(w.model, w.data)
-    assert not w.arm.cup_on_face(w.data, scene, scene.block("a"))
+    assert len(w.arm.cups_on_face(w.data, scene, scene.block("a"))) == 0
 
 
 def test_a_block_out_of_reach_is_named():
@@ -168,7 +168,9 @@ def test_a_block_out_of_reach_is_named():
 def test_a_block_smaller_than_the_cup_cannot_be_gripped():
     scene = scene_of([("a", 0.0, 0.0, 0.4, 0.2, 2), ("s", 0.1, 0.2, 0.04, 0.04, 0.2)])
     with pytest.raises(
-        SimulationError, match=r"block 's' cannot be gripped: its front face \(4.0 x 4.0 cm\)"
+        SimulationError,
+        match=r"block 's' cannot be gripped: no cup of pad-3x2 \(80 mm\) lies "
+        r"wholly on its 4.0 x 4.0 cm front face",
     ):
         world_of(scene).arm.plan_pull(scene, scene.block("s"))
 

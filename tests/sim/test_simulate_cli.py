@@ -190,9 +190,11 @@ def test_a_block_the_arm_cannot_reach_is_named(tmp_path):
     )
     scene.write_text("name: tower\nblocks:\n" + rows)
     result = simulate(str(scene), "-b", "t5", "--out", str(tmp_path / "o"), "--no-images")
-    assert result.exit_code == 2
-    assert f"{scene}:8 block 't5' cannot be reached: no platform position" in result.stderr
-    assert result.stderr.count("\n") == 1 and "Traceback" not in result.output
+    assert result.exit_code == 1  # a pull not made, reported (2 is for bad input; issue 34)
+    assert f"  t5: NOT PULLED: {scene}:8 block 't5' cannot be reached: no platform position" in (
+        result.stdout)  # fmt: skip
+    assert "pulled 0 of 1: 0 dropped, 1 not pulled, 0 others moved" in result.stdout
+    assert "Traceback" not in result.output
 
 
 def test_no_working_gl_backend_is_a_clear_error(tmp_path):
